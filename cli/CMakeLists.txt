@@ -1,0 +1,5 @@
+# The relnav command line: a thin layer over the libraries.
+add_executable(relnav main.cpp cmd_env2d.cpp)
+target_include_directories(relnav PRIVATE ${PROJECT_SOURCE_DIR})
+target_link_libraries(relnav PRIVATE relnav_sim relnav_policy CLI11::CLI11 relnav_warnings)
+set_target_properties(relnav PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})

@@ -1,0 +1,11 @@
+// Each subcommand registers itself on the app; a thrown exception becomes a
+// one-line "relnav: error: ..." and exit code 2 in main().
+#pragma once
+
+#include <CLI/CLI.hpp>
+
+namespace relnav::cli {
+
+void add_env2d_command(CLI::App& app);
+
+}  // namespace relnav::cli

@@ -1,0 +1,40 @@
+#include <cstdio>
+#include <exception>
+#include <string>
+
+#include "cli/commands.h"
+
+int main(int argc, char** argv) {
+  CLI::App app{"relnav: relational object search simulator and learning stack"};
+  app.require_subcommand(1);
+  relnav::cli::add_env2d_command(app);
+  std::string known;
+  bool is_command = false;
+  for (const CLI::App* c : app.get_subcommands({})) {
+    known += (known.empty() ? "" : ", ") + c->get_name();
+    is_command |= argc > 1 && c->get_name() == argv[1];
+  }
+  if (argc > 1 && argv[1][0] != '-' && !is_command) {
+    std::fprintf(stderr, "relnav: error: unknown command '%s' (commands: %s)\n", argv[1], known.c_str());
+    return 2;
+  }
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::CallForHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForAllHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForVersion& e) {
+    return app.exit(e);
+  } catch (const CLI::ParseError& e) {
+    std::string msg = e.what();
+    for (char& c : msg)
+      if (c == '\n') c = ' ';
+    std::fprintf(stderr, "relnav: error: %s (see relnav --help)\n", msg.c_str());
+    return 2;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "relnav: error: %s\n", e.what());
+    return 2;
+  }
+  return 0;
+}

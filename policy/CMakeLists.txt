@@ -1,0 +1,7 @@
+# Encoders, HGT, pooling and PPO on LibTorch. The only folder that sees LibTorch.
+add_library(relnav_policy graph_batch.cpp)
+target_include_directories(relnav_policy PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(relnav_policy
+  PUBLIC relnav_graph relnav_sim ${TORCH_LIBRARIES}
+  PRIVATE relnav_warnings)
+target_precompile_headers(relnav_policy PRIVATE pch.h)

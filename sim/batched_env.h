@@ -1,0 +1,44 @@
+// N environments stepped together across a thread pool (EnvPool style). Env i
+// owns an RNG seeded from (seed, i) that draws its episode seeds, so every
+// observation is the same whatever the thread count.
+#pragma once
+
+#include <cstdint>
+#include <functional>
+#include <memory>
+#include <vector>
+
+#include "sim/env.h"
+#include "sim/rng.h"
+#include "sim/thread_pool.h"
+
+namespace relnav {
+
+using EnvFactory = std::function<std::unique_ptr<Env>(int index)>;
+
+class BatchedEnv {
+ public:
+  BatchedEnv(int num_envs, const EnvFactory& make, uint64_t seed, int num_threads);
+
+  int size() const { return static_cast<int>(envs_.size()); }
+  const EnvSpec& spec() const { return envs_.front()->spec(); }
+  int num_threads() const { return pool_.num_threads(); }
+
+  // Starts a fresh episode in every env.
+  void reset();
+  // Steps env i with actions[i]. An env whose episode ends starts its next one
+  // in the same call: reward/done/info describe the finished episode, and
+  // observation(i) is already the new episode's first observation.
+  const std::vector<StepOutput>& step(const std::vector<int>& actions);
+
+  const Observation& observation(int i) const { return envs_[static_cast<size_t>(i)]->observation(); }
+  Env& env(int i) { return *envs_[static_cast<size_t>(i)]; }
+
+ private:
+  std::vector<std::unique_ptr<Env>> envs_;
+  std::vector<Rng> rngs_;
+  std::vector<StepOutput> results_;
+  ThreadPool pool_;
+};
+
+}  // namespace relnav

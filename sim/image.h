@@ -1,0 +1,32 @@
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+#include <vector>
+
+namespace relnav {
+
+// Dense row-major HxWxC image.
+template <typename T>
+struct Image {
+  int height = 0, width = 0, channels = 0;
+  std::vector<T> data;
+
+  void resize(int h, int w, int c) {
+    height = h;
+    width = w;
+    channels = c;
+    data.resize(static_cast<size_t>(h) * w * c);
+  }
+  bool empty() const { return data.empty(); }
+  T* at(int y, int x) { return &data[(static_cast<size_t>(y) * width + x) * channels]; }
+  const T* at(int y, int x) const { return &data[(static_cast<size_t>(y) * width + x) * channels]; }
+  bool operator==(const Image& o) const {
+    return height == o.height && width == o.width && channels == o.channels && data == o.data;
+  }
+};
+
+using ImageU8 = Image<uint8_t>;  // RGB, 3 channels
+using ImageF32 = Image<float>;   // depth in metres, 1 channel
+
+}  // namespace relnav

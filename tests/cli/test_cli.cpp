@@ -1,0 +1,108 @@
+// Runs the real relnav binary, as a user would.
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <filesystem>
+#include <nlohmann/json.hpp>
+#include <string>
+
+#include "sim/file_io.h"
+
+namespace relnav {
+namespace {
+
+namespace fs = std::filesystem;
+
+struct Result {
+  int code;
+  std::string out, err;
+};
+
+class Cli : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = fs::temp_directory_path() /
+           ("relnav-cli-" + std::to_string(::getpid()) + "-" +
+            ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    fs::remove_all(dir_);
+    fs::create_directories(dir_);
+  }
+  void TearDown() override { fs::remove_all(dir_); }
+
+  Result run(const std::string& args) {
+    const std::string cmd = std::string(RELNAV_BIN) + " " + args + " >" + (dir_ / "stdout").string() +
+                            " 2>" + (dir_ / "stderr").string();
+    const int status = std::system(cmd.c_str());
+    Result r{WIFEXITED(status) ? WEXITSTATUS(status) : -1, read_file(dir_ / "stdout"),
+             read_file(dir_ / "stderr")};
+    fs::remove(dir_ / "stdout");
+    fs::remove(dir_ / "stderr");
+    return r;
+  }
+
+  void expect_one_line_error(const Result& r, const std::string& needle) {
+    EXPECT_NE(r.code, 0);
+    EXPECT_EQ(r.err.rfind("relnav: error: ", 0), 0u) << r.err;
+    EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+    EXPECT_NE(r.err.find(needle), std::string::npos) << r.err;
+  }
+
+  fs::path dir_;
+};
+
+TEST_F(Cli, Env2DWritesEveryFileOfEveryEpisode) {
+  const fs::path out = dir_ / "eps";
+  const Result r = run("env2d --seed 10 --count 3 --distractors 0:20 --dummy-types 3 --out " + out.string());
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.out.find("wrote 3 episodes"), std::string::npos);
+  for (int seed = 10; seed < 13; ++seed) {
+    const fs::path ep = out / std::to_string(seed);
+    for (const char* f : {"rgb.png", "graph.json", "graph.png", "episode.json"})
+      EXPECT_TRUE(fs::is_regular_file(ep / f)) << ep / f;
+    const auto episode = nlohmann::json::parse(read_file(ep / "episode.json"));
+    EXPECT_EQ(episode["seed"], seed);
+    EXPECT_TRUE(episode["correct_side"] == "left" || episode["correct_side"] == "right");
+    const auto graph = nlohmann::json::parse(read_file(ep / "graph.json"));
+    EXPECT_EQ(graph["nodes"].size(), episode["shapes"].size() + 1);
+  }
+  // Only the three episode folders: no temporaries left behind.
+  EXPECT_EQ(std::distance(fs::directory_iterator(out), fs::directory_iterator()), 3);
+}
+
+TEST_F(Cli, Env2DIsDeterministicAcrossRuns) {
+  ASSERT_EQ(run("env2d --seed 5 --count 2 --distractors 0:75 --out " + (dir_ / "a").string()).code, 0);
+  ASSERT_EQ(run("env2d --seed 5 --count 2 --distractors 0:75 --out " + (dir_ / "b").string()).code, 0);
+  for (const char* f : {"5/rgb.png", "5/graph.json", "5/episode.json", "6/rgb.png", "6/graph.png"})
+    EXPECT_EQ(read_file(dir_ / "a" / f), read_file(dir_ / "b" / f)) << f;
+}
+
+TEST_F(Cli, BadInputIsOneLineErrorAndWritesNothing) {
+  const std::string out = (dir_ / "never").string();
+  expect_one_line_error(run("env2d --distractors 9:3 --out " + out), "MIN > MAX");
+  expect_one_line_error(run("env2d --distractors -2:3 --out " + out), "negative");
+  expect_one_line_error(run("env2d --count -1 --out " + out), "--count");
+  expect_one_line_error(run("env2d --count 0 --out " + out), "--count");
+  expect_one_line_error(run("env2d --dummy-types blob --out " + out), "unknown dummy type 'blob'");
+  expect_one_line_error(run("env2d --dummy-types 9 --out " + out), "--dummy-types");
+  expect_one_line_error(run("env2d --frobnicate --out " + out), "frobnicate");
+  expect_one_line_error(run("env2d"), "--out");
+  expect_one_line_error(run("nosuchcommand"), "nosuchcommand");
+  EXPECT_FALSE(fs::exists(out));
+}
+
+TEST_F(Cli, UnwritableOutputIsOneLineError) {
+  write_file_atomic(dir_ / "plainfile", std::string("x"));
+  expect_one_line_error(run("env2d --out " + (dir_ / "plainfile" / "sub").string()), "plainfile");
+  expect_one_line_error(run("env2d --out " + (dir_ / "plainfile").string()), "not a directory");
+  EXPECT_EQ(read_file(dir_ / "plainfile"), "x");
+}
+
+TEST_F(Cli, HelpExitsZero) {
+  const Result r = run("env2d --help");
+  EXPECT_EQ(r.code, 0);
+  EXPECT_NE(r.out.find("--distractors"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace relnav
