@@ -18,9 +18,12 @@ option(RELNAV_BUILD_BENCH "Build the benchmarks" ON)
 add_library(relnav_warnings INTERFACE)
 target_compile_options(relnav_warnings INTERFACE -Wall -Wextra)
 
+# Link relnav_exe_defaults into every executable.
+add_library(relnav_exe_defaults INTERFACE)
 if(RELNAV_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
   add_link_options(-fsanitize=address,undefined)
+  target_sources(relnav_exe_defaults INTERFACE ${PROJECT_SOURCE_DIR}/cmake/sanitizer_defaults.cpp)
 endif()
 
 find_package(Threads REQUIRED)

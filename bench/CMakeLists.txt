@@ -1,5 +1,11 @@
 # Benchmarks print tables; they are not tests and assert nothing about time.
 add_executable(bench_env_2d bench_env_2d.cpp)
 target_include_directories(bench_env_2d PRIVATE ${PROJECT_SOURCE_DIR})
-target_link_libraries(bench_env_2d PRIVATE relnav_sim benchmark::benchmark relnav_warnings)
+target_link_libraries(bench_env_2d PRIVATE relnav_sim benchmark::benchmark relnav_exe_defaults relnav_warnings)
 set_target_properties(bench_env_2d PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bench)
+
+add_executable(bench_policy bench_policy.cpp)
+target_include_directories(bench_policy PRIVATE ${PROJECT_SOURCE_DIR})
+target_link_libraries(bench_policy PRIVATE relnav_policy benchmark::benchmark relnav_exe_defaults relnav_warnings)
+target_precompile_headers(bench_policy PRIVATE ${PROJECT_SOURCE_DIR}/policy/pch.h)
+set_target_properties(bench_policy PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bench)

@@ -64,12 +64,14 @@ void BM_Env2D_Part(benchmark::State& state) {
       case 0: generate_scene_2d(cfg, &rng, &scene); break;
       case 1: render_scene_2d(scene, &img); break;
       case 2: build_graph_2d(scene, &graph); break;
+      case 3: render_scene_2d_opencv(scene, &img); break;
     }
     benchmark::ClobberMemory();
   }
-  state.SetLabel(state.range(0) == 0 ? "generate" : state.range(0) == 1 ? "render" : "graph");
+  static const char* const kNames[] = {"generate", "render", "graph", "render with OpenCV LINE_AA"};
+  state.SetLabel(kNames[state.range(0)]);
 }
-BENCHMARK(BM_Env2D_Part)->ArgName("part")->DenseRange(0, 2);
+BENCHMARK(BM_Env2D_Part)->ArgName("part")->DenseRange(0, 3);
 
 }  // namespace
 }  // namespace relnav

@@ -7,5 +7,7 @@
 namespace relnav::cli {
 
 void add_env2d_command(CLI::App& app);
+void add_train_command(CLI::App& app);
+void add_eval_command(CLI::App& app);
 
 }  // namespace relnav::cli

@@ -1,13 +1,25 @@
+#include <unistd.h>
+
 #include <cstdio>
+#include <cstdlib>
 #include <exception>
 #include <string>
 
 #include "cli/commands.h"
 
 int main(int argc, char** argv) {
+  // libgomp reads OMP_WAIT_POLICY as it loads, before main. Its default
+  // spinning made training ~20x slower when the other core was busy (a build,
+  // a second run), so run once more with passive waiting unless the user chose.
+  if (std::getenv("OMP_WAIT_POLICY") == nullptr) {
+    ::setenv("OMP_WAIT_POLICY", "PASSIVE", 1);
+    ::execv("/proc/self/exe", argv);  // returns only on failure: carry on as we are
+  }
   CLI::App app{"relnav: relational object search simulator and learning stack"};
   app.require_subcommand(1);
   relnav::cli::add_env2d_command(app);
+  relnav::cli::add_train_command(app);
+  relnav::cli::add_eval_command(app);
   std::string known;
   bool is_command = false;
   for (const CLI::App* c : app.get_subcommands({})) {

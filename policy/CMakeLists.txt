@@ -1,5 +1,15 @@
 # Encoders, HGT, pooling and PPO on LibTorch. The only folder that sees LibTorch.
-add_library(relnav_policy graph_batch.cpp)
+add_library(relnav_policy
+  graph_batch.cpp
+  scatter.cpp
+  resnet.cpp
+  hgt.cpp
+  pooling.cpp
+  model.cpp
+  ppo.cpp
+  train_config.cpp
+  checkpoint.cpp
+  trainer.cpp)
 target_include_directories(relnav_policy PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(relnav_policy
   PUBLIC relnav_graph relnav_sim ${TORCH_LIBRARIES}

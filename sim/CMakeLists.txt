@@ -1,6 +1,7 @@
 # Worlds, tasks, rendering, batched stepping, and the files they write.
 add_library(relnav_sim
   scene_2d.cpp
+  raster_2d.cpp
   render_2d.cpp
   env_2d.cpp
   thread_pool.cpp

@@ -1,8 +1,11 @@
 // N environments stepped together across a thread pool (EnvPool style). Env i
 // owns an RNG seeded from (seed, i) that draws its episode seeds, so every
-// observation is the same whatever the thread count.
+// observation is the same whatever the thread count. Episode seeds drawn here
+// are below 2^63: seeds from kEvalSeedBase up are left to evaluation, so that
+// held-out episodes never occur in training.
 #pragma once
 
+#include <array>
 #include <cstdint>
 #include <functional>
 #include <memory>
@@ -15,6 +18,14 @@
 namespace relnav {
 
 using EnvFactory = std::function<std::unique_ptr<Env>(int index)>;
+
+inline constexpr uint64_t kEvalSeedBase = 1ull << 63;
+
+// Where a batch stands, for checkpoints: each env's RNG and current episode.
+struct BatchedEnvState {
+  std::vector<std::array<uint64_t, 4>> rng;
+  std::vector<uint64_t> episode_seed;
+};
 
 class BatchedEnv {
  public:
@@ -32,11 +43,22 @@ class BatchedEnv {
   const std::vector<StepOutput>& step(const std::vector<int>& actions);
 
   const Observation& observation(int i) const { return envs_[static_cast<size_t>(i)]->observation(); }
+  std::vector<const Observation*> observations() const;
   Env& env(int i) { return *envs_[static_cast<size_t>(i)]; }
+  uint64_t episode_seed(int i) const { return episode_seeds_[static_cast<size_t>(i)]; }
+
+  BatchedEnvState state() const;
+  // Restores the RNGs and restarts each env's current episode from its seed
+  // (an episode in flight starts over). Throws std::invalid_argument on a size
+  // mismatch.
+  void restore(const BatchedEnvState& st);
 
  private:
+  void start_episode(size_t i);
+
   std::vector<std::unique_ptr<Env>> envs_;
   std::vector<Rng> rngs_;
+  std::vector<uint64_t> episode_seeds_;
   std::vector<StepOutput> results_;
   ThreadPool pool_;
 };

@@ -7,25 +7,87 @@
 namespace relnav {
 
 namespace {
-constexpr int kShift = 4;  // OpenCV fixed-point bits
-constexpr float kScale = 1 << kShift;
 
-int fx(float v) { return static_cast<int>(std::lround(v * kScale)); }
-cv::Scalar colour(int category) {
-  const auto c = category_colour_2d(category);
-  return {static_cast<double>(c[0]), static_cast<double>(c[1]), static_cast<double>(c[2])};
+std::array<float, 2> place(const Shape2D& s, float ux, float uy) {
+  const float c = std::cos(s.rotation), sn = std::sin(s.rotation);
+  return {s.cx + s.radius * (ux * c - uy * sn), s.cy + s.radius * (ux * sn + uy * c)};
 }
-bool is_convex(int category) { return category != kCatStar && category != kCatCross; }
+
 }  // namespace
 
+int shape_parts(const Shape2D& s, ConvexPart out[6]) {
+  thread_local std::vector<std::array<float, 2>> outline;
+  switch (s.category) {
+    case kCatRectangle: {
+      const std::array<float, 2> q[4] = {{s.box.x0, s.box.y0}, {s.box.x1, s.box.y0},
+                                         {s.box.x1, s.box.y1}, {s.box.x0, s.box.y1}};
+      out[0] = convex_part(q, 4);
+      return 1;
+    }
+    case kCatCross: {
+      // Two full-length bars overlapping in the middle square.
+      const float w = kCrossHalfWidth;
+      const std::array<float, 2> h[4] = {place(s, -1, -w), place(s, 1, -w), place(s, 1, w), place(s, -1, w)};
+      const std::array<float, 2> v[4] = {place(s, -w, -1), place(s, w, -1), place(s, w, 1), place(s, -w, 1)};
+      out[0] = convex_part(h, 4);
+      out[1] = convex_part(v, 4);
+      return 2;
+    }
+    case kCatStar: {
+      // Inner pentagon plus five tips; each tip runs 30% of its edge length on
+      // past the inner vertices so that it overlaps its neighbours (no seam).
+      dummy_polygon(s, &outline);
+      std::array<float, 2> core[5];
+      for (int i = 0; i < 5; ++i) core[i] = outline[static_cast<size_t>(2 * i + 1)];
+      out[0] = convex_part(core, 5);
+      for (int i = 0; i < 5; ++i) {
+        const auto& tip = outline[static_cast<size_t>(2 * i)];
+        const auto& l = outline[static_cast<size_t>((2 * i + 9) % 10)];
+        const auto& r = outline[static_cast<size_t>(2 * i + 1)];
+        constexpr float t = 0.3f;
+        const std::array<float, 2> tri[3] = {
+            tip,
+            {l[0] + t * (l[0] - tip[0]), l[1] + t * (l[1] - tip[1])},
+            {r[0] + t * (r[0] - tip[0]), r[1] + t * (r[1] - tip[1])}};
+        out[1 + i] = convex_part(tri, 3);
+      }
+      return 6;
+    }
+    default:
+      dummy_polygon(s, &outline);
+      out[0] = convex_part(outline.data(), static_cast<int>(outline.size()));
+      return 1;
+  }
+}
+
 void render_scene_2d(const Scene2D& scene, ImageU8* out) {
+  out->resize(scene.height, scene.width, 3);
+  fill_background(out, kBackground2D);
+  ConvexPart parts[6];
+  for (const Shape2D& s : scene.shapes) {
+    const auto rgb = category_colour_2d(s.category);
+    if (s.category == kCatCircle) {
+      fill_circle(out, s.cx, s.cy, s.radius, rgb);
+    } else {
+      fill_parts(out, parts, shape_parts(s, parts), rgb);
+    }
+  }
+}
+
+namespace {
+constexpr int kShift = 4;  // OpenCV fixed-point bits
+int fx(float v) { return static_cast<int>(std::lround(v * (1 << kShift))); }
+}  // namespace
+
+void render_scene_2d_opencv(const Scene2D& scene, ImageU8* out) {
   out->resize(scene.height, scene.width, 3);
   cv::Mat img(scene.height, scene.width, CV_8UC3, out->data.data());
   img.setTo(cv::Scalar(kBackground2D[0], kBackground2D[1], kBackground2D[2]));
   thread_local std::vector<std::array<float, 2>> outline;
   thread_local std::vector<cv::Point> pts;
   for (const Shape2D& s : scene.shapes) {
-    const cv::Scalar c = colour(s.category);
+    const auto rgb = category_colour_2d(s.category);
+    const cv::Scalar c(rgb[0], rgb[1], rgb[2]);
     if (s.category == kCatRectangle) {
       cv::rectangle(img, cv::Point(fx(s.box.x0), fx(s.box.y0)), cv::Point(fx(s.box.x1), fx(s.box.y1)),
                     c, cv::FILLED, cv::LINE_AA, kShift);
@@ -35,13 +97,9 @@ void render_scene_2d(const Scene2D& scene, ImageU8* out) {
       dummy_polygon(s, &outline);
       pts.resize(outline.size());
       for (size_t i = 0; i < outline.size(); ++i) pts[i] = {fx(outline[i][0]), fx(outline[i][1])};
-      if (is_convex(s.category)) {
-        cv::fillConvexPoly(img, pts.data(), static_cast<int>(pts.size()), c, cv::LINE_AA, kShift);
-      } else {
-        const cv::Point* poly = pts.data();
-        const int n = static_cast<int>(pts.size());
-        cv::fillPoly(img, &poly, &n, 1, c, cv::LINE_AA, kShift);
-      }
+      const cv::Point* poly = pts.data();
+      const int n = static_cast<int>(pts.size());
+      cv::fillPoly(img, &poly, &n, 1, c, cv::LINE_AA, kShift);
     }
   }
 }

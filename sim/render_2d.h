@@ -1,12 +1,20 @@
 #pragma once
 
 #include "sim/image.h"
+#include "sim/raster_2d.h"
 #include "sim/scene_2d.h"
 
 namespace relnav {
 
 // Draws the scene in its draw order (later shapes occlude earlier ones) with
-// anti-aliased edges at 1/16-pixel precision. `out` is resized, storage reused.
+// anti-aliased edges (sim/raster_2d.h). `out` is resized, its storage reused.
 void render_scene_2d(const Scene2D& scene, ImageU8* out);
+
+// The same picture drawn with OpenCV's LINE_AA primitives: the reference the
+// fast renderer is tested against, and a row in bench_env_2d.
+void render_scene_2d_opencv(const Scene2D& scene, ImageU8* out);
+
+// The convex pieces whose union is the shape; returns how many (at most 6).
+int shape_parts(const Shape2D& s, ConvexPart out[6]);
 
 }  // namespace relnav

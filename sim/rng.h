@@ -2,6 +2,8 @@
 // differ between standard libraries, which would break "same seed, same result".
 #pragma once
 
+#include <array>
+#include <cstddef>
 #include <cstdint>
 
 namespace relnav {
@@ -64,6 +66,12 @@ class Rng {
   }
 
   bool bernoulli(double p = 0.5) { return uniform() < p; }
+
+  // The full generator state, for checkpoints.
+  std::array<uint64_t, 4> state() const { return {s_[0], s_[1], s_[2], s_[3]}; }
+  void set_state(const std::array<uint64_t, 4>& st) {
+    for (int i = 0; i < 4; ++i) s_[i] = st[static_cast<size_t>(i)];
+  }
 
  private:
   static uint64_t rotl(uint64_t x, int k) { return (x << k) | (x >> (64 - k)); }

@@ -121,45 +121,59 @@ constexpr float kPi = 3.14159265358979f;
 
 Box2 centred_box(float cx, float cy, float hw, float hh) { return {cx - hw, cy - hh, cx + hw, cy + hh}; }
 
-// Unit outlines, circumradius 1 (x right, y down).
-void unit_outline(int category, std::vector<std::array<float, 2>>* out) {
-  out->clear();
-  auto regular = [out](int n, float phase) {
+// Unit outline, circumradius 1 (x right, y down).
+std::vector<std::array<float, 2>> make_unit_outline(int category) {
+  std::vector<std::array<float, 2>> out;
+  auto regular = [&out](int n, float phase) {
     for (int i = 0; i < n; ++i) {
       const float a = phase + 2.f * kPi * static_cast<float>(i) / static_cast<float>(n);
-      out->push_back({std::cos(a), std::sin(a)});
+      out.push_back({std::cos(a), std::sin(a)});
     }
   };
   switch (category) {
     case kCatTriangle: regular(3, -kPi / 2); break;
     case kCatHexagon: regular(6, 0); break;
     case kCatPentagon: regular(5, -kPi / 2); break;
-    case kCatDiamond: *out = {{0, -1}, {0.6f, 0}, {0, 1}, {-0.6f, 0}}; break;
+    case kCatDiamond: out = {{0, -1}, {0.6f, 0}, {0, 1}, {-0.6f, 0}}; break;
     case kCatStar:
       for (int i = 0; i < 10; ++i) {
         const float a = -kPi / 2 + kPi * static_cast<float>(i) / 5.f;
-        const float r = (i % 2 == 0) ? 1.f : 0.5f;
-        out->push_back({r * std::cos(a), r * std::sin(a)});
+        const float r = (i % 2 == 0) ? 1.f : kStarInnerRadius;
+        out.push_back({r * std::cos(a), r * std::sin(a)});
       }
       break;
     case kCatCross: {
-      const float w = 0.5f;
-      *out = {{-w, -1}, {w, -1}, {w, -w}, {1, -w}, {1, w}, {w, w},
-              {w, 1},   {-w, 1}, {-w, w}, {-1, w}, {-1, -w}, {-w, -w}};
+      const float w = kCrossHalfWidth;
+      out = {{-w, -1}, {w, -1}, {w, -w}, {1, -w}, {1, w}, {w, w},
+             {w, 1},   {-w, 1}, {-w, w}, {-1, w}, {-1, -w}, {-w, -w}};
       break;
     }
-    default: throw std::invalid_argument("category " + std::to_string(category) + " has no outline");
+    default: break;
   }
+  return out;
+}
+
+// Built once: the trigonometry stays out of the per-step path.
+const std::vector<std::array<float, 2>>& unit_outline(int category) {
+  static const auto* const kTables = [] {
+    auto* t = new std::vector<std::vector<std::array<float, 2>>>();
+    for (int c = 0; c < kNumCategories2D; ++c) t->push_back(make_unit_outline(c));
+    return t;
+  }();
+  if (category < kFirstDummyCategory || category >= kNumCategories2D)
+    throw std::invalid_argument("category " + std::to_string(category) + " has no outline");
+  return (*kTables)[static_cast<size_t>(category)];
 }
 
 }  // namespace
 
 void dummy_polygon(const Shape2D& s, std::vector<std::array<float, 2>>* pts) {
-  unit_outline(s.category, pts);
+  const auto& unit = unit_outline(s.category);
+  pts->resize(unit.size());
   const float c = std::cos(s.rotation), sn = std::sin(s.rotation);
-  for (auto& p : *pts) {
-    const float x = p[0] * c - p[1] * sn, y = p[0] * sn + p[1] * c;
-    p = {s.cx + s.radius * x, s.cy + s.radius * y};
+  for (size_t i = 0; i < unit.size(); ++i) {
+    const float x = unit[i][0] * c - unit[i][1] * sn, y = unit[i][0] * sn + unit[i][1] * c;
+    (*pts)[i] = {s.cx + s.radius * x, s.cy + s.radius * y};
   }
 }
 

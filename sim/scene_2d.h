@@ -29,6 +29,9 @@ inline constexpr int kNumCategories2D = 9;
 inline constexpr int kFirstDummyCategory = kCatTriangle;
 inline constexpr int kNumDummyTypes = kNumCategories2D - kFirstDummyCategory;
 inline constexpr int kMaxDistractors2D = 500;
+// Shape proportions, as fractions of the circumradius.
+inline constexpr float kCrossHalfWidth = 0.5f;
+inline constexpr float kStarInnerRadius = 0.5f;
 
 const Vocabulary& vocabulary_2d();
 std::array<uint8_t, 3> category_colour_2d(int category);  // RGB

@@ -67,3 +67,36 @@ TEST(BatchedEnv, RejectsWrongActionCount) {
 
 }  // namespace
 }  // namespace relnav
+
+namespace relnav {
+namespace {
+
+TEST(BatchedEnv, TrainingSeedsStayBelowTheEvaluationRange) {
+  BatchedEnv batch(8, factory_2d(0), 77, 2);
+  batch.reset();
+  for (int t = 0; t < 50; ++t) {
+    for (int i = 0; i < 8; ++i) ASSERT_LT(batch.episode_seed(i), kEvalSeedBase);
+    batch.step(std::vector<int>(8, 0));
+  }
+}
+
+TEST(BatchedEnv, RestoredStateReplaysTheSameEpisodes) {
+  BatchedEnv a(5, factory_2d(10), 3, 2), b(5, factory_2d(10), 999, 1);
+  a.reset();
+  a.step(std::vector<int>(5, 1));
+  b.reset();
+  b.restore(a.state());
+  for (int t = 0; t < 3; ++t) {
+    for (int i = 0; i < 5; ++i) {
+      ASSERT_EQ(a.episode_seed(i), b.episode_seed(i));
+      ASSERT_TRUE(a.observation(i).rgb == b.observation(i).rgb);
+    }
+    a.step(std::vector<int>(5, 0));
+    b.step(std::vector<int>(5, 0));
+  }
+  BatchedEnv c(4, factory_2d(0), 0, 1);
+  EXPECT_THROW(c.restore(a.state()), std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace relnav

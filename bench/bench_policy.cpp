@@ -1,0 +1,121 @@
+// Policy throughput on the 2D task with 0-75 distractors: training samples/s
+// (forward + backward + Adam step), inference samples/s, and HGT forward +
+// backward time against graph size. Uses every core (torch threads = cores).
+//   build/bench/bench_policy
+#include <benchmark/benchmark.h>
+
+#include <memory>
+#include <thread>
+
+#include "policy/checkpoint.h"
+#include "policy/hgt.h"
+#include "policy/trainer.h"
+#include "sim/env_2d.h"
+
+namespace relnav {
+namespace {
+
+const std::vector<std::string> kModels = {"rgb", "rgb_sg", "rgb_sg_td", "rgb_sg_ln", "sg", "sg_td", "sg_ln"};
+
+std::vector<Observation> observations(int n, int min_d, int max_d) {
+  Env2DConfig cfg;
+  cfg.min_distractors = min_d;
+  cfg.max_distractors = max_d;
+  Env2D env(cfg);
+  std::vector<Observation> out;
+  for (int i = 0; i < n; ++i) out.push_back(env.reset(static_cast<uint64_t>(i)));
+  return out;
+}
+
+std::vector<const Observation*> pointers(const std::vector<Observation>& obs) {
+  std::vector<const Observation*> p;
+  for (const auto& o : obs) p.push_back(&o);
+  return p;
+}
+
+PolicyModel model_named(const std::string& name) {
+  TrainConfig cfg;
+  cfg.model = name;
+  return build_model(cfg);
+}
+
+void BM_Train(benchmark::State& state) {
+  set_torch_threads(0);
+  const std::string name = kModels[static_cast<size_t>(state.range(0))];
+  const int batch = static_cast<int>(state.range(1));
+  const auto obs = observations(batch, 0, 75);
+  const auto ptrs = pointers(obs);
+  PolicyModel model = model_named(name);
+  torch::optim::Adam opt(model->parameters(), torch::optim::AdamOptions(1e-4));
+  for (auto _ : state) {
+    const PolicyOutput out = model->forward(model->make_input(ptrs));
+    const auto loss = out.logits.logsumexp(-1).mean() + out.value.pow(2).mean();
+    opt.zero_grad();
+    loss.backward();
+    opt.step();
+  }
+  state.SetLabel(name);
+  state.counters["samples/s"] =
+      benchmark::Counter(static_cast<double>(state.iterations()) * batch, benchmark::Counter::kIsRate);
+}
+
+void BM_Infer(benchmark::State& state) {
+  set_torch_threads(0);
+  const std::string name = kModels[static_cast<size_t>(state.range(0))];
+  const int batch = static_cast<int>(state.range(1));
+  const auto obs = observations(batch, 0, 75);
+  const auto ptrs = pointers(obs);
+  PolicyModel model = model_named(name);
+  model->eval();
+  torch::NoGradGuard ng;
+  for (auto _ : state) benchmark::DoNotOptimize(model->forward(model->make_input(ptrs)).logits.data_ptr());
+  state.SetLabel(name);
+  state.counters["samples/s"] =
+      benchmark::Counter(static_cast<double>(state.iterations()) * batch, benchmark::Counter::kIsRate);
+}
+
+void model_args(benchmark::internal::Benchmark* b) {
+  b->ArgNames({"model", "batch"});
+  for (int m = 0; m < static_cast<int>(kModels.size()); ++m)
+    for (int batch : {32, 128}) b->Args({m, batch});
+  b->Unit(benchmark::kMillisecond)->UseRealTime()->MinTime(2.0);
+}
+BENCHMARK(BM_Train)->Apply(model_args);
+BENCHMARK(BM_Infer)->Apply(model_args);
+
+// One graph of `nodes` nodes (room, 2 planes, 2 circles, distractors), in a
+// batch of `graphs` copies, through the 3-layer HGT of the default model.
+void BM_HGT(benchmark::State& state) {
+  set_torch_threads(0);
+  const int nodes = static_cast<int>(state.range(0)), graphs = static_cast<int>(state.range(1));
+  const auto one = observations(1, nodes - 5, nodes - 5);
+  std::vector<const Observation*> ptrs(static_cast<size_t>(graphs), &one[0]);
+  TrainConfig cfg;
+  cfg.model = "sg";
+  const ModelConfig net = build_model(cfg)->config();
+  NodeEmbedding embed(net.vocab_size, net.node_dim, kNumNodeTypes);
+  HGTEncoder gnn(net.node_dim, net.gnn_hidden, net.gnn_layers, kNumNodeTypes, 2 * kNumEdgeTypes, net.gnn_heads);
+  InputOptions io;
+  io.rgb = false;
+  const PolicyInput in = make_policy_input(ptrs, io);
+  const EdgeSet edges = add_reverse_edges(in.graphs.edge_index, in.graphs.edge_type, kNumEdgeTypes);
+  const HGTGraph g = HGTGraph::make(in.graphs.node_type, edges.edge_index, edges.edge_type, kNumNodeTypes,
+                                    2 * kNumEdgeTypes);
+  for (auto _ : state) {
+    const auto h = gnn->forward(embed(in.graphs.category, in.graphs.node_type, in.graphs.features), g);
+    h.sum().backward();
+  }
+  state.counters["edges/graph"] = static_cast<double>(one[0].graph.num_edges());
+  state.counters["graphs/s"] =
+      benchmark::Counter(static_cast<double>(state.iterations()) * graphs, benchmark::Counter::kIsRate);
+}
+BENCHMARK(BM_HGT)
+    ->ArgNames({"nodes", "graphs"})
+    ->ArgsProduct({{10, 40, 80}, {1, 32}})
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
+
+}  // namespace
+}  // namespace relnav
+
+BENCHMARK_MAIN();

@@ -1,0 +1,116 @@
+// The actor-critic of the seed report (section 3): ResNet encoders for RGB and
+// depth, an HGT over the scene graph with mean / task-driven / learned
+// pooling, a goal embedding, and small actor and critic heads.
+#pragma once
+
+#include <torch/torch.h>
+
+#include <string>
+#include <vector>
+
+#include "policy/graph_batch.h"
+#include "policy/hgt.h"
+#include "policy/pooling.h"
+#include "policy/resnet.h"
+#include "sim/env.h"
+
+namespace relnav {
+
+enum class GraphPooling { kNone, kMean, kTaskDriven, kLearned };
+
+struct ModelSpec {
+  std::string name;
+  bool rgb = false;
+  bool depth = false;
+  bool graph = false;
+  GraphPooling pooling = GraphPooling::kNone;  // kNone exactly when !graph
+};
+
+// rgb, rgb_sg, rgb_sg_td, rgb_sg_ln, sg, sg_td, sg_ln, rgbd, rgbd_sg,
+// rgbd_sg_td, rgbd_sg_ln.
+const std::vector<std::string>& model_names();
+// Returns false (leaving *out alone) for a name not in model_names().
+bool parse_model_name(const std::string& name, ModelSpec* out);
+// Throws std::invalid_argument that lists the valid names.
+ModelSpec model_spec(const std::string& name);
+
+struct ModelConfig {
+  ResNetConfig resnet;  // RGB encoder; depth uses a copy with in_channels = 1
+  int node_dim = 64;    // node input embedding
+  int gnn_hidden = 64;
+  int gnn_layers = 3;
+  int gnn_heads = 4;
+  int ln_hidden = 32;  // learned-attention scorer
+  int ln_layers = 1;
+  int ln_heads = 2;
+  int goal_dim = 16;       // per goal part (relation, target, reference)
+  int head_hidden = 128;   // actor and critic MLPs
+  float max_depth = 10.f;  // metres that map to 1; farther is clipped
+  // From the task (model_config_for fills them).
+  int vocab_size = 0;
+  int num_actions = 0;
+  int image_height = 0, image_width = 0;  // 0 = accept any size
+  bool has_depth = false;
+  void validate() const;  // throws std::invalid_argument naming the field
+};
+
+ModelConfig model_config_for(const EnvSpec& spec);
+
+struct PolicyInput {
+  torch::Tensor rgb;    // [B, 3, H, W] float 0..1, may be undefined
+  torch::Tensor depth;  // [B, 1, H, W] float 0..1, or undefined
+  GraphBatch graphs;    // num_graphs == B where the model uses graphs
+  torch::Tensor goal;   // [B, 3] int64: relation, target, reference
+};
+
+struct PolicyOutput {
+  torch::Tensor logits;        // [B, num_actions]
+  torch::Tensor value;         // [B]
+  torch::Tensor node_weights;  // [N] TD mask or learned attention; undefined otherwise
+};
+
+// Which parts of an observation to convert.
+struct InputOptions {
+  bool rgb = true;
+  bool depth = false;
+  bool graph = true;
+  float max_depth = 10.f;
+};
+
+// rgb: HWC uint8 -> CHW float / 255; depth: metres / max_depth clipped to
+// [0, 1], negative -> 0, NaN and +inf (no return) -> 1; graphs: to_tensors +
+// collate_graphs; goal: [B, 3]. Only the parts `opts` asks for are built.
+// Throws std::invalid_argument for an empty batch or images of differing sizes.
+PolicyInput make_policy_input(const std::vector<const Observation*>& obs, const InputOptions& opts);
+
+class PolicyModelImpl : public torch::nn::Module {
+ public:
+  // Throws std::invalid_argument for an unknown name (listing the valid
+  // ones), a depth model on a task without depth, or a bad config.
+  PolicyModelImpl(const std::string& name, const ModelConfig& cfg);
+  PolicyOutput forward(const PolicyInput& in);
+
+  const ModelSpec& spec() const { return spec_; }
+  const ModelConfig& config() const { return cfg_; }
+  InputOptions input_options() const;
+  PolicyInput make_input(const std::vector<const Observation*>& obs) const {
+    return make_policy_input(obs, input_options());
+  }
+  int64_t feature_dim() const { return feature_dim_; }
+
+ private:
+  torch::Tensor encode_goal(const torch::Tensor& goal);
+
+  ModelSpec spec_;
+  ModelConfig cfg_;
+  int64_t feature_dim_ = 0;
+  ResNetEncoder rgb_enc_{nullptr}, depth_enc_{nullptr};
+  NodeEmbedding node_embed_{nullptr};
+  HGTEncoder gnn_{nullptr};
+  LearnedAttentionPool ln_pool_{nullptr};
+  torch::nn::Embedding goal_relation_{nullptr}, goal_target_{nullptr}, goal_reference_{nullptr};
+  torch::nn::Sequential actor_{nullptr}, critic_{nullptr};
+};
+TORCH_MODULE(PolicyModel);
+
+}  // namespace relnav

@@ -1,0 +1,56 @@
+// Small ResNet image encoder: strided 3x3 stem + max-pool, stages of basic
+// residual blocks (each stage starts with stride 2 and a 1x1 projection),
+// global average pool, linear, ReLU.
+#pragma once
+
+#include <torch/torch.h>
+
+#include <cstdint>
+#include <vector>
+
+namespace relnav {
+
+struct ResNetConfig {
+  int in_channels = 3;
+  // 48/96/192 with two blocks a stage costs ~65 M multiply-adds at 128x128,
+  // inside the 50-100 M budget (see resnet_flops).
+  std::vector<int> widths = {48, 96, 192};
+  int blocks_per_stage = 2;
+  int out_dim = 128;
+  // Throws std::invalid_argument naming the bad field.
+  void validate() const;
+};
+
+// Multiply-adds of one forward pass on an h x w image: convolutions, the 1x1
+// projections and the final linear. Norms, ReLUs, pools and adds are left out
+// (they are O(activations), not O(weights x activations)).
+int64_t resnet_flops(const ResNetConfig& cfg, int h, int w);
+
+class BasicBlockImpl : public torch::nn::Module {
+ public:
+  BasicBlockImpl(int in_channels, int out_channels, int stride);
+  torch::Tensor forward(const torch::Tensor& x);
+
+ private:
+  torch::nn::Conv2d conv1_{nullptr}, conv2_{nullptr}, proj_{nullptr};
+  torch::nn::GroupNorm norm1_{nullptr}, norm2_{nullptr}, proj_norm_{nullptr};
+};
+TORCH_MODULE(BasicBlock);
+
+class ResNetEncoderImpl : public torch::nn::Module {
+ public:
+  explicit ResNetEncoderImpl(const ResNetConfig& cfg = {});
+  // x: [B, in_channels, H, W] float in [0, 1] -> [B, out_dim].
+  torch::Tensor forward(const torch::Tensor& x);
+  const ResNetConfig& config() const { return cfg_; }
+
+ private:
+  ResNetConfig cfg_;
+  torch::nn::Conv2d stem_{nullptr};
+  torch::nn::GroupNorm stem_norm_{nullptr};
+  torch::nn::Sequential stages_{nullptr};
+  torch::nn::Linear fc_{nullptr};
+};
+TORCH_MODULE(ResNetEncoder);
+
+}  // namespace relnav

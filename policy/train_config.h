@@ -1,0 +1,52 @@
+// Everything needed to rerun a training run. One flat table of keys serves the
+// config file (JSON object), key=value overrides on the command line, and the
+// config.json written next to the run.
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "policy/model.h"
+#include "policy/ppo.h"
+#include "sim/scene_2d.h"
+
+namespace relnav {
+
+struct TrainConfig {
+  std::string task = "2d";
+  std::string model = "rgb_sg_td";
+  Env2DConfig env2d;
+  std::string distractors = "0:0";  // kept as given, parsed into env2d
+  std::string dummy_types = "1";
+  int64_t steps = 50000;            // environment steps in all
+  uint64_t seed = 1;
+  int num_envs = 16;
+  int num_steps = 4;                // rollout length per env and update
+  int update_epochs = 4;
+  int num_minibatches = 4;
+  double lr = 1e-3;
+  bool anneal_lr = true;
+  PpoHyper ppo;
+  int threads = 0;                  // 0 = all cores
+  int sr_window = 500;              // episodes in the success-rate window
+  int64_t snapshot_every = 0;       // env steps between kept checkpoints; 0 = none
+  ModelConfig net;                  // sizes; task fields are filled from the env
+
+  int64_t batch_size() const { return static_cast<int64_t>(num_envs) * num_steps; }
+  // Throws std::invalid_argument naming the key at fault.
+  void validate() const;
+};
+
+// Sets one key from its text form; throws std::invalid_argument for an unknown
+// key or a value that does not parse.
+void set_config_value(TrainConfig* cfg, const std::string& key, const std::string& value);
+// "key=value"
+void apply_override(TrainConfig* cfg, const std::string& assignment);
+void apply_json(TrainConfig* cfg, const nlohmann::json& j);
+nlohmann::json config_to_json(const TrainConfig& cfg);
+std::vector<std::string> config_keys();
+
+}  // namespace relnav

@@ -1,0 +1,167 @@
+#include "policy/trainer.h"
+
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <filesystem>
+#include <fstream>
+
+#include "sim/batched_env.h"
+#include "sim/env_2d.h"
+#include "sim/file_io.h"
+
+namespace relnav {
+namespace {
+
+namespace fs = std::filesystem;
+
+class TrainerTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = fs::temp_directory_path() /
+           ("relnav-trainer-" + std::to_string(::getpid()) + "-" +
+            ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    fs::remove_all(dir_);
+    fs::create_directories(dir_);
+    torch::manual_seed(0);
+  }
+  void TearDown() override { fs::remove_all(dir_); }
+  fs::path dir_;
+};
+
+TEST(TrainConfig, KeysParseAndRoundTripThroughJson) {
+  TrainConfig c;
+  apply_override(&c, "model=sg_ln");
+  apply_override(&c, "distractors=3:9");
+  apply_override(&c, "lr=0.005");
+  apply_override(&c, "anneal_lr=false");
+  apply_override(&c, "cnn_widths=8,16");
+  EXPECT_EQ(c.env2d.min_distractors, 3);
+  EXPECT_EQ(c.env2d.max_distractors, 9);
+  EXPECT_DOUBLE_EQ(c.lr, 0.005);
+  EXPECT_FALSE(c.anneal_lr);
+  EXPECT_EQ(c.net.resnet.widths, (std::vector<int>{8, 16}));
+  TrainConfig d;
+  apply_json(&d, nlohmann::json::parse(config_to_json(c).dump()));
+  EXPECT_EQ(config_to_json(d), config_to_json(c));
+}
+
+TEST(TrainConfig, BadKeysAndValuesAreRefusedByName) {
+  TrainConfig c;
+  try {
+    apply_override(&c, "learning_rate=1");
+    FAIL();
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("unknown config key 'learning_rate'"), std::string::npos);
+  }
+  EXPECT_THROW(apply_override(&c, "lr=fast"), std::invalid_argument);
+  EXPECT_THROW(apply_override(&c, "steps=1.5"), std::invalid_argument);
+  EXPECT_THROW(apply_override(&c, "anneal_lr=maybe"), std::invalid_argument);
+  EXPECT_THROW(apply_override(&c, "distractors=9:1"), std::invalid_argument);
+  EXPECT_THROW(apply_override(&c, "noequals"), std::invalid_argument);
+  c.model = "cnn";
+  EXPECT_THROW(c.validate(), std::invalid_argument);
+  TrainConfig big_minibatches;
+  big_minibatches.num_minibatches = 1000;
+  EXPECT_THROW(big_minibatches.validate(), std::invalid_argument);
+  TrainConfig no_task;
+  no_task.task = "4d";
+  EXPECT_THROW(no_task.validate(), std::invalid_argument);
+}
+
+TEST_F(TrainerTest, CheckpointRoundTripIsBitwise) {
+  TrainConfig cfg;
+  cfg.model = "rgb_sg_ln";
+  cfg.net.resnet.widths = {8, 16};
+  cfg.net.resnet.blocks_per_stage = 1;
+  PolicyModel m = build_model(cfg);
+  torch::optim::Adam opt(m->parameters(), torch::optim::AdamOptions(1e-3));
+  // One step so that the optimiser has state worth saving.
+  Env2D env(cfg.env2d);
+  const Observation obs = env.reset(3);
+  const PolicyInput in = m->make_input({&obs});
+  m->forward(in).logits.sum().backward();
+  opt.step();
+  CheckpointMeta meta;
+  meta.config = cfg;
+  meta.counters.env_steps = 1234;
+  save_checkpoint(dir_ / "ck.pt", m, &opt, torch::ones({3}), meta);
+
+  LoadedCheckpoint ck = load_checkpoint(dir_ / "ck.pt");
+  EXPECT_EQ(ck.meta.counters.env_steps, 1234);
+  EXPECT_EQ(config_to_json(ck.meta.config), config_to_json(cfg));
+  const auto a = m->named_parameters(), b = ck.model->named_parameters();
+  ASSERT_EQ(a.size(), b.size());
+  for (const auto& p : a) EXPECT_TRUE(torch::equal(p.value(), b[p.key()])) << p.key();
+  m->eval();
+  ck.model->eval();
+  EXPECT_TRUE(torch::equal(m->forward(in).logits, ck.model->forward(in).logits));
+  torch::optim::Adam opt2(ck.model->parameters(), torch::optim::AdamOptions(1e-3));
+  load_optimizer_state(dir_ / "ck.pt", &opt2);
+  EXPECT_TRUE(torch::equal(ck.generator_state, torch::ones({3})));
+  // No temporaries left beside the checkpoint.
+  EXPECT_EQ(std::distance(fs::directory_iterator(dir_), fs::directory_iterator()), 1);
+}
+
+TEST_F(TrainerTest, MissingCorruptAndMismatchedCheckpointsAreClearErrors) {
+  auto message = [&](const fs::path& p) {
+    try {
+      load_checkpoint(p);
+    } catch (const std::runtime_error& e) {
+      return std::string(e.what());
+    }
+    return std::string("no error");
+  };
+  EXPECT_NE(message(dir_ / "none.pt").find("no such file"), std::string::npos);
+  write_file_atomic(dir_ / "junk.pt", std::string("this is not a checkpoint"));
+  EXPECT_NE(message(dir_ / "junk.pt").find("corrupt"), std::string::npos);
+
+  TrainConfig cfg;
+  cfg.model = "sg";
+  PolicyModel m = build_model(cfg);
+  CheckpointMeta meta;
+  meta.config = cfg;
+  meta.config.model = "sg_ln";  // claims a model whose weights it does not hold
+  save_checkpoint(dir_ / "mismatch.pt", m, nullptr, torch::Tensor(), meta);
+  const std::string mm = message(dir_ / "mismatch.pt");
+  EXPECT_NE(mm.find("do not match model 'sg_ln'"), std::string::npos) << mm;
+  EXPECT_EQ(mm.find('\n'), std::string::npos) << "one line: " << mm;
+
+  // Truncated file.
+  save_checkpoint(dir_ / "good.pt", m, nullptr, torch::Tensor(), CheckpointMeta{cfg, {}, {}});
+  const std::string bytes = read_file(dir_ / "good.pt");
+  write_file_atomic(dir_ / "cut.pt", bytes.substr(0, bytes.size() / 2));
+  EXPECT_NE(message(dir_ / "cut.pt").find("cut.pt"), std::string::npos);
+}
+
+TEST(Evaluate, UsesSeedsTrainingNeverDraws) {
+  EXPECT_GE(eval_episode_seed(0, 0), kEvalSeedBase);
+  EXPECT_GT(eval_episode_seed(1, 0), eval_episode_seed(0, 999999));
+  EXPECT_THROW(eval_episode_seed(1ull << 31, 0), std::invalid_argument);
+}
+
+// The CI training run: the graph model with task-driven pooling must lift SR
+// well above chance on the no-distractor task within about a minute.
+TEST_F(TrainerTest, TinyTrainingRunLearnsTheTask) {
+  TrainConfig cfg;
+  cfg.model = "sg_td";
+  cfg.steps = 24000;
+  cfg.seed = 3;
+  cfg.threads = 1;  // ctest runs tests side by side; OpenMP spinning would crawl
+  TrainOptions opts;
+  opts.out_dir = dir_;
+  opts.progress = false;
+  const TrainResult r = train(cfg, opts);
+  EXPECT_EQ(r.counters.env_steps, 24000);
+  LoadedCheckpoint ck = load_checkpoint(dir_ / "checkpoint.pt");
+  const EvalResult e = evaluate(ck.model, ck.meta.config, 1000, 0);
+  EXPECT_GT(e.success_rate, 0.9) << "training-window SR " << r.window_success_rate;
+  std::ifstream metrics(dir_ / "metrics.csv");
+  std::string header;
+  std::getline(metrics, header);
+  EXPECT_EQ(header.rfind("update,env_steps,episodes,success_rate", 0), 0u);
+  EXPECT_TRUE(fs::exists(dir_ / "config.json"));
+}
+
+}  // namespace
+}  // namespace relnav
