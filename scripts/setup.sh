@@ -4,10 +4,13 @@
 set -euo pipefail
 cd "$(dirname "${BASH_SOURCE[0]}")/.."
 
+# libopenblas0-openmp: LibTorch's BLAS calls otherwise land in the reference
+# libblas (measured: 6x slower training); the OpenMP build shares LibTorch's
+# OpenMP runtime.
 packages=(
   build-essential cmake pkg-config
   libgtest-dev libgmock-dev libbenchmark-dev
-  libtorch-dev libopencv-dev libcli11-dev nlohmann-json3-dev
+  libtorch-dev libopenblas0-openmp libopencv-dev libcli11-dev nlohmann-json3-dev
   libgraphviz-dev graphviz fonts-dejavu-core
   libbullet-dev libosmesa6-dev libeigen3-dev libassimp-dev
 )
