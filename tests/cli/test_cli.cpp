@@ -5,6 +5,7 @@
 
 #include <filesystem>
 #include <nlohmann/json.hpp>
+#include <algorithm>
 #include <string>
 
 #include "sim/file_io.h"
@@ -96,6 +97,36 @@ TEST_F(Cli, UnwritableOutputIsOneLineError) {
   expect_one_line_error(run("env2d --out " + (dir_ / "plainfile" / "sub").string()), "plainfile");
   expect_one_line_error(run("env2d --out " + (dir_ / "plainfile").string()), "not a directory");
   EXPECT_EQ(read_file(dir_ / "plainfile"), "x");
+}
+
+TEST_F(Cli, TrainAndEvalRefuseBadInputInOneLine) {
+  const std::string out = (dir_ / "run").string();
+  expect_one_line_error(run("train --model cnn --steps 10 --out " + out), "unknown model");
+  expect_one_line_error(run("train --steps 10 --out " + out + " learning_rate=1"),
+                        "unknown config key 'learning_rate'");
+  expect_one_line_error(run("train --steps 10 --out " + out + " lr=fast"), "'fast' is not a number");
+  expect_one_line_error(run("train --distractors 5:1 --steps 10 --out " + out), "MIN > MAX");
+  expect_one_line_error(run("train --task 4d --steps 10 --out " + out), "unknown task '4d'");
+  write_file_atomic(dir_ / "bad.json", std::string("{not json"));
+  expect_one_line_error(run("train --config " + (dir_ / "bad.json").string() + " --out " + out), "not valid JSON");
+  EXPECT_FALSE(fs::exists(out));
+  expect_one_line_error(run("eval --checkpoint " + (dir_ / "none.pt").string()), "no such file");
+  write_file_atomic(dir_ / "junk.pt", std::string("junk"));
+  expect_one_line_error(run("eval --checkpoint " + (dir_ / "junk.pt").string()), "corrupt");
+}
+
+TEST_F(Cli, TrainThenEvalPrintsJson) {
+  const fs::path out = dir_ / "run";
+  const Result t = run("train --model sg_td --steps 128 --seed 2 --out " + out.string() + " num_envs=8 threads=1");
+  ASSERT_EQ(t.code, 0) << t.err;
+  for (const char* f : {"config.json", "metrics.csv", "checkpoint.pt"}) EXPECT_TRUE(fs::exists(out / f)) << f;
+  const Result e = run("eval --checkpoint " + (out / "checkpoint.pt").string() + " --episodes 50 --seed 4");
+  ASSERT_EQ(e.code, 0) << e.err;
+  const auto j = nlohmann::json::parse(e.out);
+  EXPECT_EQ(j["episodes"], 50);
+  EXPECT_GE(j["success_rate"].get<double>(), 0.0);
+  EXPECT_LE(j["success_rate"].get<double>(), 1.0);
+  EXPECT_EQ(j["model"], "sg_td");
 }
 
 TEST_F(Cli, HelpExitsZero) {
