@@ -39,39 +39,48 @@ PolicyModel model_named(const std::string& name) {
   return build_model(cfg);
 }
 
+// The model named by range(0) and a batch of range(1) observations.
+struct ModelCase {
+  explicit ModelCase(const benchmark::State& state)
+      : name(kModels[static_cast<size_t>(state.range(0))]),
+        batch(static_cast<int>(state.range(1))),
+        obs(observations(batch, 0, 75)),
+        ptrs(pointers(obs)),
+        model(model_named(name)) {
+    set_torch_threads(0);
+  }
+  void report(benchmark::State& state) const {
+    state.SetLabel(name);
+    state.counters["samples/s"] =
+        benchmark::Counter(static_cast<double>(state.iterations()) * batch, benchmark::Counter::kIsRate);
+  }
+  std::string name;
+  int batch;
+  std::vector<Observation> obs;
+  std::vector<const Observation*> ptrs;
+  PolicyModel model;
+};
+
 void BM_Train(benchmark::State& state) {
-  set_torch_threads(0);
-  const std::string name = kModels[static_cast<size_t>(state.range(0))];
-  const int batch = static_cast<int>(state.range(1));
-  const auto obs = observations(batch, 0, 75);
-  const auto ptrs = pointers(obs);
-  PolicyModel model = model_named(name);
+  ModelCase c(state);
+  PolicyModel& model = c.model;
   torch::optim::Adam opt(model->parameters(), torch::optim::AdamOptions(1e-4));
   for (auto _ : state) {
-    const PolicyOutput out = model->forward(model->make_input(ptrs));
+    const PolicyOutput out = model->forward(model->make_input(c.ptrs));
     const auto loss = out.logits.logsumexp(-1).mean() + out.value.pow(2).mean();
     opt.zero_grad();
     loss.backward();
     opt.step();
   }
-  state.SetLabel(name);
-  state.counters["samples/s"] =
-      benchmark::Counter(static_cast<double>(state.iterations()) * batch, benchmark::Counter::kIsRate);
+  c.report(state);
 }
 
 void BM_Infer(benchmark::State& state) {
-  set_torch_threads(0);
-  const std::string name = kModels[static_cast<size_t>(state.range(0))];
-  const int batch = static_cast<int>(state.range(1));
-  const auto obs = observations(batch, 0, 75);
-  const auto ptrs = pointers(obs);
-  PolicyModel model = model_named(name);
-  model->eval();
+  ModelCase c(state);
+  c.model->eval();
   torch::NoGradGuard ng;
-  for (auto _ : state) benchmark::DoNotOptimize(model->forward(model->make_input(ptrs)).logits.data_ptr());
-  state.SetLabel(name);
-  state.counters["samples/s"] =
-      benchmark::Counter(static_cast<double>(state.iterations()) * batch, benchmark::Counter::kIsRate);
+  for (auto _ : state) benchmark::DoNotOptimize(c.model->forward(c.model->make_input(c.ptrs)).logits.data_ptr());
+  c.report(state);
 }
 
 void model_args(benchmark::internal::Benchmark* b) {
