@@ -6,15 +6,6 @@
 
 namespace relnav {
 
-namespace {
-
-std::array<float, 2> place(const Shape2D& s, float ux, float uy) {
-  const float c = std::cos(s.rotation), sn = std::sin(s.rotation);
-  return {s.cx + s.radius * (ux * c - uy * sn), s.cy + s.radius * (ux * sn + uy * c)};
-}
-
-}  // namespace
-
 int shape_parts(const Shape2D& s, ConvexPart out[6]) {
   thread_local std::vector<std::array<float, 2>> outline;
   switch (s.category) {
@@ -27,10 +18,12 @@ int shape_parts(const Shape2D& s, ConvexPart out[6]) {
     case kCatCross: {
       // Two full-length bars overlapping in the middle square.
       const float w = kCrossHalfWidth;
-      const std::array<float, 2> h[4] = {place(s, -1, -w), place(s, 1, -w), place(s, 1, w), place(s, -1, w)};
-      const std::array<float, 2> v[4] = {place(s, -w, -1), place(s, w, -1), place(s, w, 1), place(s, -w, 1)};
-      out[0] = convex_part(h, 4);
-      out[1] = convex_part(v, 4);
+      const std::array<float, 2> unit[8] = {{-1, -w}, {1, -w}, {1, w}, {-1, w},   // horizontal bar
+                                            {-w, -1}, {w, -1}, {w, 1}, {-w, 1}};  // vertical bar
+      std::array<float, 2> bars[8];
+      place_unit_points(s, unit, 8, bars);
+      out[0] = convex_part(bars, 4);
+      out[1] = convex_part(bars + 4, 4);
       return 2;
     }
     case kCatStar: {

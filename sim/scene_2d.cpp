@@ -167,14 +167,18 @@ const std::vector<std::array<float, 2>>& unit_outline(int category) {
 
 }  // namespace
 
+void place_unit_points(const Shape2D& s, const std::array<float, 2>* unit, size_t n, std::array<float, 2>* out) {
+  const float c = std::cos(s.rotation), sn = std::sin(s.rotation);
+  for (size_t i = 0; i < n; ++i) {
+    const float x = unit[i][0] * c - unit[i][1] * sn, y = unit[i][0] * sn + unit[i][1] * c;
+    out[i] = {s.cx + s.radius * x, s.cy + s.radius * y};
+  }
+}
+
 void dummy_polygon(const Shape2D& s, std::vector<std::array<float, 2>>* pts) {
   const auto& unit = unit_outline(s.category);
   pts->resize(unit.size());
-  const float c = std::cos(s.rotation), sn = std::sin(s.rotation);
-  for (size_t i = 0; i < unit.size(); ++i) {
-    const float x = unit[i][0] * c - unit[i][1] * sn, y = unit[i][0] * sn + unit[i][1] * c;
-    (*pts)[i] = {s.cx + s.radius * x, s.cy + s.radius * y};
-  }
+  place_unit_points(s, unit.data(), unit.size(), pts->data());
 }
 
 // Jitter ranges (fractions of the image width W, height H, or S = min(W, H)):

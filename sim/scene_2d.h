@@ -83,5 +83,7 @@ void build_graph_2d(const Scene2D& scene, SceneGraph* out);
 
 // Polygon outline of a dummy shape in pixels.
 void dummy_polygon(const Shape2D& s, std::vector<std::array<float, 2>>* pts);
+// Unit-circumradius points (x right, y down) rotated, scaled and moved onto `s`.
+void place_unit_points(const Shape2D& s, const std::array<float, 2>* unit, size_t n, std::array<float, 2>* out);
 
 }  // namespace relnav
