@@ -10,7 +10,6 @@
 #include <fstream>
 #include <memory>
 #include <stdexcept>
-#include <thread>
 
 #include "sim/batched_env.h"
 #include "sim/env_2d.h"
@@ -22,8 +21,7 @@ namespace relnav {
 namespace fs = std::filesystem;
 
 void set_torch_threads(int n) {
-  const int cores = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
-  torch::set_num_threads(n > 0 ? n : cores);
+  torch::set_num_threads(n > 0 ? n : num_cores());
 }
 
 uint64_t eval_episode_seed(uint64_t seed, int64_t k) {
@@ -84,7 +82,7 @@ TrainResult train(const TrainConfig& cfg, const TrainOptions& opts) {
   torch::optim::Adam opt(model->parameters(), torch::optim::AdamOptions(cfg.lr).eps(1e-5));
 
   const int N = cfg.num_envs, T = cfg.num_steps;
-  const int env_threads = std::min(N, static_cast<int>(std::max(1u, std::thread::hardware_concurrency())));
+  const int env_threads = std::min(N, num_cores());
   BatchedEnv envs(N, [&](int) { return make_env(cfg); }, derive_seed(cfg.seed, 1), env_threads);
   envs.reset();
 
@@ -240,7 +238,7 @@ EvalResult evaluate(PolicyModel& model, const TrainConfig& cfg, int64_t episodes
   const int n = static_cast<int>(std::min<int64_t>(64, episodes));
   std::vector<std::unique_ptr<Env>> envs;
   for (int i = 0; i < n; ++i) envs.push_back(make_env(cfg));
-  ThreadPool pool(std::min(n, static_cast<int>(std::max(1u, std::thread::hardware_concurrency()))));
+  ThreadPool pool(std::min(n, num_cores()));
   int64_t wins = 0;
   std::vector<const Observation*> obs(static_cast<size_t>(n));
   for (int64_t start = 0; start < episodes; start += n) {

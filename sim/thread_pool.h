@@ -13,6 +13,9 @@
 
 namespace relnav {
 
+// Hardware threads, at least 1.
+int num_cores();
+
 class ThreadPool {
  public:
   explicit ThreadPool(int num_threads);  // 0 = hardware concurrency
