@@ -9,6 +9,7 @@
 #include <string>
 
 #include "sim/file_io.h"
+#include "tests/temp_dir_test.h"
 
 namespace relnav {
 namespace {
@@ -20,16 +21,8 @@ struct Result {
   std::string out, err;
 };
 
-class Cli : public ::testing::Test {
+class Cli : public TempDirTest {
  protected:
-  void SetUp() override {
-    dir_ = fs::temp_directory_path() /
-           ("relnav-cli-" + std::to_string(::getpid()) + "-" +
-            ::testing::UnitTest::GetInstance()->current_test_info()->name());
-    fs::remove_all(dir_);
-    fs::create_directories(dir_);
-  }
-  void TearDown() override { fs::remove_all(dir_); }
 
   Result run(const std::string& args) {
     const std::string cmd = std::string(RELNAV_BIN) + " " + args + " >" + (dir_ / "stdout").string() +
@@ -49,7 +42,6 @@ class Cli : public ::testing::Test {
     EXPECT_NE(r.err.find(needle), std::string::npos) << r.err;
   }
 
-  fs::path dir_;
 };
 
 TEST_F(Cli, Env2DWritesEveryFileOfEveryEpisode) {

@@ -9,24 +9,19 @@
 #include "sim/batched_env.h"
 #include "sim/env_2d.h"
 #include "sim/file_io.h"
+#include "tests/temp_dir_test.h"
 
 namespace relnav {
 namespace {
 
 namespace fs = std::filesystem;
 
-class TrainerTest : public ::testing::Test {
+class TrainerTest : public TempDirTest {
  protected:
   void SetUp() override {
-    dir_ = fs::temp_directory_path() /
-           ("relnav-trainer-" + std::to_string(::getpid()) + "-" +
-            ::testing::UnitTest::GetInstance()->current_test_info()->name());
-    fs::remove_all(dir_);
-    fs::create_directories(dir_);
+    TempDirTest::SetUp();
     torch::manual_seed(0);
   }
-  void TearDown() override { fs::remove_all(dir_); }
-  fs::path dir_;
 };
 
 TEST(TrainConfig, KeysParseAndRoundTripThroughJson) {

@@ -1,4 +1,5 @@
 #include "sim/file_io.h"
+#include "tests/temp_dir_test.h"
 
 #include <gtest/gtest.h>
 
@@ -9,18 +10,11 @@ namespace {
 
 namespace fs = std::filesystem;
 
-class FileIo : public ::testing::Test {
+class FileIo : public TempDirTest {
  protected:
-  void SetUp() override {
-    dir_ = fs::temp_directory_path() / ("relnav-fileio-" + std::to_string(::getpid()));
-    fs::remove_all(dir_);
-    fs::create_directories(dir_);
-  }
-  void TearDown() override { fs::remove_all(dir_); }
   size_t entries() const {
     return static_cast<size_t>(std::distance(fs::directory_iterator(dir_), fs::directory_iterator()));
   }
-  fs::path dir_;
 };
 
 TEST_F(FileIo, AtomicWriteReplacesAndLeavesNoTemporary) {
