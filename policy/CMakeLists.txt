@@ -9,7 +9,8 @@ add_library(relnav_policy
   ppo.cpp
   train_config.cpp
   checkpoint.cpp
-  trainer.cpp)
+  trainer.cpp
+  torch_runtime.cpp)
 target_include_directories(relnav_policy PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(relnav_policy
   PUBLIC relnav_graph relnav_sim ${TORCH_LIBRARIES}

@@ -36,6 +36,7 @@ void ResNetConfig::validate() const {
   for (int w : widths)
     if (w < 1) fail("widths must be >= 1");
   if (blocks_per_stage < 1) fail("blocks_per_stage must be >= 1");
+  if (pool_grid < 1) fail("pool_grid must be >= 1");
   if (out_dim < 1) fail("out_dim must be >= 1");
 }
 
@@ -59,7 +60,7 @@ int64_t resnet_flops(const ResNetConfig& cfg, int h, int w) {
     macs += static_cast<int64_t>(cfg.blocks_per_stage - 1) * 2 * conv_macs(h, w, width, width, 3);
     c = width;
   }
-  return macs + static_cast<int64_t>(c) * cfg.out_dim;
+  return macs + static_cast<int64_t>(c) * cfg.pool_grid * cfg.pool_grid * cfg.out_dim;
 }
 
 BasicBlockImpl::BasicBlockImpl(int in_channels, int out_channels, int stride) {
@@ -96,7 +97,7 @@ ResNetEncoderImpl::ResNetEncoderImpl(const ResNetConfig& cfg) : cfg_(cfg) {
     }
   }
   stages_ = register_module("stages", stages_);
-  fc_ = register_module("fc", torch::nn::Linear(c, cfg_.out_dim));
+  fc_ = register_module("fc", torch::nn::Linear(c * cfg_.pool_grid * cfg_.pool_grid, cfg_.out_dim));
 }
 
 torch::Tensor ResNetEncoderImpl::forward(const torch::Tensor& x) {
@@ -108,7 +109,7 @@ torch::Tensor ResNetEncoderImpl::forward(const torch::Tensor& x) {
   torch::Tensor y = torch::relu(stem_norm_(stem_(x)));
   y = torch::max_pool2d(y, /*kernel_size=*/3, /*stride=*/2, /*padding=*/1);
   y = stages_->forward(y);
-  y = y.mean({2, 3});  // global average pool
+  y = torch::adaptive_avg_pool2d(y, {cfg_.pool_grid, cfg_.pool_grid}).flatten(1);
   return torch::relu(fc_(y));
 }
 

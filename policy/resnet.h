@@ -1,6 +1,8 @@
 // Small ResNet image encoder: strided 3x3 stem + max-pool, stages of basic
 // residual blocks (each stage starts with stride 2 and a 1x1 projection),
-// global average pool, linear, ReLU.
+// average pool onto a fixed grid, flatten, linear, ReLU. The grid keeps
+// *where* things are: a global average would make "circle on the left" and
+// "circle on the right" the same feature, and the task is exactly that choice.
 #pragma once
 
 #include <torch/torch.h>
@@ -12,10 +14,12 @@ namespace relnav {
 
 struct ResNetConfig {
   int in_channels = 3;
-  // 48/96/192 with two blocks a stage costs ~65 M multiply-adds at 128x128,
-  // inside the 50-100 M budget (see resnet_flops).
-  std::vector<int> widths = {48, 96, 192};
+  // 32/64/128 with two blocks a stage costs 30 M multiply-adds (61 MFLOPs) at
+  // 128x128, inside the 50-100 MFLOP budget (see resnet_flops). Twice the
+  // widths (122 MFLOPs) trained about 2x slower on 2 cores; the task does not need them.
+  std::vector<int> widths = {32, 64, 128};
   int blocks_per_stage = 2;
+  int pool_grid = 4;  // final map average-pooled to pool_grid x pool_grid; 1 = global
   int out_dim = 128;
   // Throws std::invalid_argument naming the bad field.
   void validate() const;

@@ -121,10 +121,12 @@ const std::vector<Field>& fields() {
       scalar("threads", RELNAV_MEMBER(threads)),
       scalar("sr_window", RELNAV_MEMBER(sr_window)),
       scalar("snapshot_every", RELNAV_MEMBER(snapshot_every)),
+      scalar("checkpoint_every", RELNAV_MEMBER(checkpoint_every)),
       {"cnn_widths",
        [](TrainConfig& c, const std::string& k, const std::string& v) { c.net.resnet.widths = to_int_list(k, v); },
        [](const TrainConfig& c) { return json(list_text(c.net.resnet.widths)); }},
       scalar("cnn_blocks", RELNAV_MEMBER(net.resnet.blocks_per_stage)),
+      scalar("cnn_pool_grid", RELNAV_MEMBER(net.resnet.pool_grid)),
       scalar("cnn_out", RELNAV_MEMBER(net.resnet.out_dim)),
       scalar("node_dim", RELNAV_MEMBER(net.node_dim)),
       scalar("gnn_hidden", RELNAV_MEMBER(net.gnn_hidden)),
@@ -197,6 +199,7 @@ void TrainConfig::validate() const {
   if (threads < 0) fail("config key 'threads' must be >= 0");
   if (sr_window < 1) fail("config key 'sr_window' must be at least 1");
   if (snapshot_every < 0) fail("config key 'snapshot_every' must be >= 0");
+  if (checkpoint_every < 0) fail("config key 'checkpoint_every' must be >= 0");
   net.resnet.validate();
 }
 

@@ -23,16 +23,20 @@ struct TrainConfig {
   std::string dummy_types = "1";
   int64_t steps = 50000;            // environment steps in all
   uint64_t seed = 1;
-  int num_envs = 16;
-  int num_steps = 4;                // rollout length per env and update
+  // 32 x 2 = 64 samples an update in minibatches of 32: for the one-step 2D
+  // task this learned as fast per env step as 16 x 4 in minibatches of 16 and
+  // ran 1.4x faster (rgb_sg_td, 0:75 distractors: SR 0.998 after 4k steps, 79 s).
+  int num_envs = 32;
+  int num_steps = 2;                // rollout length per env and update
   int update_epochs = 4;
-  int num_minibatches = 4;
+  int num_minibatches = 2;
   double lr = 1e-3;
   bool anneal_lr = true;
   PpoHyper ppo;
   int threads = 0;                  // 0 = all cores
   int sr_window = 500;              // episodes in the success-rate window
   int64_t snapshot_every = 0;       // env steps between kept checkpoints; 0 = none
+  int64_t checkpoint_every = 5000;  // env steps between rewrites of checkpoint.pt (resume points); 0 = end only
   ModelConfig net;                  // sizes; task fields are filled from the env
 
   int64_t batch_size() const { return static_cast<int64_t>(num_envs) * num_steps; }

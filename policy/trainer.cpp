@@ -15,14 +15,11 @@
 #include "sim/env_2d.h"
 #include "sim/file_io.h"
 #include "sim/thread_pool.h"
+#include "policy/torch_runtime.h"
 
 namespace relnav {
 
 namespace fs = std::filesystem;
-
-void set_torch_threads(int n) {
-  torch::set_num_threads(n > 0 ? n : num_cores());
-}
 
 uint64_t eval_episode_seed(uint64_t seed, int64_t k) {
   if (seed >= (1ull << 31)) throw std::invalid_argument("evaluation seed must be below 2^31");
@@ -68,32 +65,102 @@ void set_lr(torch::optim::Adam& opt, double lr) {
   for (auto& g : opt.param_groups()) static_cast<torch::optim::AdamOptions&>(g.options()).lr(lr);
 }
 
+// A resumed run must be the same run: every key but the thread count agrees.
+bool same_run_config(const TrainConfig& a, const TrainConfig& b) {
+  nlohmann::json ja = config_to_json(a), jb = config_to_json(b);
+  ja.erase("threads");
+  jb.erase("threads");
+  return ja == jb;
+}
+
+nlohmann::json env_state_to_json(const BatchedEnvState& st) {
+  return {{"rng", st.rng}, {"episode_seed", st.episode_seed}};
+}
+
+BatchedEnvState env_state_from_json(const nlohmann::json& j) {
+  BatchedEnvState st;
+  st.rng = j.at("rng").get<std::vector<std::array<uint64_t, 4>>>();
+  st.episode_seed = j.at("episode_seed").get<std::vector<uint64_t>>();
+  return st;
+}
+
+// metrics.csv cut back to the rows of updates 1..last (a stopped run may have
+// logged a row or two past its last checkpoint).
+std::string metrics_rows_upto(const fs::path& path, const std::string& header, int64_t last) {
+  std::ifstream in(path);
+  std::string out = header, line;
+  std::getline(in, line);  // the old header
+  while (std::getline(in, line)) {
+    const size_t comma = line.find(',');
+    if (comma == std::string::npos) break;
+    int64_t update = 0;
+    try {
+      update = std::stoll(line.substr(0, comma));
+    } catch (const std::exception&) {
+      break;
+    }
+    if (update > last) break;
+    out += line + "\n";
+  }
+  return out;
+}
+
 }  // namespace
 
 TrainResult train(const TrainConfig& cfg, const TrainOptions& opts) {
   cfg.validate();
   set_torch_threads(cfg.threads);
   ensure_writable_dir(opts.out_dir);
-  write_file_atomic(opts.out_dir / "config.json", config_to_json(cfg).dump(2) + "\n");
+  const fs::path ck_path = opts.out_dir / "checkpoint.pt";
+  const fs::path metrics_path = opts.out_dir / "metrics.csv";
 
   torch::manual_seed(cfg.seed);
   at::Generator gen = at::make_generator<at::CPUGeneratorImpl>(derive_seed(cfg.seed, 7));
-  PolicyModel model = build_model(cfg);
-  torch::optim::Adam opt(model->parameters(), torch::optim::AdamOptions(cfg.lr).eps(1e-5));
-
   const int N = cfg.num_envs, T = cfg.num_steps;
   const int env_threads = std::min(N, num_cores());
   BatchedEnv envs(N, [&](int) { return make_env(cfg); }, derive_seed(cfg.seed, 1), env_threads);
   envs.reset();
 
+  TrainCounters counters;
+  std::deque<bool> window;
+  int window_hits = 0;
+  PolicyModel model{nullptr};
+  CheckpointMeta resumed;
+  if (opts.resume) {
+    LoadedCheckpoint ck = load_checkpoint(ck_path);
+    if (!same_run_config(ck.meta.config, cfg))
+      throw std::invalid_argument("cannot resume " + opts.out_dir.string() +
+                                  ": its checkpoint.pt was trained with another config");
+    if (!ck.generator_state.defined() || !ck.meta.extra.contains("envs") || !ck.meta.extra.contains("window"))
+      throw std::runtime_error("cannot resume " + opts.out_dir.string() + ": checkpoint.pt holds no resume state");
+    model = ck.model;
+    gen.set_state(ck.generator_state);
+    envs.restore(env_state_from_json(ck.meta.extra.at("envs")));
+    for (char c : ck.meta.extra.at("window").get<std::string>()) {
+      window.push_back(c == '1');
+      window_hits += c == '1';
+    }
+    counters = ck.meta.counters;
+  } else {
+    model = build_model(cfg);
+  }
+  torch::optim::Adam opt(model->parameters(), torch::optim::AdamOptions(cfg.lr).eps(1e-5));
+  if (opts.resume) load_optimizer_state(ck_path, &opt);
+  write_file_atomic(opts.out_dir / "config.json", config_to_json(cfg).dump(2) + "\n");
+
   const int64_t B = cfg.batch_size();
   const int64_t num_updates = (cfg.steps + B - 1) / B;
   const int64_t mb_size = B / cfg.num_minibatches;
 
-  std::ofstream metrics(opts.out_dir / "metrics.csv", std::ios::trunc);
-  if (!metrics) throw std::runtime_error("cannot write " + (opts.out_dir / "metrics.csv").string());
-  metrics << "update,env_steps,episodes,success_rate,policy_loss,value_loss,entropy,approx_kl,clipfrac,lr,"
-             "steps_per_s,wall_s\n";
+  const char* header =
+      "update,env_steps,episodes,success_rate,policy_loss,value_loss,entropy,approx_kl,clipfrac,lr,"
+      "steps_per_s,wall_s\n";
+  if (opts.resume)  // the rows up to the checkpoint; later ones are redone
+    write_file_atomic(metrics_path, metrics_rows_upto(metrics_path, header, counters.updates));
+  else
+    write_file_atomic(metrics_path, std::string(header));
+  std::ofstream metrics(metrics_path, std::ios::app);
+  if (!metrics) throw std::runtime_error("cannot write " + metrics_path.string());
 
   std::vector<Observation> store(static_cast<size_t>(B));
   auto actions = torch::zeros({T, N}, torch::kInt64);
@@ -103,13 +170,13 @@ TrainResult train(const TrainConfig& cfg, const TrainOptions& opts) {
   auto dones = torch::zeros({T, N});
   std::vector<int> step_actions(static_cast<size_t>(N));
 
-  std::deque<bool> window;
-  int window_hits = 0;
-  TrainCounters counters;
   const auto t0 = Clock::now();
+  const double wall_before = counters.wall_seconds;
   auto last_print = t0;
   const bool tty = opts.progress && ::isatty(STDERR_FILENO);
-  int64_t next_snapshot = cfg.snapshot_every;
+  auto next_mark = [&](int64_t every) { return every > 0 ? (counters.env_steps / every + 1) * every : 0; };
+  int64_t next_snapshot = next_mark(cfg.snapshot_every);
+  int64_t next_checkpoint = next_mark(cfg.checkpoint_every);
   if (cfg.snapshot_every > 0) fs::create_directories(opts.out_dir / "snapshots");
   auto meta = [&] {
     CheckpointMeta m;
@@ -117,8 +184,17 @@ TrainResult train(const TrainConfig& cfg, const TrainOptions& opts) {
     m.counters = counters;
     return m;
   };
+  auto save_resume_point = [&] {
+    CheckpointMeta m = meta();
+    m.extra["envs"] = env_state_to_json(envs.state());
+    std::string w;
+    for (bool b : window) w += b ? '1' : '0';
+    m.extra["window"] = w;
+    save_checkpoint(ck_path, model, &opt, gen.get_state(), m);
+  };
+  TrainResult result;
 
-  for (int64_t update = 1; update <= num_updates; ++update) {
+  for (int64_t update = counters.updates + 1; update <= num_updates; ++update) {
     const double lr = cfg.anneal_lr ? cfg.lr * (1.0 - static_cast<double>(update - 1) / num_updates) : cfg.lr;
     set_lr(opt, lr);
 
@@ -194,21 +270,25 @@ TrainResult train(const TrainConfig& cfg, const TrainOptions& opts) {
     }
     counters.updates = update;
 
-    const double wall = std::chrono::duration<double>(Clock::now() - t0).count();
+    const double wall = wall_before + std::chrono::duration<double>(Clock::now() - t0).count();
     counters.wall_seconds = wall;
     const double sr = window.empty() ? 0.0 : static_cast<double>(window_hits) / window.size();
-    const double sps = counters.env_steps / std::max(wall, 1e-9);
+    const double sps = counters.env_steps / std::max(wall, 1e-9);  // over the whole run, resumes included
     metrics << update << ',' << counters.env_steps << ',' << counters.episodes << ',' << sr << ','
             << last.pg_loss.item<double>() << ',' << last.v_loss.item<double>() << ','
             << last.entropy.item<double>() << ',' << last.approx_kl.item<double>() << ','
             << last.clipfrac.item<double>() << ',' << lr << ',' << sps << ',' << wall << '\n';
     metrics.flush();
-    if (!metrics) throw std::runtime_error("cannot write " + (opts.out_dir / "metrics.csv").string());
+    if (!metrics) throw std::runtime_error("cannot write " + metrics_path.string());
 
     if (cfg.snapshot_every > 0 && counters.env_steps >= next_snapshot) {
       save_checkpoint(opts.out_dir / "snapshots" / ("step_" + std::to_string(counters.env_steps) + ".pt"), model,
                       nullptr, torch::Tensor(), meta());
-      while (next_snapshot <= counters.env_steps) next_snapshot += cfg.snapshot_every;
+      next_snapshot = next_mark(cfg.snapshot_every);
+    }
+    if (cfg.checkpoint_every > 0 && counters.env_steps >= next_checkpoint) {
+      save_resume_point();
+      next_checkpoint = next_mark(cfg.checkpoint_every);
     }
 
     const auto now = Clock::now();
@@ -221,10 +301,14 @@ TrainResult train(const TrainConfig& cfg, const TrainOptions& opts) {
                    human(static_cast<double>(num_updates * B)).c_str(), sr, human(sps).c_str(),
                    duration(wall).c_str(), duration(eta).c_str(), tty && !last_update ? "   " : "\n");
     }
+    if (!last_update && opts.should_stop && opts.should_stop()) {
+      if (opts.progress && tty) std::fputc('\n', stderr);
+      result.stopped = true;
+      break;
+    }
   }
 
-  save_checkpoint(opts.out_dir / "checkpoint.pt", model, &opt, gen.get_state(), meta());
-  TrainResult result;
+  save_resume_point();
   result.counters = counters;
   result.window_success_rate = window.empty() ? 0.0 : static_cast<double>(window_hits) / window.size();
   return result;

@@ -8,6 +8,7 @@
 
 #include "policy/checkpoint.h"
 #include "policy/model.h"
+#include "policy/torch_runtime.h"
 #include "policy/train_config.h"
 
 namespace relnav {
@@ -15,14 +16,24 @@ namespace relnav {
 struct TrainOptions {
   std::filesystem::path out_dir;  // config.json, metrics.csv, checkpoint.pt, snapshots/
   bool progress = true;           // a live progress line on stderr
+  // Continue the run in out_dir from its checkpoint.pt (which must hold the
+  // same config, threads aside) instead of starting afresh.
+  bool resume = false;
+  // Polled after every update; true saves checkpoint.pt and returns early.
+  std::function<bool()> should_stop;
 };
 
 struct TrainResult {
   TrainCounters counters;
   double window_success_rate = 0;  // over the last sr_window training episodes
+  bool stopped = false;            // should_stop ended it; checkpoint.pt is the resume point
 };
 
 // Throws std::invalid_argument for a bad config, std::runtime_error for I/O.
+// checkpoint.pt holds everything the next update depends on (weights, Adam,
+// the sampling generator, each env's RNG and episode, the SR window), so a
+// run stopped and resumed ends with the same weights and metrics rows
+// (timings aside) as one never stopped.
 TrainResult train(const TrainConfig& cfg, const TrainOptions& opts);
 
 struct EvalResult {
@@ -38,8 +49,5 @@ uint64_t eval_episode_seed(uint64_t seed, int64_t k);
 // Greedy (argmax) actions unless `sample`. Runs on the task settings of `cfg`.
 EvalResult evaluate(PolicyModel& model, const TrainConfig& cfg, int64_t episodes, uint64_t seed,
                     bool sample = false);
-
-// Sets LibTorch's intra-op threads: n > 0 as given, 0 = every core.
-void set_torch_threads(int n);
 
 }  // namespace relnav

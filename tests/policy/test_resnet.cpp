@@ -7,11 +7,11 @@
 namespace relnav {
 namespace {
 
-TEST(ResNet, DefaultCostsFiftyToHundredMegaMacsAt128) {
+TEST(ResNet, DefaultCostsFiftyToHundredMegaFlopsAt128) {
   const int64_t macs = resnet_flops(ResNetConfig{}, 128, 128);
   std::cout << "default ResNetEncoder at 128x128: " << macs / 1e6 << " M multiply-adds\n";
-  EXPECT_GE(macs, 50'000'000);
-  EXPECT_LE(macs, 100'000'000);
+  EXPECT_GE(2 * macs, 50'000'000);  // a multiply-add is two FLOPs
+  EXPECT_LE(2 * macs, 100'000'000);
 }
 
 TEST(ResNet, FlopsMatchHandCountOfTinyNet) {
@@ -19,12 +19,36 @@ TEST(ResNet, FlopsMatchHandCountOfTinyNet) {
   c.in_channels = 1;
   c.widths = {2};
   c.blocks_per_stage = 1;
+  c.pool_grid = 1;
   c.out_dim = 3;
   // 8x8 -> stem 3x3/2: 4x4x2, 16*2*1*9 = 288; pool -> 2x2; block /2 -> 1x1:
   // conv1 2*2*9 = 36, conv2 36, projection 2*2 = 4; linear 2*3 = 6.
   EXPECT_EQ(resnet_flops(c, 8, 8), 288 + 36 + 36 + 4 + 6);
   c.blocks_per_stage = 2;  // one more block of two 2->2 3x3 convs at 1x1
   EXPECT_EQ(resnet_flops(c, 8, 8), 288 + 36 + 36 + 4 + 6 + 72);
+  c.pool_grid = 2;  // the linear sees 2 channels x 4 cells
+  EXPECT_EQ(resnet_flops(c, 8, 8), 288 + 36 + 36 + 4 + 2 * 4 * 3 + 72);
+}
+
+// The same square shifted by a multiple of the total stride (32 px): convs and
+// GroupNorm are shift-equivariant there, so a global average cannot tell the
+// two apart, while the pooling grid must.
+TEST(ResNet, GridPoolingKeepsLeftFromRight) {
+  auto features = [](int grid) {
+    torch::manual_seed(3);
+    ResNetConfig c;
+    c.pool_grid = grid;
+    ResNetEncoder enc(c);
+    enc->eval();
+    torch::NoGradGuard ng;
+    torch::Tensor x = torch::zeros({2, 3, 128, 128});
+    x.index_put_({0, torch::indexing::Slice(), torch::indexing::Slice(56, 72), torch::indexing::Slice(24, 40)}, 1.f);
+    x.index_put_({1, torch::indexing::Slice(), torch::indexing::Slice(56, 72), torch::indexing::Slice(88, 104)}, 1.f);
+    const torch::Tensor y = enc(x);
+    return ((y[0] - y[1]).norm() / (y[0].norm() + y[1].norm())).item<float>();
+  };
+  EXPECT_LT(features(1), 0.02f);  // the global average: left and right look alike
+  EXPECT_GT(features(4), 0.1f);
 }
 
 TEST(ResNet, OutputShapeAndRange) {
