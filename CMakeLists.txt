@@ -36,6 +36,7 @@ find_package(Torch REQUIRED)
 
 add_subdirectory(graph)
 add_subdirectory(sim)
+add_subdirectory(assets)
 add_subdirectory(policy)
 add_subdirectory(cli)
 

@@ -9,3 +9,13 @@ target_include_directories(bench_policy PRIVATE ${PROJECT_SOURCE_DIR})
 target_link_libraries(bench_policy PRIVATE relnav_policy benchmark::benchmark relnav_exe_defaults relnav_warnings)
 target_precompile_headers(bench_policy PRIVATE ${PROJECT_SOURCE_DIR}/policy/pch.h)
 set_target_properties(bench_policy PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bench)
+
+add_executable(bench_render_gl bench_render_gl.cpp)
+target_include_directories(bench_render_gl PRIVATE ${PROJECT_SOURCE_DIR})
+target_link_libraries(bench_render_gl PRIVATE relnav_sim benchmark::benchmark relnav_exe_defaults relnav_warnings)
+set_target_properties(bench_render_gl PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bench)
+
+add_executable(bench_world_3d bench_world_3d.cpp)
+target_include_directories(bench_world_3d PRIVATE ${PROJECT_SOURCE_DIR})
+target_link_libraries(bench_world_3d PRIVATE relnav_sim benchmark::benchmark relnav_exe_defaults relnav_warnings)
+set_target_properties(bench_world_3d PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bench)

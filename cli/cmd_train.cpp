@@ -1,4 +1,7 @@
 // relnav train / relnav eval: PPO training runs and held-out evaluation.
+#include <signal.h>
+
+#include <csignal>
 #include <cstdio>
 #include <filesystem>
 #include <memory>
@@ -21,24 +24,32 @@ struct TrainArgs {
   std::string task, model, distractors, dummy_types;
   long long steps = 0, seed = 0;
   int threads = 0;
+  bool resume = false;
   CLI::Option *o_task, *o_model, *o_distractors, *o_dummy, *o_steps, *o_seed, *o_threads;
 };
 
-void run_train(const TrainArgs& a) {
+volatile std::sig_atomic_t g_stop = 0;
+void on_stop(int) { g_stop = 1; }
+
+TrainConfig read_config_file(const std::string& file) {
   TrainConfig cfg;
-  if (!a.config_file.empty()) {
-    nlohmann::json j;
-    try {
-      j = nlohmann::json::parse(read_file(a.config_file));
-    } catch (const nlohmann::json::exception& e) {
-      throw std::invalid_argument("config " + a.config_file + ": not valid JSON (" + e.what() + ")");
-    }
-    try {
-      apply_json(&cfg, j);
-    } catch (const std::invalid_argument& e) {
-      throw std::invalid_argument("config " + a.config_file + ": " + e.what());
-    }
+  nlohmann::json j;
+  try {
+    j = nlohmann::json::parse(read_file(file));
+  } catch (const nlohmann::json::exception& e) {
+    throw std::invalid_argument("config " + file + ": not valid JSON (" + e.what() + ")");
   }
+  try {
+    apply_json(&cfg, j);
+  } catch (const std::invalid_argument& e) {
+    throw std::invalid_argument("config " + file + ": " + e.what());
+  }
+  return cfg;
+}
+
+// --config, then the flags, then key=value overrides.
+TrainConfig config_from_flags(const TrainArgs& a) {
+  TrainConfig cfg = a.config_file.empty() ? TrainConfig{} : read_config_file(a.config_file);
   if (a.o_task->count()) set_config_value(&cfg, "task", a.task);
   if (a.o_model->count()) set_config_value(&cfg, "model", a.model);
   if (a.o_distractors->count()) set_config_value(&cfg, "distractors", a.distractors);
@@ -47,10 +58,47 @@ void run_train(const TrainArgs& a) {
   if (a.o_seed->count()) set_config_value(&cfg, "seed", std::to_string(a.seed));
   if (a.o_threads->count()) set_config_value(&cfg, "threads", std::to_string(a.threads));
   for (const std::string& o : a.overrides) apply_override(&cfg, o);
+  return cfg;
+}
+
+// The run's own config, from its checkpoint: anything else would be another run.
+TrainConfig config_for_resume(const TrainArgs& a) {
+  for (const CLI::Option* o : {a.o_task, a.o_model, a.o_distractors, a.o_dummy, a.o_steps, a.o_seed})
+    if (o->count()) throw std::invalid_argument("--resume continues the run in --out with its own config; drop " + o->get_name());
+  if (!a.overrides.empty()) throw std::invalid_argument("--resume takes no key=value overrides");
+  TrainConfig cfg = read_checkpoint_meta(std::filesystem::path(a.out) / "checkpoint.pt").config;
+  if (!a.config_file.empty()) {
+    TrainConfig given = read_config_file(a.config_file);
+    given.threads = cfg.threads;
+    if (config_to_json(given) != config_to_json(cfg))
+      throw std::invalid_argument("--resume: " + a.config_file + " is not the config of the run in " + a.out);
+  }
+  if (a.o_threads->count()) cfg.threads = a.threads;
+  return cfg;
+}
+
+void run_train(const TrainArgs& a) {
+  TrainConfig cfg = a.resume ? config_for_resume(a) : config_from_flags(a);
   cfg.validate();
   TrainOptions opts;
   opts.out_dir = a.out;
+  opts.resume = a.resume;
+  // SIGINT / SIGTERM: finish the update, save checkpoint.pt, stop.
+  g_stop = 0;
+  struct sigaction sa {};
+  sa.sa_handler = on_stop;
+  sigemptyset(&sa.sa_mask);
+  sigaction(SIGINT, &sa, nullptr);
+  sigaction(SIGTERM, &sa, nullptr);
+  opts.should_stop = [] { return g_stop != 0; };
   const TrainResult r = train(cfg, opts);
+  if (r.stopped) {
+    std::printf("stopped at %lld of %lld env steps; checkpoint: %s\nresume with: relnav train --resume --out %s\n",
+                static_cast<long long>(r.counters.env_steps), static_cast<long long>(cfg.steps),
+                std::filesystem::absolute(opts.out_dir / "checkpoint.pt").c_str(), a.out.c_str());
+    std::fflush(stdout);
+    throw CLI::RuntimeError(130);
+  }
   std::printf("trained %s on task %s for %lld env steps (%lld episodes, %.1f s); training SR over the last %d "
               "episodes %.3f\ncheckpoint: %s\n",
               cfg.model.c_str(), cfg.task.c_str(), static_cast<long long>(r.counters.env_steps),
@@ -104,6 +152,7 @@ void add_train_command(CLI::App& app) {
   a->o_seed = c->add_option("--seed", a->seed, "Run seed");
   a->o_threads = c->add_option("--threads", a->threads, "LibTorch threads (0 = all cores)");
   c->add_option("--out", a->out, "Run directory")->required();
+  c->add_flag("--resume", a->resume, "Continue the run in --out from its checkpoint.pt");
   c->add_option("overrides", a->overrides, "key=value config overrides (applied last)");
   c->callback([a] { run_train(*a); });
 }

@@ -7,7 +7,12 @@
 namespace relnav::cli {
 
 void add_env2d_command(CLI::App& app);
+void add_scene3d_command(CLI::App& app);
 void add_train_command(CLI::App& app);
 void add_eval_command(CLI::App& app);
+void add_sweep_command(CLI::App& app);
+void add_report_command(CLI::App& app);
+void add_attention_command(CLI::App& app);
+void add_record_command(CLI::App& app);
 
 }  // namespace relnav::cli

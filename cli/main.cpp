@@ -18,8 +18,13 @@ int main(int argc, char** argv) {
   CLI::App app{"relnav: relational object search simulator and learning stack"};
   app.require_subcommand(1);
   relnav::cli::add_env2d_command(app);
+  relnav::cli::add_scene3d_command(app);
   relnav::cli::add_train_command(app);
   relnav::cli::add_eval_command(app);
+  relnav::cli::add_sweep_command(app);
+  relnav::cli::add_report_command(app);
+  relnav::cli::add_attention_command(app);
+  relnav::cli::add_record_command(app);
   std::string known;
   bool is_command = false;
   for (const CLI::App* c : app.get_subcommands({})) {
@@ -38,6 +43,8 @@ int main(int argc, char** argv) {
     return app.exit(e);
   } catch (const CLI::CallForVersion& e) {
     return app.exit(e);
+  } catch (const CLI::RuntimeError& e) {
+    return e.get_exit_code();  // a command that reported its own outcome
   } catch (const CLI::ParseError& e) {
     std::string msg = e.what();
     for (char& c : msg)

@@ -16,6 +16,7 @@ const char* __lsan_default_suppressions() {
          "leak:libcgraph\n"
          "leak:libgvplugin\n"
          "leak:libglib\n"
+         "leak:libOSMesa\n"
          "leak:libgobject\n";
 }
 

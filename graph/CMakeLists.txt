@@ -2,6 +2,7 @@
 add_library(relnav_graph
   scene_graph.cpp
   relations_2d.cpp
+  relations_3d.cpp
   graph_json.cpp
   graph_picture.cpp)
 target_include_directories(relnav_graph PUBLIC ${PROJECT_SOURCE_DIR})

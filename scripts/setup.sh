@@ -11,7 +11,7 @@ packages=(
   build-essential cmake pkg-config
   libgtest-dev libgmock-dev libbenchmark-dev
   libtorch-dev libopenblas0-openmp libopencv-dev libcli11-dev nlohmann-json3-dev
-  libgraphviz-dev graphviz fonts-dejavu-core
+  libgraphviz-dev graphviz fonts-dejavu-core gnuplot-nox
   libbullet-dev libosmesa6-dev libeigen3-dev libassimp-dev
 )
 missing=()

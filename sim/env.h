@@ -42,6 +42,11 @@ struct EpisodeInfo {
   int episode_steps = 0;
   int num_distractors = 0;
   uint64_t episode_seed = 0;
+  // Navigation tasks (3D); 0 elsewhere. SPL (Anderson et al. 2018), the
+  // geodesic start-to-goal distance and the distance actually moved, metres.
+  double spl = 0;
+  double shortest_path = 0;
+  double path_length = 0;
 };
 
 struct StepOutput {

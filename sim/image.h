@@ -28,5 +28,6 @@ struct Image {
 
 using ImageU8 = Image<uint8_t>;  // RGB, 3 channels
 using ImageF32 = Image<float>;   // depth in metres, 1 channel
+using ImageU16 = Image<uint16_t>;  // instance ids (segmentation), 1 channel
 
 }  // namespace relnav

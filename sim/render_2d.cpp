@@ -1,5 +1,8 @@
 #include "sim/render_2d.h"
 
+#include <stdexcept>
+#include <string>
+
 #include <opencv2/imgproc.hpp>
 
 #include <cmath>
@@ -53,12 +56,19 @@ int shape_parts(const Shape2D& s, ConvexPart out[6]) {
   }
 }
 
-void render_scene_2d(const Scene2D& scene, ImageU8* out) {
+void render_scene_2d(const Scene2D& scene, ImageU8* out) { render_scene_2d(scene, nullptr, kBackground2D, out); }
+
+void render_scene_2d(const Scene2D& scene, const std::vector<std::array<uint8_t, 3>>* colours,
+                     const std::array<uint8_t, 3>& background, ImageU8* out) {
+  if (colours && colours->size() != scene.shapes.size())
+    throw std::invalid_argument("render_scene_2d: " + std::to_string(colours->size()) + " colours for " +
+                                std::to_string(scene.shapes.size()) + " shapes");
   out->resize(scene.height, scene.width, 3);
-  fill_background(out, kBackground2D);
+  fill_background(out, background);
   ConvexPart parts[6];
-  for (const Shape2D& s : scene.shapes) {
-    const auto rgb = category_colour_2d(s.category);
+  for (size_t i = 0; i < scene.shapes.size(); ++i) {
+    const Shape2D& s = scene.shapes[i];
+    const auto rgb = colours ? (*colours)[i] : category_colour_2d(s.category);
     if (s.category == kCatCircle) {
       fill_circle(out, s.cx, s.cy, s.radius, rgb);
     } else {

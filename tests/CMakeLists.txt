@@ -4,22 +4,43 @@ include(GoogleTest)
 add_executable(relnav_core_tests
   graph/test_scene_graph.cpp
   graph/test_relations_2d.cpp
+  graph/test_relations_3d.cpp
   graph/test_graph_json.cpp
   graph/test_graph_picture.cpp
   sim/test_rng.cpp
+  sim/test_asset_catalog.cpp
   sim/test_thread_pool.cpp
   sim/test_raster_2d.cpp
   sim/test_env_2d.cpp
   sim/test_batched_env.cpp
-  sim/test_file_io.cpp)
+  sim/test_file_io.cpp
+  sim/test_nav_grid.cpp)
 target_include_directories(relnav_core_tests PRIVATE ${PROJECT_SOURCE_DIR})
 target_link_libraries(relnav_core_tests PRIVATE relnav_sim opencv_core opencv_imgcodecs
   GTest::gtest_main relnav_exe_defaults relnav_warnings)
 gtest_discover_tests(relnav_core_tests DISCOVERY_TIMEOUT 60)
+# test_asset_catalog.cpp reruns the asset generator and compares with assets/.
+target_compile_definitions(relnav_core_tests PRIVATE
+  RELNAV_MAKE_ASSETS_BIN="$<TARGET_FILE:relnav_make_assets>"
+  RELNAV_SOURCE_ASSETS_DIR="${PROJECT_SOURCE_DIR}/assets")
+add_dependencies(relnav_core_tests relnav_make_assets)
 
-add_executable(relnav_cli_tests cli/test_cli.cpp)
+# The OSMesa renderer: its own executable, so the core suite needs no GL context.
+add_executable(relnav_gl_tests sim/test_render_gl.cpp)
+target_include_directories(relnav_gl_tests PRIVATE ${PROJECT_SOURCE_DIR})
+target_link_libraries(relnav_gl_tests PRIVATE relnav_sim GTest::gtest_main relnav_exe_defaults relnav_warnings)
+# Mesa's one leaked framebuffer per context is suppressed in cmake/sanitizer_defaults.cpp.
+gtest_discover_tests(relnav_gl_tests DISCOVERY_TIMEOUT 60)
+
+# The Bullet world and the 3D scene generator (renders through OSMesa, like relnav_gl_tests).
+add_executable(relnav_world_tests sim/test_world_3d.cpp sim/test_scene_3d.cpp)
+target_include_directories(relnav_world_tests PRIVATE ${PROJECT_SOURCE_DIR})
+target_link_libraries(relnav_world_tests PRIVATE relnav_sim GTest::gtest_main relnav_exe_defaults relnav_warnings)
+gtest_discover_tests(relnav_world_tests DISCOVERY_TIMEOUT 60)
+
+add_executable(relnav_cli_tests cli/test_cli.cpp cli/test_cli_sweep.cpp cli/test_cli_record.cpp cli/test_cli_3d.cpp)
 target_include_directories(relnav_cli_tests PRIVATE ${PROJECT_SOURCE_DIR})
-target_link_libraries(relnav_cli_tests PRIVATE relnav_sim nlohmann_json::nlohmann_json
+target_link_libraries(relnav_cli_tests PRIVATE relnav_sim nlohmann_json::nlohmann_json opencv_core opencv_imgcodecs opencv_videoio
   GTest::gtest_main relnav_exe_defaults relnav_warnings)
 target_compile_definitions(relnav_cli_tests PRIVATE RELNAV_BIN="$<TARGET_FILE:relnav>")
 add_dependencies(relnav_cli_tests relnav)

@@ -9,40 +9,15 @@
 #include <string>
 
 #include "sim/file_io.h"
-#include "tests/temp_dir_test.h"
+#include "tests/cli/cli_test_util.h"
 
 namespace relnav {
 namespace {
 
 namespace fs = std::filesystem;
 
-struct Result {
-  int code;
-  std::string out, err;
-};
-
-class Cli : public TempDirTest {
- protected:
-
-  Result run(const std::string& args) {
-    const std::string cmd = std::string(RELNAV_BIN) + " " + args + " >" + (dir_ / "stdout").string() +
-                            " 2>" + (dir_ / "stderr").string();
-    const int status = std::system(cmd.c_str());
-    Result r{WIFEXITED(status) ? WEXITSTATUS(status) : -1, read_file(dir_ / "stdout"),
-             read_file(dir_ / "stderr")};
-    fs::remove(dir_ / "stdout");
-    fs::remove(dir_ / "stderr");
-    return r;
-  }
-
-  void expect_one_line_error(const Result& r, const std::string& needle) {
-    EXPECT_NE(r.code, 0);
-    EXPECT_EQ(r.err.rfind("relnav: error: ", 0), 0u) << r.err;
-    EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
-    EXPECT_NE(r.err.find(needle), std::string::npos) << r.err;
-  }
-
-};
+using Result = CliResult;
+using Cli = CliTest;
 
 TEST_F(Cli, Env2DWritesEveryFileOfEveryEpisode) {
   const fs::path out = dir_ / "eps";

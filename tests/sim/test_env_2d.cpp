@@ -8,6 +8,7 @@
 #include <tuple>
 
 #include "sim/episode_io_2d.h"
+#include "sim/render_2d.h"
 
 namespace relnav {
 namespace {
@@ -186,6 +187,39 @@ TEST(Env2D, UnoccludedShapeCentresHaveTheirColour) {
     }
   }
   EXPECT_GT(checked, 10000);
+}
+
+// The attention pictures recolour shapes: each unoccluded centre takes its own
+// colour, the background the given one, and a wrong colour count is refused.
+TEST(Env2D, ShapesCanBeDrawnInGivenColours) {
+  Env2D env(with_distractors(10, 10, 3));
+  env.reset(5);
+  const Scene2D& sc = env.scene();
+  std::vector<std::array<uint8_t, 3>> colours(sc.shapes.size());
+  for (size_t i = 0; i < colours.size(); ++i) colours[i] = {static_cast<uint8_t>(10 * i), 7, 200};
+  ImageU8 img;
+  render_scene_2d(sc, &colours, {1, 2, 3}, &img);
+  int background = 0;
+  for (int y = 0; y < sc.height; y += 4)
+    for (int x = 0; x < sc.width; x += 4) {
+      bool covered = false;
+      for (const Shape2D& sh : sc.shapes)
+        covered |= x >= sh.box.x0 - 2 && x <= sh.box.x1 + 2 && y >= sh.box.y0 - 2 && y <= sh.box.y1 + 2;
+      if (covered) continue;
+      EXPECT_TRUE(has_colour(img, x, y, {1, 2, 3})) << x << "," << y;
+      ++background;
+    }
+  EXPECT_GT(background, 100);
+  int checked = 0;
+  for (size_t i = 0; i < sc.shapes.size(); ++i) {
+    const int x = static_cast<int>(std::lround(sc.shapes[i].cx)), y = static_cast<int>(std::lround(sc.shapes[i].cy));
+    if (x < 0 || y < 0 || x >= sc.width || y >= sc.height || occluded(sc, i, x, y)) continue;
+    EXPECT_TRUE(has_colour(img, x, y, colours[i])) << "shape " << i;
+    ++checked;
+  }
+  EXPECT_GE(checked, 4);
+  colours.pop_back();
+  EXPECT_THROW(render_scene_2d(sc, &colours, {0, 0, 0}, &img), std::invalid_argument);
 }
 
 TEST(Env2D, DrawnPixelsAgreeWithTheRelation) {

@@ -1,0 +1,87 @@
+// relnav scene3d: generate, settle and render standard 3D scenes, with their
+// pictures and state files.
+#include <cstdint>
+#include <cstdio>
+#include <filesystem>
+#include <memory>
+#include <stdexcept>
+#include <string>
+
+#include "cli/commands.h"
+#include "sim/episode_io_3d.h"
+#include "sim/file_io.h"
+#include "sim/scene_3d.h"
+#include "sim/world_3d.h"
+
+namespace relnav::cli {
+
+namespace {
+
+struct Scene3DArgs {
+  uint64_t seed = 0;
+  int count = 1;
+  std::string furniture = "random";
+  int distractors = Scene3DConfig().num_distractors;
+  int width = 128, height = 128;
+  float hfov = Scene3DConfig().hfov_deg;
+  std::string out;
+};
+
+void run_scene3d(const Scene3DArgs& a) {
+  // Check every flag before anything touches the disk.
+  if (a.count < 1) throw std::invalid_argument("--count must be at least 1, got " + std::to_string(a.count));
+  if (a.furniture != "random" && a.furniture != "shelf" && a.furniture != "cabinet" && a.furniture != "table")
+    throw std::invalid_argument("--furniture: unknown furniture '" + a.furniture +
+                                "' (shelf, cabinet, table or random)");
+  if (a.distractors < 0 || a.distractors > kMaxDistractors3D)
+    throw std::invalid_argument("--distractors must be in [0, " + std::to_string(kMaxDistractors3D) + "], got " +
+                                std::to_string(a.distractors));
+  for (auto [flag, v] : {std::pair<const char*, int>{"--width", a.width}, {"--height", a.height}})
+    if (v < 16 || v > 4096)
+      throw std::invalid_argument(std::string(flag) + " must be in [16, 4096], got " + std::to_string(v));
+  if (!(a.hfov >= 10 && a.hfov <= 170))
+    throw std::invalid_argument("--hfov must be in [10, 170] degrees, got " + std::to_string(a.hfov));
+  Scene3DConfig cfg;
+  cfg.furniture = a.furniture;
+  cfg.num_distractors = a.distractors;
+  cfg.width = a.width;
+  cfg.height = a.height;
+  cfg.hfov_deg = a.hfov;
+  cfg.validate();
+  const auto catalog = shared_default_catalog();
+  const std::filesystem::path dir(a.out);
+  ensure_writable_dir(dir);
+
+  WorldRenderer renderer(cfg.width, cfg.height);
+  RenderOutput view;
+  SceneGraph graph;
+  for (int k = 0; k < a.count; ++k) {
+    const uint64_t seed = a.seed + static_cast<uint64_t>(k);
+    const Scene3D sc = generate_scene_3d(cfg, catalog, seed);
+    renderer.render(*sc.world, sc.camera, &view);
+    sc.world->build_graph(sc.agent, &graph);
+    write_scene_3d(sc, view, graph, dir);
+    std::printf("seed %llu: %s (%s %s, attempts %d)\n", static_cast<unsigned long long>(seed),
+                sc.goal.text.c_str(), sc.target_left ? "left" : "right", sc.furniture.c_str(), sc.attempts);
+  }
+  std::printf("wrote %d scene%s to %s\n", a.count, a.count == 1 ? "" : "s",
+              std::filesystem::absolute(dir).c_str());
+}
+
+}  // namespace
+
+void add_scene3d_command(CLI::App& app) {
+  auto args = std::make_shared<Scene3DArgs>();
+  CLI::App* c = app.add_subcommand("scene3d", "Generate standard 3D relational scenes with images and state");
+  c->add_option("--seed", args->seed, "First scene seed (scenes use SEED, SEED+1, ...)");
+  c->add_option("--count", args->count, "Number of scenes");
+  c->add_option("--furniture", args->furniture, "shelf, cabinet, table or random");
+  c->add_option("--distractors", args->distractors, "Number of distractor objects");
+  c->add_option("--width", args->width, "Image width in pixels");
+  c->add_option("--height", args->height, "Image height in pixels");
+  c->add_option("--hfov", args->hfov, "Horizontal field of view in degrees");
+  c->add_option("--out", args->out, "Output directory")->required();
+  c->callback([args] { run_scene3d(*args); });
+}
+
+}  // namespace relnav::cli

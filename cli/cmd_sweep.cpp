@@ -1,0 +1,82 @@
+// relnav sweep / relnav report: grids of training runs and their summaries.
+#include <cstdio>
+#include <filesystem>
+#include <memory>
+#include <string>
+
+#include "cli/commands.h"
+#include "cli/report.h"
+#include "cli/sweep.h"
+
+namespace relnav::cli {
+
+namespace {
+
+namespace fs = std::filesystem;
+
+struct SweepArgs {
+  std::string file, out;
+  int jobs = -1;
+  bool dry_run = false;
+};
+
+struct ReportArgs {
+  std::string dir, out, name = "summary", reference;
+  bool no_plots = false;
+};
+
+int run_sweep_command(const SweepArgs& a) {
+  SweepSpec spec = load_sweep(a.file, a.out);
+  if (a.jobs >= 0) spec.jobs = a.jobs;
+  if (a.dry_run) {
+    for (const SweepRun& r : spec.runs) std::printf("%s\t%s\n", r.id.c_str(), r.config.dump().c_str());
+    return 0;
+  }
+  const SweepOutcome o = run_sweep(spec, fs::read_symlink("/proc/self/exe"));
+  std::printf("sweep %s: %d runs done, %d finished before, %d failed%s; runs in %s\n", spec.name.c_str(), o.done,
+              o.skipped, o.failed, o.interrupted ? ", interrupted (rerun to resume)" : "", spec.out.c_str());
+  if (o.interrupted) return 130;
+  return o.failed ? 1 : 0;
+}
+
+void run_report_command(const ReportArgs& a) {
+  const auto runs = collect_runs(a.dir);
+  ReportOptions opts;
+  opts.out = a.out.empty() ? fs::path(a.dir) : fs::path(a.out);
+  opts.name = a.name;
+  opts.reference = a.reference;
+  opts.plots = !a.no_plots;
+  opts.videos_from = a.dir;
+  const ReportFiles f = write_report(runs, opts);
+  std::printf("%zu runs -> %s, %s, %s", runs.size(), f.markdown.c_str(), f.html.c_str(), f.csv.c_str());
+  for (const auto& p : f.plots) std::printf(", %s", p.c_str());
+  std::printf("\n");
+}
+
+}  // namespace
+
+void add_sweep_command(CLI::App& app) {
+  auto a = std::make_shared<SweepArgs>();
+  CLI::App* c = app.add_subcommand("sweep", "Run a grid of training runs in parallel processes (resumable)");
+  c->add_option("file", a->file, "Sweep file (JSON, see README)")->required();
+  c->add_option("--out", a->out, "Folder of the runs (default: the file's \"out\")");
+  c->add_option("--jobs", a->jobs, "Runs at once (default: the file's, else one per core)");
+  c->add_flag("--dry-run", a->dry_run, "Print each run and its config, run nothing");
+  c->callback([a] {
+    const int rc = run_sweep_command(*a);
+    if (rc != 0) throw CLI::RuntimeError(rc);
+  });
+}
+
+void add_report_command(CLI::App& app) {
+  auto a = std::make_shared<ReportArgs>();
+  CLI::App* c = app.add_subcommand("report", "Summarise a sweep: summary.csv, a Markdown table, SR plots");
+  c->add_option("dir", a->dir, "Sweep folder")->required();
+  c->add_option("--out", a->out, "Where to write (default: the sweep folder)");
+  c->add_option("--name", a->name, "Name of the Markdown file");
+  c->add_option("--reference", a->reference, "JSON of published numbers to show beside ours");
+  c->add_flag("--no-plots", a->no_plots, "Skip the gnuplot pictures");
+  c->callback([a] { run_report_command(*a); });
+}
+
+}  // namespace relnav::cli

@@ -1,0 +1,40 @@
+// Triangle meshes as the 3D world hands them to the renderer and to Bullet.
+// Units are metres; axes are right-handed with +z up (see README, "3D conventions").
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+namespace relnav {
+
+using Vec3f = std::array<float, 3>;
+
+// Axis-aligned box, min <= max on every axis.
+struct Aabb {
+  Vec3f min{};
+  Vec3f max{};
+};
+
+// One material's triangles. Vertices are not shared between parts, so each
+// part can be drawn in one call with one flat colour.
+struct MeshPart {
+  std::string material;
+  std::array<float, 3> colour{0.8f, 0.8f, 0.8f};  // linear RGB in [0, 1]
+  std::vector<Vec3f> positions;
+  std::vector<Vec3f> normals;        // one per position
+  std::vector<uint32_t> indices;     // three per triangle, into positions
+};
+
+struct Mesh {
+  std::string name;  // asset name, e.g. "shelf"
+  std::vector<MeshPart> parts;
+  size_t triangle_count() const {
+    size_t n = 0;
+    for (const auto& p : parts) n += p.indices.size() / 3;
+    return n;
+  }
+};
+
+}  // namespace relnav

@@ -1,0 +1,43 @@
+// Runs the real relnav binary, as a user would, in a fresh folder per test.
+#pragma once
+
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+
+#include <algorithm>
+#include <cstdlib>
+#include <string>
+
+#include "sim/file_io.h"
+#include "tests/temp_dir_test.h"
+
+namespace relnav {
+
+struct CliResult {
+  int code;
+  std::string out, err;
+};
+
+class CliTest : public TempDirTest {
+ protected:
+  CliResult run(const std::string& args) {
+    const std::string cmd = std::string(RELNAV_BIN) + " " + args + " >" + (dir_ / "stdout").string() + " 2>" +
+                            (dir_ / "stderr").string();
+    const int status = std::system(cmd.c_str());
+    CliResult r{WIFEXITED(status) ? WEXITSTATUS(status) : -1, read_file(dir_ / "stdout"),
+                read_file(dir_ / "stderr")};
+    std::filesystem::remove(dir_ / "stdout");
+    std::filesystem::remove(dir_ / "stderr");
+    return r;
+  }
+
+  // Status 2 and exactly one line "relnav: error: ..." holding `needle`.
+  void expect_one_line_error(const CliResult& r, const std::string& needle) {
+    EXPECT_EQ(r.code, 2);
+    EXPECT_EQ(r.err.rfind("relnav: error: ", 0), 0u) << r.err;
+    EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+    EXPECT_NE(r.err.find(needle), std::string::npos) << r.err;
+  }
+};
+
+}  // namespace relnav

@@ -1,0 +1,122 @@
+// relnav scene3d, run as a user would.
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+
+#include <algorithm>
+#include <cstdlib>
+#include <filesystem>
+#include <set>
+#include <string>
+
+#include <nlohmann/json.hpp>
+#include <opencv2/imgcodecs.hpp>
+
+#include "sim/file_io.h"
+#include "tests/temp_dir_test.h"
+
+namespace relnav {
+namespace {
+
+namespace fs = std::filesystem;
+
+class Cli3D : public TempDirTest {
+ protected:
+  struct Result {
+    int code;
+    std::string out, err;
+  };
+  Result run(const std::string& args) {
+    const std::string cmd = std::string(RELNAV_BIN) + " " + args + " >" + (dir_ / "stdout").string() +
+                            " 2>" + (dir_ / "stderr").string();
+    const int status = std::system(cmd.c_str());
+    Result r{WIFEXITED(status) ? WEXITSTATUS(status) : -1, read_file(dir_ / "stdout"), read_file(dir_ / "stderr")};
+    fs::remove(dir_ / "stdout");
+    fs::remove(dir_ / "stderr");
+    return r;
+  }
+  void expect_one_line_error(const Result& r, const std::string& needle) {
+    EXPECT_EQ(r.code, 2);
+    EXPECT_EQ(r.err.rfind("relnav: error: ", 0), 0u) << r.err;
+    EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+    EXPECT_NE(r.err.find(needle), std::string::npos) << r.err;
+  }
+};
+
+TEST_F(Cli3D, Scene3DWritesEveryFileAndStateIdsMatchSegmentation) {
+  const fs::path out = dir_ / "scenes";
+  const Result r = run("scene3d --seed 3 --distractors 6 --out " + out.string());
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.out.find("wrote 1 scene"), std::string::npos) << r.out;
+  const fs::path ep = out / "3";
+  for (const char* f : {"rgb.png", "depth.png", "seg.png", "graph.json", "graph.png", "topdown.png", "state.json"})
+    EXPECT_TRUE(fs::is_regular_file(ep / f)) << ep / f;
+  EXPECT_EQ(std::distance(fs::directory_iterator(out), fs::directory_iterator()), 1);  // no temporaries
+
+  const auto state = nlohmann::json::parse(read_file(ep / "state.json"));
+  EXPECT_EQ(state["seed"], 3);
+  EXPECT_GE(state["attempts"].get<int>(), 1);
+  EXPECT_EQ(state["camera"]["width"], 128);
+  std::set<int> ids;
+  for (const auto& b : state["bodies"]) ids.insert(b["id"].get<int>());
+  EXPECT_EQ(ids.size(), state["bodies"].size());
+  EXPECT_EQ(state["bodies"].size(), 5u + 2 + 2 + 6);  // room, furniture, target + twin, distractors
+
+  const cv::Mat seg = cv::imread((ep / "seg.png").string(), cv::IMREAD_UNCHANGED);
+  ASSERT_EQ(seg.type(), CV_16UC1);
+  ASSERT_EQ(seg.rows, 128);
+  std::set<int> seen;
+  for (int y = 0; y < seg.rows; ++y)
+    for (int x = 0; x < seg.cols; ++x)
+      if (const int id = seg.at<uint16_t>(y, x)) seen.insert(id);
+  for (int id : seen) EXPECT_TRUE(ids.count(id)) << "seg id " << id << " is no body";
+  EXPECT_TRUE(seen.count(state["target_id"].get<int>()));
+  EXPECT_TRUE(seen.count(state["twin_id"].get<int>()));
+
+  const cv::Mat depth = cv::imread((ep / "depth.png").string(), cv::IMREAD_UNCHANGED);
+  ASSERT_EQ(depth.type(), CV_16UC1);
+  for (int y = 0; y < seg.rows; ++y)
+    for (int x = 0; x < seg.cols; ++x)
+      EXPECT_EQ(depth.at<uint16_t>(y, x) == 0, seg.at<uint16_t>(y, x) == 0) << y << "," << x;
+  const cv::Mat rgb = cv::imread((ep / "rgb.png").string(), cv::IMREAD_UNCHANGED);
+  EXPECT_EQ(rgb.type(), CV_8UC3);
+  EXPECT_EQ(cv::imread((ep / "topdown.png").string()).cols, 512);
+
+  const auto graph = nlohmann::json::parse(read_file(ep / "graph.json"));
+  int with_body = 0;
+  for (const auto& n : graph["nodes"])
+    if (n.contains("body_id")) {
+      EXPECT_TRUE(ids.count(n["body_id"].get<int>()));
+      ++with_body;
+    }
+  EXPECT_EQ(with_body, 2 + 2 + 6);  // every furniture and object node
+}
+
+TEST_F(Cli3D, Scene3DIsDeterministicAcrossRuns) {
+  const std::string flags = "scene3d --seed 11 --count 2 --furniture table --width 64 --height 48 --hfov 100 --out ";
+  ASSERT_EQ(run(flags + (dir_ / "a").string()).code, 0);
+  ASSERT_EQ(run(flags + (dir_ / "b").string()).code, 0);
+  for (const char* f : {"11/state.json", "11/rgb.png", "11/seg.png", "11/depth.png", "12/graph.json", "12/topdown.png"})
+    EXPECT_EQ(read_file(dir_ / "a" / f), read_file(dir_ / "b" / f)) << f;
+  const auto state = nlohmann::json::parse(read_file(dir_ / "a" / "12" / "state.json"));
+  EXPECT_EQ(state["furniture"], "table");
+  EXPECT_EQ(state["camera"]["height"], 48);
+  EXPECT_EQ(state["camera"]["hfov_deg"], 100.0);
+}
+
+TEST_F(Cli3D, Scene3DBadFlagsAreOneLineErrorsAndWriteNothing) {
+  const std::string out = (dir_ / "never").string();
+  expect_one_line_error(run("scene3d --furniture sofa --out " + out), "unknown furniture 'sofa'");
+  expect_one_line_error(run("scene3d --distractors -1 --out " + out), "--distractors");
+  expect_one_line_error(run("scene3d --distractors 1000 --out " + out), "--distractors");
+  expect_one_line_error(run("scene3d --width 8 --out " + out), "--width");
+  expect_one_line_error(run("scene3d --height 5000 --out " + out), "--height");
+  expect_one_line_error(run("scene3d --hfov 180 --out " + out), "--hfov");
+  expect_one_line_error(run("scene3d --count 0 --out " + out), "--count");
+  expect_one_line_error(run("scene3d --seed x --out " + out), "--seed");
+  expect_one_line_error(run("scene3d --frobnicate --out " + out), "frobnicate");
+  expect_one_line_error(run("scene3d"), "--out");
+  EXPECT_FALSE(fs::exists(out));
+}
+
+}  // namespace
+}  // namespace relnav

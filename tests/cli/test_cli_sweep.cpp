@@ -1,0 +1,245 @@
+// relnav sweep, report and attention, run as a user would.
+#include <fcntl.h>
+#include <gtest/gtest.h>
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <thread>
+
+#include <algorithm>
+#include <filesystem>
+#include <fstream>
+#include <string>
+
+#include <nlohmann/json.hpp>
+#include <opencv2/imgcodecs.hpp>
+
+#include "sim/file_io.h"
+#include "tests/cli/cli_test_util.h"
+
+namespace relnav {
+namespace {
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+using Result = CliResult;
+
+class SweepCli : public CliTest {
+ protected:
+  // A tiny grid: one setting, sg_td, two seeds, a few updates each.
+  fs::path write_sweep(int64_t steps, const std::string& extra = "") {
+    const fs::path f = dir_ / "grid.json";
+    write_file_atomic(f, "{\"name\": \"tiny\", \"out\": \"runs\", \"jobs\": 2," + extra +
+                             " \"eval\": {\"episodes\": 20, \"seed\": 1},"
+                             " \"common\": {\"steps\": " + std::to_string(steps) + ", \"num_envs\": 8},"
+                             " \"settings\": {\"plain\": {\"distractors\": \"0:3\"}},"
+                             " \"models\": [\"sg_td\"], \"seeds\": [1, 2]}");
+    return f;
+  }
+  // Starts relnav in its own process group with stdout/stderr to files.
+  pid_t start(const std::vector<std::string>& args) {
+    const pid_t pid = ::fork();
+    if (pid == 0) {
+      ::setpgid(0, 0);
+      const int out = ::open((dir_ / "bg.out").c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+      const int err = ::open((dir_ / "bg.err").c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+      ::dup2(out, 1);
+      ::dup2(err, 2);
+      std::vector<char*> argv{const_cast<char*>(RELNAV_BIN)};
+      for (const std::string& a : args) argv.push_back(const_cast<char*>(a.c_str()));
+      argv.push_back(nullptr);
+      ::execv(RELNAV_BIN, argv.data());
+      ::_exit(127);
+    }
+    return pid;
+  }
+  static int rows(const fs::path& csv) {
+    std::ifstream in(csv);
+    return static_cast<int>(std::count(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>(), '\n'));
+  }
+  // Waits (up to a minute) until `done` holds.
+  template <class F>
+  static bool wait_for(F done) {
+    for (int i = 0; i < 6000 && !done(); ++i) std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    return done();
+  }
+  static int exit_code(pid_t pid) {
+    int status = 0;
+    ::waitpid(pid, &status, 0);
+    return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  }
+  // metrics.csv without its two timing columns.
+  static std::vector<std::string> untimed(const fs::path& csv) {
+    std::ifstream in(csv);
+    std::vector<std::string> out;
+    std::string line;
+    while (std::getline(in, line)) out.push_back(line.substr(0, line.rfind(',', line.rfind(',') - 1)));
+    return out;
+  }
+  fs::path run_dir(int seed) { return dir_ / "runs" / "plain" / "sg_td" / ("seed" + std::to_string(seed)); }
+};
+
+TEST_F(SweepCli, RunsEvaluatesAndResumesOnlyWhatIsUnfinished) {
+  const fs::path f = write_sweep(32);
+  const Result first = run("sweep " + f.string());
+  ASSERT_EQ(first.code, 0) << first.err;
+  EXPECT_NE(first.out.find("2 runs done, 0 finished before, 0 failed"), std::string::npos) << first.out;
+  for (int s : {1, 2}) {
+    const json e = json::parse(read_file(run_dir(s) / "eval.json"));
+    EXPECT_EQ(e["episodes"], 20);
+    EXPECT_EQ(e["model"], "sg_td");
+    EXPECT_EQ(json::parse(read_file(run_dir(s) / "run.json"))["seed"], s);
+    EXPECT_FALSE(fs::exists(run_dir(s) / "eval.json.tmp"));
+  }
+  const auto stamp = fs::last_write_time(run_dir(1) / "checkpoint.pt");
+
+  const Result again = run("sweep " + f.string());
+  ASSERT_EQ(again.code, 0) << again.err;
+  EXPECT_NE(again.out.find("0 runs done, 2 finished before"), std::string::npos) << again.out;
+
+  fs::remove(run_dir(2) / "eval.json");  // a run that broke before its evaluation
+  const Result resumed = run("sweep " + f.string());
+  ASSERT_EQ(resumed.code, 0) << resumed.err;
+  EXPECT_NE(resumed.out.find("1 runs done, 1 finished before"), std::string::npos) << resumed.out;
+  EXPECT_NE(resumed.err.find("plain/sg_td/seed2: unfinished"), std::string::npos) << resumed.err;
+  EXPECT_EQ(fs::last_write_time(run_dir(1) / "checkpoint.pt"), stamp);  // seed 1 untouched
+  EXPECT_TRUE(fs::exists(run_dir(2) / "eval.json"));
+
+  write_sweep(64);  // a changed grid reruns what it changes
+  const Result changed = run("sweep " + f.string());
+  ASSERT_EQ(changed.code, 0) << changed.err;
+  EXPECT_NE(changed.out.find("2 runs done, 0 finished before"), std::string::npos) << changed.out;
+  EXPECT_NE(changed.err.find("config changed"), std::string::npos) << changed.err;
+  EXPECT_EQ(json::parse(read_file(run_dir(1) / "eval.json"))["trained_env_steps"], 64);
+}
+
+TEST_F(SweepCli, SigintDuringTrainingSavesAndResumeEndsLikeAnUnbrokenRun) {
+  const std::string flags = "--model sg_td --distractors 0:5 --steps 3200 --seed 4";
+  ASSERT_EQ(run("train " + flags + " --out " + (dir_ / "whole").string() + " num_envs=8 threads=1").code, 0);
+  const fs::path out = dir_ / "split";
+  const pid_t pid = start({"train", "--model", "sg_td", "--distractors", "0:5", "--steps", "3200", "--seed", "4",
+                           "--out", out.string(), "num_envs=8", "threads=1"});
+  ASSERT_TRUE(wait_for([&] { return rows(out / "metrics.csv") >= 5; }));
+  ::kill(pid, SIGINT);
+  EXPECT_EQ(exit_code(pid), 130) << read_file(dir_ / "bg.err");
+  EXPECT_NE(read_file(dir_ / "bg.out").find("resume with: relnav train --resume --out"), std::string::npos);
+  const int stopped_rows = rows(out / "metrics.csv");
+  EXPECT_LT(stopped_rows, 201);  // stopped before the end (200 updates + header)
+  expect_one_line_error(run("train --resume --out " + out.string() + " --steps 5"), "drop --steps");
+  const Result r = run("train --resume --out " + out.string());
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_EQ(untimed(out / "metrics.csv"), untimed(dir_ / "whole" / "metrics.csv"));
+  EXPECT_EQ(read_file(out / "config.json"), read_file(dir_ / "whole" / "config.json"));
+}
+
+TEST_F(SweepCli, InterruptedSweepResumesItsRunsFromTheirCheckpoints) {
+  const fs::path f = write_sweep(3200, " \"threads_per_run\": 1,");
+  // checkpoint_every comes from the defaults (5000) unless set: make resume points often.
+  std::string text = read_file(f);
+  text.replace(text.find("\"num_envs\": 8"), 13, "\"num_envs\": 8, \"checkpoint_every\": 160");
+  write_file_atomic(f, text);
+  const pid_t pid = start({"sweep", f.string()});
+  ASSERT_TRUE(wait_for([&] { return fs::exists(run_dir(1) / "checkpoint.pt") && fs::exists(run_dir(2) / "checkpoint.pt"); }));
+  ::kill(-pid, SIGINT);  // the terminal's way: the whole process group
+  EXPECT_EQ(exit_code(pid), 130) << read_file(dir_ / "bg.err");
+  EXPECT_NE(read_file(dir_ / "bg.out").find("interrupted"), std::string::npos);
+  EXPECT_FALSE(fs::exists(run_dir(1) / "eval.json"));
+  const Result r = run("sweep " + f.string());
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.err.find("plain/sg_td/seed1: unfinished, resuming from its checkpoint"), std::string::npos) << r.err;
+  for (int s : {1, 2}) {
+    EXPECT_EQ(rows(run_dir(s) / "metrics.csv"), 201);
+    EXPECT_EQ(json::parse(read_file(run_dir(s) / "eval.json"))["trained_env_steps"], 3200);
+  }
+}
+
+TEST_F(SweepCli, AFailedRunIsReportedWithItsLogAndTheOthersFinish) {
+  const fs::path f = write_sweep(32);
+  fs::create_directories(run_dir(1) / "metrics.csv");  // a folder where training must write a file
+  const Result r = run("sweep " + f.string());
+  EXPECT_EQ(r.code, 1) << r.err;
+  EXPECT_NE(r.out.find("1 runs done, 0 finished before, 1 failed"), std::string::npos) << r.out;
+  EXPECT_NE(r.err.find("FAILED plain/sg_td/seed1: training ended with exit code 2"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("metrics.csv"), std::string::npos) << r.err;  // the end of its log
+  EXPECT_FALSE(fs::exists(run_dir(1) / "eval.json"));
+  EXPECT_TRUE(fs::exists(run_dir(2) / "eval.json"));
+}
+
+TEST_F(SweepCli, BadSweepFilesAreOneLineErrorsAndStartNothing) {
+  const fs::path f = dir_ / "bad.json";
+  auto check = [&](const std::string& text, const std::string& needle) {
+    write_file_atomic(f, text);
+    expect_one_line_error(run("sweep " + f.string()), needle);
+    EXPECT_FALSE(fs::exists(dir_ / "runs")) << text;
+  };
+  check("{not json", "not valid JSON");
+  check(R"({"out": "runs", "models": ["sg"], "seeds": [1], "colour": 1})", "unknown field 'colour'");
+  check(R"({"out": "runs", "seeds": [1]})", "models must be");
+  check(R"({"out": "runs", "models": ["sg"], "seeds": [-1]})", "seeds must be");
+  check(R"({"out": "runs", "models": ["cnn"], "seeds": [1]})", "unknown model 'cnn'");
+  check(R"({"out": "runs", "models": ["sg"], "seeds": [1], "settings": {"a/b": {}}})", "setting name 'a/b'");
+  check(R"({"out": "runs", "models": ["sg"], "seeds": [1], "common": {"lr": "fast"}})", "lr");
+  check(R"({"out": "runs", "models": ["sg"], "seeds": [1], "eval": {"episodes": 0}})", "eval.episodes");
+  expect_one_line_error(run("sweep " + (dir_ / "none.json").string()), "none.json");
+}
+
+// Three hand-written runs of one model: SR 0.9, 0.8, 1.0 -> 0.900 +- 0.100.
+TEST_F(SweepCli, ReportAggregatesRunsIntoCsvMarkdownAndPlots) {
+  const double srs[] = {0.9, 0.8, 1.0};
+  for (int s = 1; s <= 3; ++s) {
+    const fs::path d = dir_ / "sw" / "easy" / "sg" / ("seed" + std::to_string(s));
+    fs::create_directories(d);
+    write_file_atomic(d / "config.json", json{{"model", "sg"}, {"seed", s}}.dump());
+    write_file_atomic(d / "metrics.csv",
+                      "update,env_steps,episodes,success_rate,wall_s\n1,100,100,0.5,1.0\n2,200,200,0.75,2.0\n"
+                      "3,300,300," + std::to_string(srs[s - 1]) + ",3.0\n");
+    write_file_atomic(d / "eval.json",
+                      json{{"success_rate", srs[s - 1]}, {"std_error", 0.01}, {"episodes", 1000}}.dump());
+  }
+  write_file_atomic(dir_ / "ref.json",
+                    std::string(R"({"title": "T", "settings": {"easy": {"title": "Easy table", "models": {"sg": "0.950"}}}})"));
+  const Result r = run("report " + (dir_ / "sw").string() + " --out " + (dir_ / "rep").string() +
+                       " --name tables --reference " + (dir_ / "ref.json").string());
+  ASSERT_EQ(r.code, 0) << r.err;
+  const std::string md = read_file(dir_ / "rep" / "tables.md");
+  EXPECT_NE(md.find("## Easy table"), std::string::npos) << md;
+  EXPECT_NE(md.find("| sg | 0.900 ± 0.100 | 3/3 | 0.950 | 300 | 3 s |"), std::string::npos) << md;
+  const std::string csv = read_file(dir_ / "rep" / "summary.csv");
+  EXPECT_EQ(std::count(csv.begin(), csv.end(), '\n'), 4) << csv;
+  EXPECT_NE(csv.find("easy,sg,2,300,3.0,0.8000,0.8000,0.0100,1000,"), std::string::npos) << csv;
+  const cv::Mat png = cv::imread((dir_ / "rep" / "sr_easy.png").string());
+  ASSERT_FALSE(png.empty());
+  EXPECT_EQ(png.cols, 900);
+  // The curve data: at 300 steps the mean of the three seeds' last values.
+  const std::string dat = read_file(dir_ / "rep" / "sr_easy.dat");
+  EXPECT_NE(dat.find("300 0.90000 0.80000 1.00000"), std::string::npos) << dat;
+
+  fs::create_directories(dir_ / "empty");
+  expect_one_line_error(run("report " + (dir_ / "empty").string()), "no runs to report");
+}
+
+TEST_F(SweepCli, AttentionFigureHasOnePanelPerCheckpoint) {
+  const fs::path runp = dir_ / "ln";
+  const Result t = run("train --model sg_ln --distractors 0:10 --steps 96 --seed 1 --out " + runp.string() +
+                       " num_envs=8 threads=1 snapshot_every=32");
+  ASSERT_EQ(t.code, 0) << t.err;
+  const Result a = run("attention --run " + runp.string() + " --out " + (dir_ / "att.png").string() +
+                       " --panels 3 --scale 2");
+  ASSERT_EQ(a.code, 0) << a.err;
+  EXPECT_NE(a.out.find("attention over 3 checkpoints (steps 32..96)"), std::string::npos) << a.out;
+  const cv::Mat img = cv::imread((dir_ / "att.png").string());
+  ASSERT_FALSE(img.empty());
+  EXPECT_EQ(img.cols, 8 + 3 * (256 + 8));  // three 128 px scenes at scale 2, 8 px apart
+
+  const fs::path plain = dir_ / "plain";
+  ASSERT_EQ(run("train --model sg --steps 32 --out " + plain.string() + " num_envs=8 threads=1").code, 0);
+  expect_one_line_error(run("attention --run " + plain.string() + " --out " + (dir_ / "x.png").string()),
+                        "has no node attention");
+  EXPECT_FALSE(fs::exists(dir_ / "x.png"));
+}
+
+}  // namespace
+}  // namespace relnav
