@@ -8,6 +8,7 @@ namespace relnav::cli {
 
 void add_env2d_command(CLI::App& app);
 void add_scene3d_command(CLI::App& app);
+void add_env3d_command(CLI::App& app);
 void add_train_command(CLI::App& app);
 void add_eval_command(CLI::App& app);
 void add_sweep_command(CLI::App& app);

@@ -19,6 +19,7 @@ int main(int argc, char** argv) {
   app.require_subcommand(1);
   relnav::cli::add_env2d_command(app);
   relnav::cli::add_scene3d_command(app);
+  relnav::cli::add_env3d_command(app);
   relnav::cli::add_train_command(app);
   relnav::cli::add_eval_command(app);
   relnav::cli::add_sweep_command(app);

@@ -14,7 +14,8 @@ add_library(relnav_sim
   gl_functions.cpp
   world_3d.cpp
   scene_3d.cpp
-  episode_io_3d.cpp)
+  episode_io_3d.cpp
+  env_3d.cpp)
 target_include_directories(relnav_sim PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(relnav_sim
   PUBLIC relnav_graph Threads::Threads

@@ -118,5 +118,98 @@ TEST_F(Cli3D, Scene3DBadFlagsAreOneLineErrorsAndWriteNothing) {
   EXPECT_FALSE(fs::exists(out));
 }
 
+TEST_F(Cli3D, Env3DActionsWriteEveryStepAndTheEpisode) {
+  const fs::path out = dir_ / "ep";
+  const Result r = run("env3d --seed 5 --furniture shelf --actions \"l,f,f,r,c\" --out " + out.string());
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.out.find("step 5: choose"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("wrote 6 steps"), std::string::npos) << r.out;
+  EXPECT_EQ(std::distance(fs::directory_iterator(dir_), fs::directory_iterator()), 1);  // no temporaries
+  for (const char* step : {"step_000", "step_001", "step_002", "step_003", "step_004", "step_005"})
+    for (const char* f : {"rgb.png", "depth.png", "seg.png", "graph.json", "graph.png", "topdown.png"})
+      EXPECT_TRUE(fs::is_regular_file(out / step / f)) << step << "/" << f;
+  EXPECT_FALSE(fs::exists(out / "step_006"));
+  EXPECT_TRUE(fs::is_regular_file(out / "state.json"));
+
+  const auto ep = nlohmann::json::parse(read_file(out / "episode.json"));
+  EXPECT_EQ(ep["seed"], 5);
+  EXPECT_EQ(ep["furniture"], "shelf");
+  EXPECT_EQ(ep["actions"], nlohmann::json::parse(
+                               R"(["turn_left", "move_forward", "move_forward", "turn_right", "choose"])"));
+  ASSERT_EQ(ep["rewards"].size(), 5u);
+  EXPECT_EQ(ep["episode_steps"], 5);
+  EXPECT_TRUE(ep["done"].get<bool>());
+  EXPECT_FALSE(ep["truncated"].get<bool>());
+  EXPECT_FALSE(ep["success"].get<bool>());  // 0.5 m out, nothing within reach
+  EXPECT_EQ(ep["rewards"][4].get<double>(), -5.01);
+  EXPECT_EQ(ep["spl"].get<double>(), 0.0);
+  EXPECT_NEAR(ep["path_length"].get<double>(), 0.5, 1e-3);
+  EXPECT_GT(ep["shortest_path"].get<double>(), 0.5);
+  EXPECT_EQ(ep["steps"].size(), 5u);
+
+  // Depth is 16-bit millimetres with 0 exactly where nothing was drawn.
+  const cv::Mat seg = cv::imread((out / "step_002" / "seg.png").string(), cv::IMREAD_UNCHANGED);
+  const cv::Mat depth = cv::imread((out / "step_002" / "depth.png").string(), cv::IMREAD_UNCHANGED);
+  ASSERT_EQ(depth.type(), CV_16UC1);
+  ASSERT_EQ(seg.type(), CV_16UC1);
+  int nothing = 0;
+  for (int y = 0; y < seg.rows; ++y)
+    for (int x = 0; x < seg.cols; ++x) {
+      EXPECT_EQ(depth.at<uint16_t>(y, x) == 0, seg.at<uint16_t>(y, x) == 0) << y << "," << x;
+      nothing += seg.at<uint16_t>(y, x) == 0;
+    }
+  EXPECT_GT(nothing, 0);
+  // The partial graph holds the room and only bodies it has seen.
+  const auto g = nlohmann::json::parse(read_file(out / "step_000" / "graph.json"));
+  ASSERT_GE(g["nodes"].size(), 1u);
+  EXPECT_EQ(g["nodes"][0]["type"], "room");
+}
+
+TEST_F(Cli3D, Env3DInteractiveReadsCommandsFromStdin) {
+  write_file_atomic(dir_ / "keys", std::string("w\na\nx\nq\n"));
+  const fs::path out = dir_ / "ep";
+  const Result r = run("env3d --seed 2 --interactive --out " + out.string() + " < " + (dir_ / "keys").string());
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.out.find("step 1: move_forward"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("step 2: turn_left"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("unknown command 'x'"), std::string::npos) << r.out;
+  const auto ep = nlohmann::json::parse(read_file(out / "episode.json"));
+  EXPECT_EQ(ep["actions"], nlohmann::json::parse(R"(["move_forward", "turn_left"])"));
+  EXPECT_FALSE(ep["done"].get<bool>());  // quit before choosing
+  EXPECT_TRUE(fs::is_directory(out / "step_002"));
+}
+
+TEST_F(Cli3D, Env3DOracleSucceeds) {
+  const fs::path out = dir_ / "ep";
+  const Result r = run("env3d --seed 100 --oracle --width 64 --height 64 --out " + out.string());
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.out.find("done: SUCCESS"), std::string::npos) << r.out;
+  const auto ep = nlohmann::json::parse(read_file(out / "episode.json"));
+  EXPECT_TRUE(ep["success"].get<bool>());
+  EXPECT_GT(ep["spl"].get<double>(), 0.3);
+}
+
+TEST_F(Cli3D, Env3DBadInputIsAOneLineErrorAndWritesNothing) {
+  const std::string out = (dir_ / "never").string();
+  expect_one_line_error(run("env3d --actions \"f,x\" --out " + out), "unknown action 'x'");
+  expect_one_line_error(run("env3d --actions \"\" --out " + out), "no actions");
+  expect_one_line_error(run("env3d --actions f --interactive --out " + out), "exactly one of");
+  expect_one_line_error(run("env3d --out " + out), "exactly one of");
+  expect_one_line_error(run("env3d --actions f --distractors 99 --out " + out), "--distractors");
+  expect_one_line_error(run("env3d --actions f --furniture sofa --out " + out), "unknown furniture 'sofa'");
+  expect_one_line_error(run("env3d --actions f --max-steps 0 --out " + out), "--max-steps");
+  expect_one_line_error(run("env3d --actions f --frobnicate --out " + out), "frobnicate");
+  expect_one_line_error(run("env3d --actions f"), "--out");
+  // Actions past the episode's end fail after simulating: nothing stays behind.
+  expect_one_line_error(run("env3d --actions \"c,f\" --out " + out), "episode ended after action 1 of 2");
+  EXPECT_FALSE(fs::exists(out));
+  // A folder that is not an env3d episode is never replaced.
+  fs::create_directories(dir_ / "mine");
+  write_file_atomic(dir_ / "mine" / "notes.txt", std::string("keep"));
+  expect_one_line_error(run("env3d --actions f --out " + (dir_ / "mine").string()), "refusing to replace");
+  EXPECT_EQ(read_file(dir_ / "mine" / "notes.txt"), "keep");
+  EXPECT_EQ(std::distance(fs::directory_iterator(dir_), fs::directory_iterator()), 1);  // only mine/
+}
+
 }  // namespace
 }  // namespace relnav

@@ -1,0 +1,386 @@
+#include "sim/env_3d.h"
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <limits>
+#include <stdexcept>
+#include <string>
+#include <utility>
+
+namespace relnav {
+
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+constexpr float kInf = std::numeric_limits<float>::infinity();
+
+// One renderer per thread and image size: an OSMesa context is current on one
+// thread only, and BatchedEnv may step an env from any of its pool threads.
+// Created on first use; destroyed when its thread exits.
+WorldRenderer& thread_renderer(int width, int height) {
+  thread_local std::vector<std::pair<std::array<int, 2>, std::unique_ptr<WorldRenderer>>> renderers;
+  for (auto& [size, r] : renderers)
+    if (size[0] == width && size[1] == height) return *r;
+  renderers.emplace_back(std::array<int, 2>{width, height}, std::make_unique<WorldRenderer>(width, height));
+  return *renderers.back().second;
+}
+
+// Heading in (-180, 180] degrees. Whole-degree turns stay exact in double.
+double wrap_deg(double d) {
+  d = std::fmod(d, 360.0);
+  if (d > 180.0) d -= 360.0;
+  if (d <= -180.0) d += 360.0;
+  return d;
+}
+
+// Distance in x-y from (x, y) to a rectangle (0 inside it).
+float rect_distance(float x, float y, float x0, float y0, float x1, float y1) {
+  const float dx = std::max({x0 - x, 0.f, x - x1}), dy = std::max({y0 - y, 0.f, y - y1});
+  return std::sqrt(dx * dx + dy * dy);
+}
+
+}  // namespace
+
+int Env3DConfig::visible_pixel_threshold() const {
+  const double area = double(scene.width) * scene.height / (128.0 * 128.0);
+  return std::max(1, static_cast<int>(std::lround(min_visible_pixels * area)));
+}
+
+void Env3DConfig::validate() const {
+  auto need = [](bool ok, const std::string& what) {
+    if (!ok) throw std::invalid_argument("Env3DConfig: " + what);
+  };
+  auto num = [](double v) { return std::to_string(v); };
+  scene.validate();
+  need(max_episode_steps >= 1, "max_episode_steps must be >= 1, got " + std::to_string(max_episode_steps));
+  need(move_step > 0 && move_step <= 2, "move_step must be in (0, 2] metres, got " + num(move_step));
+  need(turn_deg > 0 && turn_deg <= 180, "turn_deg must be in (0, 180], got " + num(turn_deg));
+  need(agent_radius > 0 && agent_radius <= 1, "agent_radius must be in (0, 1] metres, got " + num(agent_radius));
+  need(choose_radius > 0 && choose_radius <= 10,
+       "choose_radius must be in (0, 10] metres, got " + num(choose_radius));
+  need(min_visible_pixels >= 1, "min_visible_pixels must be >= 1, got " + std::to_string(min_visible_pixels));
+  for (auto [name, v] : {std::pair<const char*, float>{"success_reward", success_reward},
+                         {"failure_penalty", failure_penalty},
+                         {"timeout_penalty", timeout_penalty},
+                         {"time_penalty", time_penalty},
+                         {"shaping_scale", shaping_scale}})
+    need(std::isfinite(v) && v >= 0, std::string(name) + " must be finite and >= 0, got " + num(v));
+  need(nav_cell > 0 && nav_cell <= 0.5f, "nav_cell must be in (0, 0.5] metres, got " + num(nav_cell));
+  need(collision_substep > 0 && collision_substep <= 0.5f,
+       "collision_substep must be in (0, 0.5] metres, got " + num(collision_substep));
+}
+
+EnvSpec env_3d_spec(const Env3DConfig& cfg) {
+  EnvSpec s;
+  s.task = "3d";
+  s.width = cfg.scene.width;
+  s.height = cfg.scene.height;
+  s.has_depth = true;
+  s.action_names = {"move_forward", "turn_left", "turn_right", "choose"};
+  s.vocabulary = vocabulary_3d();
+  s.max_episode_steps = cfg.max_episode_steps;
+  return s;
+}
+
+Env3D::Env3D(const Env3DConfig& cfg) : cfg_(cfg) {
+  cfg_.validate();
+  spec_ = env_3d_spec(cfg_);
+}
+
+bool Env3D::collision_free(const Vec3f& p) const {
+  const float r = cfg_.agent_radius;
+  if (p[0] - r < bounds_.x0 || p[0] + r > bounds_.x1 || p[1] - r < bounds_.y0 || p[1] + r > bounds_.y1)
+    return false;
+  for (const Rect2& o : obstacles_)
+    if (rect_distance(p[0], p[1], o.x0, o.y0, o.x1, o.y1) < r) return false;
+  return true;
+}
+
+bool Env3D::seen(int body_id) const {
+  return body_id >= 0 && static_cast<size_t>(body_id) < seen_.size() && seen_[static_cast<size_t>(body_id)];
+}
+
+float Env3D::goal_distance() const { return grid_->distance_at(field_, agent().position[0], agent().position[1]); }
+
+SceneGraph Env3D::full_graph() const {
+  SceneGraph g;
+  build_graph_3d(bodies_, contacts_, agent(), &g);
+  return g;
+}
+
+const Observation& Env3D::reset(uint64_t seed) {
+  active_ = false;  // stays so if anything below throws
+  episode_seed_ = seed;
+  scene_ = generate_scene_3d(cfg_.scene, shared_default_catalog(), seed);
+  const World3D& w = *scene_.world;
+  // Nothing moves after settling (physics is not stepped), so bodies and
+  // contacts are read once per episode.
+  bodies_ = w.graph_bodies();
+  contacts_ = w.contacts();
+  obstacles_.clear();
+  for (const BodyState& b : w.bodies())
+    if (b.kind == AssetKind::kFurniture)
+      obstacles_.push_back({b.aabb.min[0], b.aabb.min[1], b.aabb.max[0], b.aabb.max[1]});
+  const Box3& room = w.spec().room;
+  bounds_ = {room.min[0], room.min[1], room.max[0], room.max[1]};
+  grid_ = std::make_unique<NavGrid>(bounds_, obstacles_, NavGridConfig{cfg_.nav_cell, cfg_.agent_radius});
+  const Vec3f tc = w.body(scene_.target_id).aabb.centre();
+  field_ = grid_->distance_field(tc[0], tc[1], cfg_.choose_radius);
+
+  const Vec3f start{scene_.agent.position[0], scene_.agent.position[1], 0.f};
+  if (!collision_free(start))
+    throw std::runtime_error("Env3D: seed " + std::to_string(seed) + ": the agent's start collides (agent_radius " +
+                             std::to_string(cfg_.agent_radius) + ")");
+  set_pose(start, double(scene_.agent.yaw) * 180.0 / kPi);
+  shortest_path_ = goal_distance();
+  if (!std::isfinite(shortest_path_))
+    throw std::runtime_error("Env3D: seed " + std::to_string(seed) + ": the target's choose region is unreachable");
+  path_length_ = 0;
+  steps_ = 0;
+  chosen_id_ = 0;
+  seen_.assign(static_cast<size_t>(w.num_bodies()) + 1, 0);
+  seen_bodies_.clear();
+  seen_bodies_.push_back(bodies_.front());  // the room, known from the start
+  obs_.goal = scene_.goal;
+  render_and_observe();
+  active_ = true;
+  return obs_;
+}
+
+void Env3D::set_pose(const Vec3f& position, double yaw_deg) {
+  yaw_deg_ = wrap_deg(yaw_deg);
+  scene_.agent.position = {position[0], position[1], 0.f};
+  scene_.agent.yaw = static_cast<float>(yaw_deg_ * kPi / 180.0);
+  scene_.camera = agent_camera(scene_.agent, cfg_.scene);
+}
+
+void Env3D::render_and_observe() {
+  const World3D& w = *scene_.world;
+  thread_renderer(cfg_.scene.width, cfg_.scene.height).render(w, scene_.camera, &view_);
+  obs_.rgb = view_.rgb;
+  // The renderer writes 0 where nothing was drawn; +inf says "far" to the
+  // policy input (make_policy_input), which 0 would not.
+  obs_.depth.resize(view_.depth.height, view_.depth.width, 1);
+  for (size_t i = 0; i < view_.depth.data.size(); ++i) {
+    const float d = view_.depth.data[i];
+    obs_.depth.data[i] = d > 0 ? d : kInf;
+  }
+  const int n = w.num_bodies();
+  pixels_.assign(static_cast<size_t>(n) + 1, 0);
+  for (uint16_t id : view_.seg.data)
+    if (id <= n) ++pixels_[id];
+  // Seen once, known for the rest of the episode (the agent's memory).
+  const int thr = cfg_.visible_pixel_threshold();
+  bool grew = false;
+  for (int id = 1; id <= n; ++id)
+    if (!seen_[static_cast<size_t>(id)] && pixels_[static_cast<size_t>(id)] >= thr &&
+        w.body(id).kind != AssetKind::kStructure) {
+      seen_[static_cast<size_t>(id)] = 1;
+      grew = true;
+    }
+  if (grew) {
+    seen_bodies_.clear();
+    for (const Body3& b : bodies_)
+      if (b.kind == BodyKind3::kRoom || seen(b.body_id)) seen_bodies_.push_back(b);
+  }
+  // Positions are in the agent frame, so the graph is rebuilt at every pose.
+  build_graph_3d(seen_bodies_, contacts_, scene_.agent, &obs_.graph);
+}
+
+int Env3D::choose_target() const {
+  const World3D& w = *scene_.world;
+  const int thr = cfg_.visible_pixel_threshold();
+  const float x = agent().position[0], y = agent().position[1];
+  int best = 0;
+  float best_d = kInf;
+  for (const BodyState& b : w.bodies()) {
+    if (b.kind != AssetKind::kObject || b.category_id != scene_.goal.target_category) continue;
+    if (pixels_[static_cast<size_t>(b.id)] < thr) continue;
+    const float d = rect_distance(x, y, b.aabb.min[0], b.aabb.min[1], b.aabb.max[0], b.aabb.max[1]);
+    if (d <= cfg_.choose_radius && d < best_d) {  // strict: the lower id wins a tie
+      best = b.id;
+      best_d = d;
+    }
+  }
+  return best;
+}
+
+void Env3D::set_agent_pose(const AgentPose3& pose) {
+  if (!active_) throw std::logic_error("Env3D::set_agent_pose: no episode running");
+  const Vec3f p{pose.position[0], pose.position[1], 0.f};
+  if (!collision_free(p))
+    throw std::invalid_argument("Env3D::set_agent_pose: (" + std::to_string(p[0]) + ", " + std::to_string(p[1]) +
+                                ") collides with furniture or a wall");
+  set_pose(p, double(pose.yaw) * 180.0 / kPi);
+  render_and_observe();
+}
+
+StepOutput Env3D::step(int action) {
+  if (!active_) throw std::logic_error("Env3D::step: call reset() first (the episode has ended)");
+  if (action < 0 || action >= spec_.num_actions())
+    throw std::invalid_argument("Env3D::step: action " + std::to_string(action) +
+                                " outside 0..3 (move_forward, turn_left, turn_right, choose)");
+  ++steps_;
+  StepOutput out;
+  out.observation = &obs_;
+  float reward = -cfg_.time_penalty;
+  bool success = false;
+  const Vec3f pos = agent().position;
+  if (action == kActForward) {
+    // Sub-steps along the heading; the agent stops at the last free one.
+    const double yaw = yaw_deg_ * kPi / 180.0, cx = std::cos(yaw), sy = std::sin(yaw);
+    const int n = std::max(1, static_cast<int>(std::ceil(cfg_.move_step / cfg_.collision_substep)));
+    Vec3f reached = pos;
+    for (int k = 1; k <= n; ++k) {
+      const double t = double(cfg_.move_step) * k / n;
+      const Vec3f c{static_cast<float>(pos[0] + t * cx), static_cast<float>(pos[1] + t * sy), 0.f};
+      if (!collision_free(c)) break;
+      reached = c;
+    }
+    if (reached != pos) {
+      const float before = goal_distance();
+      path_length_ += std::hypot(double(reached[0]) - pos[0], double(reached[1]) - pos[1]);
+      set_pose(reached, yaw_deg_);
+      const float after = goal_distance();
+      if (std::isfinite(before) && std::isfinite(after)) reward += cfg_.shaping_scale * (before - after);
+      render_and_observe();
+    }
+  } else if (action == kActTurnLeft || action == kActTurnRight) {
+    set_pose(pos, yaw_deg_ + (action == kActTurnLeft ? cfg_.turn_deg : -cfg_.turn_deg));
+    render_and_observe();
+  } else {
+    chosen_id_ = choose_target();
+    success = chosen_id_ != 0 && chosen_id_ == scene_.target_id;
+    reward += success ? cfg_.success_reward : -cfg_.failure_penalty;
+    out.done = true;
+  }
+  if (!out.done && steps_ >= cfg_.max_episode_steps) {
+    out.done = out.truncated = true;
+    reward -= cfg_.timeout_penalty;
+  }
+  if (out.done) active_ = false;
+  out.reward = reward;
+  out.info.success = success;
+  out.info.episode_steps = steps_;
+  out.info.num_distractors = static_cast<int>(scene_.distractor_ids.size());
+  out.info.episode_seed = episode_seed_;
+  out.info.shortest_path = shortest_path_;
+  out.info.path_length = path_length_;
+  out.info.spl = out.done ? spl(success, shortest_path_, path_length_) : 0.0;
+  return out;
+}
+
+int Env3D::pixels_from(const AgentPose3& pose, int body_id) const {
+  AgentPose3 p = pose;
+  p.position[2] = 0.f;
+  thread_local RenderOutput view;  // reused: oracles call this many times
+  thread_renderer(cfg_.scene.width, cfg_.scene.height).render(world(), agent_camera(p, cfg_.scene), &view);
+  int n = 0;
+  for (uint16_t id : view.seg.data) n += id == body_id;
+  return n;
+}
+
+namespace {
+
+// The reachable heading (a multiple of turn_deg from the start's) nearest `deg`.
+double lattice_heading(double deg, double turn) { return wrap_deg(std::round(deg / turn) * turn); }
+
+double heading_to(const Vec3f& from, const Vec3f& to) {
+  return std::atan2(double(to[1]) - from[1], double(to[0]) - from[0]) * 180.0 / kPi;
+}
+
+}  // namespace
+
+// The oracle has arrived within this many metres of its viewpoint.
+constexpr float kArrive = 0.1f;
+
+void Oracle3D::plan(const Env3D& env) {
+  const Env3DConfig& cfg = env.config();
+  const NavGrid& grid = env.nav_grid();
+  const Vec3f start = env.agent().position;
+  const int target = env.scene().target_id;
+  const Vec3f tc = env.world().body(target).aabb.centre();
+  const std::vector<float> from_start = grid.distance_field(start[0], start[1], grid.cell());  // >= 1 source cell
+  const int thr = cfg.visible_pixel_threshold();
+  const Box3& room = env.world().spec().room;
+  const int stride = std::max(1, static_cast<int>(std::lround(0.2f / grid.cell())));
+  // Best so far per tier: 0 = clearly visible, 1 = visible, 2 = anything.
+  float best_d[3] = {kInf, kInf, kInf};
+  int best_px = -1;
+  Vec3f best[3] = {start, start, start};
+  for (int cy = 0; cy < grid.height(); cy += stride)
+    for (int cx = 0; cx < grid.width(); cx += stride) {
+      const float x = room.min[0] + (cx + 0.5f) * grid.cell(), y = room.min[1] + (cy + 0.5f) * grid.cell();
+      const Vec3f p{x, y, 0.f};
+      if (!grid.free_cell(cx, cy) || !env.collision_free(p)) continue;
+      // Well inside the choose region, so that arriving near the viewpoint is arriving in it.
+      if (std::hypot(x - tc[0], y - tc[1]) > cfg.choose_radius - 2 * kArrive) continue;
+      const float d = grid.distance_at(from_start, x, y);
+      if (!std::isfinite(d)) continue;
+      AgentPose3 pose;
+      pose.position = p;
+      pose.yaw = static_cast<float>(lattice_heading(heading_to(p, tc), cfg.turn_deg) * kPi / 180.0);
+      const int px = env.pixels_from(pose, target);
+      const bool better[3] = {px >= 2 * thr && d < best_d[0], px >= thr && d < best_d[1], px > best_px};
+      for (int t = 0; t < 3; ++t)
+        if (better[t]) best[t] = p;
+      if (better[0]) best_d[0] = d;
+      if (better[1]) best_d[1] = d;
+      if (better[2]) best_px = px;
+    }
+  const Vec3f vp = std::isfinite(best_d[0]) ? best[0] : std::isfinite(best_d[1]) ? best[1] : best[2];
+  field_ = grid.distance_field(vp[0], vp[1], kArrive);
+}
+
+int Oracle3D::act(const Env3D& env) {
+  if (env.episode_seed() != seed_ || env.episode_steps() != next_step_) {
+    seed_ = env.episode_seed();
+    plan(env);
+  }
+  next_step_ = env.episode_steps() + 1;
+  const Env3DConfig& cfg = env.config();
+  const NavGrid& grid = env.nav_grid();
+  const Vec3f pos = env.agent().position;
+  const double yaw = env.yaw_deg();
+  // Where a move along heading h would end, by the env's own sub-steps.
+  const auto value_after_move = [&](double h) {
+    const double r = h * kPi / 180.0, cx = std::cos(r), sy = std::sin(r);
+    const int n = std::max(1, static_cast<int>(std::ceil(cfg.move_step / cfg.collision_substep)));
+    Vec3f reached = pos;
+    for (int k = 1; k <= n; ++k) {
+      const double t = double(cfg.move_step) * k / n;
+      const Vec3f c{static_cast<float>(pos[0] + t * cx), static_cast<float>(pos[1] + t * sy), 0.f};
+      if (!env.collision_free(c)) break;
+      reached = c;
+    }
+    return grid.distance_at(field_, reached[0], reached[1]);
+  };
+  float best = value_after_move(yaw);
+  int best_k = 0;
+  const float here = grid.distance_at(field_, pos[0], pos[1]);
+  if (here > 0.f) {
+    const int half = static_cast<int>(std::floor(180.0 / cfg.turn_deg));
+    for (int k = 1; k <= half; ++k)
+      for (int sgn : {1, -1}) {
+        const float v = value_after_move(yaw + sgn * k * double(cfg.turn_deg));
+        if (v < best - 1e-4f) {  // a strict gain, so ties keep the current heading
+          best = v;
+          best_k = sgn * k;
+        }
+      }
+  }
+  // At the viewpoint, or stuck in the choose region: face the target and choose.
+  const bool stuck = !(std::min(best, here) < here - 1e-4f);
+  if (here <= 0.f || (stuck && env.goal_distance() <= 0.f)) {
+    const Vec3f tc = env.world().body(env.scene().target_id).aabb.centre();
+    // Within half a turn of it: the nearest heading the agent can take.
+    const double diff = wrap_deg(heading_to(pos, tc) - yaw);
+    if (std::fabs(diff) > 0.5 * cfg.turn_deg + 1e-9) return diff > 0 ? kActTurnLeft : kActTurnRight;
+    return kActChoose;
+  }
+  if (best_k == 0) return kActForward;
+  return best_k > 0 ? kActTurnLeft : kActTurnRight;
+}
+
+}  // namespace relnav
