@@ -15,6 +15,7 @@
 #include <nlohmann/json.hpp>
 
 #include "cli/commands.h"
+#include "cli/scene3d_flags.h"
 #include "graph/graph_json.h"
 #include "graph/graph_picture.h"
 #include "sim/env_3d.h"
@@ -128,15 +129,7 @@ void run_env3d(const Env3DArgs& a) {
   if (modes != 1) throw std::invalid_argument("give exactly one of --actions, --interactive, --oracle");
   std::vector<int> script;
   if (a.actions_given) script = parse_action_list(a.actions);
-  if (a.furniture != "random" && a.furniture != "shelf" && a.furniture != "cabinet" && a.furniture != "table")
-    throw std::invalid_argument("--furniture: unknown furniture '" + a.furniture +
-                                "' (shelf, cabinet, table or random)");
-  if (a.distractors < 0 || a.distractors > kMaxDistractors3D)
-    throw std::invalid_argument("--distractors must be in [0, " + std::to_string(kMaxDistractors3D) + "], got " +
-                                std::to_string(a.distractors));
-  for (auto [flag, v] : {std::pair<const char*, int>{"--width", a.width}, {"--height", a.height}})
-    if (v < 16 || v > 4096)
-      throw std::invalid_argument(std::string(flag) + " must be in [16, 4096], got " + std::to_string(v));
+  check_scene3d_flags(a.furniture, a.distractors, a.width, a.height);
   if (a.max_steps < 1)
     throw std::invalid_argument("--max-steps must be at least 1, got " + std::to_string(a.max_steps));
   Env3DConfig cfg;

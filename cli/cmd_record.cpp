@@ -1,8 +1,13 @@
 // relnav record: episode videos (H.264 in MP4) of a policy playing held-out
-// episodes, each frame the agent's view beside the scene graph coloured by
-// the policy's node attention, with the goal, action, probability and reward.
+// episodes. 2D: the agent's view beside the scene graph coloured by the
+// policy's node attention, with the goal, action, probability and reward.
+// 3D: the RGB view, the depth as a colour map, a top-down map with the path so
+// far, and the partial scene graph (attention where the policy has it), a frame
+// per step.
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <memory>
 #include <string>
@@ -13,11 +18,15 @@
 #include <opencv2/videoio.hpp>
 
 #include "cli/commands.h"
+#include "cli/scene3d_flags.h"
 #include "graph/graph_picture.h"
 #include "policy/checkpoint.h"
 #include "policy/trainer.h"
 #include "sim/env_2d.h"
+#include "sim/env_3d.h"
+#include "sim/episode_io_3d.h"
 #include "sim/file_io.h"
+#include "sim/rng.h"
 
 namespace relnav::cli {
 
@@ -26,16 +35,27 @@ namespace {
 namespace fs = std::filesystem;
 
 struct RecordArgs {
-  std::string task = "2d", checkpoint, policy, out, frames_dir, distractors, dummy_types;
+  std::string task = "2d", checkpoint, policy, out, frames_dir, distractors, dummy_types, furniture;
   long long seed = 0;
   int episodes = 4;
   double fps = 10, hold = 1.0;
+  int width = 0, height = 0, max_steps = 0;
+  // Which of the task-specific flags were typed (a default must not count).
+  bool has_distractors = false, has_dummy_types = false, has_furniture = false, has_width = false,
+       has_height = false, has_max_steps = false;
 };
 
-// Frame layout: a title bar, the agent's view, the graph panel, a status bar.
+// 2D frame layout: a title bar, the agent's view, the graph panel, a status bar.
 constexpr int kView = 256, kGraphW = 480, kGraphH = 256, kPad = 8, kTop = 30, kBottom = 44;
 constexpr int kFrameW = kPad + kView + kPad + kGraphW + kPad;  // 760: even, as H.264's 4:2:0 needs
 constexpr int kFrameH = kTop + kView + kBottom;                // 330
+
+// 3D frame layout: RGB over depth on the left, then the top-down map (its
+// legend below it: 96 px) and the graph, all kCol3 high, two status lines.
+constexpr int kView3 = 256, kTopdown3 = 424, kGraph3W = 480, kBottom3 = 52;
+constexpr int kCol3 = 2 * kView3 + kPad;  // 520 = kTopdown3 + its 96 px legend
+constexpr int kFrame3W = kPad + kView3 + kPad + kTopdown3 + kPad + kGraph3W + kPad;  // 1192
+constexpr int kFrame3H = kTop + kCol3 + kBottom3;                                    // 602
 
 struct Decision {
   int action = 0;
@@ -54,86 +74,186 @@ void text(cv::Mat& img, const std::string& s, cv::Point at, double size, cv::Sca
   cv::putText(img, s, at, cv::FONT_HERSHEY_SIMPLEX, size, colour, 1, cv::LINE_AA);
 }
 
-// The graph picture, scaled to fit its panel and centred on white.
-cv::Mat graph_panel(const SceneGraph& g, const Vocabulary& vocab, const std::vector<float>& weights) {
-  GraphPictureOptions opt;
-  opt.show_contains = g.num_nodes() <= 12;  // containment edges swamp big graphs
-  if (!weights.empty()) {
-    const auto [lo, hi] = std::minmax_element(weights.begin(), weights.end());
-    for (float w : weights) opt.node_fill.push_back(attention_colour(*hi > *lo ? (w - *lo) / (*hi - *lo) : 0.5f));
-  }
-  const std::vector<uint8_t> png = render_graph_png(g, vocab, opt);
-  const cv::Mat pic = cv::imdecode(png, cv::IMREAD_COLOR);
-  cv::Mat panel(kGraphH, kGraphW, CV_8UC3, cv::Scalar(255, 255, 255));
-  if (pic.empty()) return panel;
-  const double s = std::min({1.0, static_cast<double>(kGraphW) / pic.cols, static_cast<double>(kGraphH) / pic.rows});
-  cv::Mat fit;
-  cv::resize(pic, fit, {}, s, s, cv::INTER_AREA);
-  fit.copyTo(panel(cv::Rect((kGraphW - fit.cols) / 2, (kGraphH - fit.rows) / 2, fit.cols, fit.rows)));
+// A caption in the top-left corner of a panel, white on dark so it reads on any picture.
+void caption(cv::Mat& panel, const std::string& s) {
+  int base = 0;
+  const cv::Size sz = cv::getTextSize(s, cv::FONT_HERSHEY_SIMPLEX, 0.45, 1, &base);
+  cv::rectangle(panel, cv::Rect(0, 0, sz.width + 8, sz.height + base + 6), cv::Scalar(40, 40, 40), cv::FILLED);
+  text(panel, s, {4, sz.height + 3}, 0.45, {255, 255, 255});
+}
+
+// `img` scaled to fit w x h, centred on `bg`: nearest neighbour when
+// enlarging (the pixels the agent saw stay visible), area when shrinking.
+cv::Mat fit(const cv::Mat& img, int w, int h, cv::Scalar bg) {
+  cv::Mat panel(h, w, CV_8UC3, bg);
+  if (img.empty()) return panel;
+  const double s = std::min(static_cast<double>(w) / img.cols, static_cast<double>(h) / img.rows);
+  cv::Mat scaled;
+  cv::resize(img, scaled, {std::max(1, static_cast<int>(img.cols * s)), std::max(1, static_cast<int>(img.rows * s))},
+             0, 0, s >= 1 ? cv::INTER_NEAREST : cv::INTER_AREA);
+  scaled.copyTo(panel(cv::Rect((w - scaled.cols) / 2, (h - scaled.rows) / 2, scaled.cols, scaled.rows)));
   return panel;
 }
 
-cv::Mat compose(const cv::Mat& view, const cv::Mat& graph, const std::string& title, const std::string& status,
-                cv::Scalar border) {
-  cv::Mat f(kFrameH, kFrameW, CV_8UC3, cv::Scalar(255, 255, 255));
-  view.copyTo(f(cv::Rect(kPad, kTop, kView, kView)));
-  graph.copyTo(f(cv::Rect(kPad + kView + kPad, kTop, kGraphW, kGraphH)));
-  cv::rectangle(f, cv::Rect(kPad - 3, kTop - 3, kView + 6, kView + 6), border, 3);
-  text(f, title, {kPad, 20}, 0.55);
-  text(f, status, {kPad, kTop + kView + 28}, 0.5);
-  return f;
+// The graph picture, scaled to fit its panel and centred on white.
+cv::Mat graph_panel(const SceneGraph& g, const Vocabulary& vocab, const std::vector<float>& weights, int w, int h,
+                    double dpi = 72) {
+  GraphPictureOptions opt;
+  opt.dpi = dpi;
+  opt.show_contains = g.num_nodes() <= 12;  // containment edges swamp big graphs
+  if (!weights.empty()) {
+    const auto [lo, hi] = std::minmax_element(weights.begin(), weights.end());
+    for (float x : weights) opt.node_fill.push_back(attention_colour(*hi > *lo ? (x - *lo) / (*hi - *lo) : 0.5f));
+  }
+  const std::vector<uint8_t> png = render_graph_png(g, vocab, opt);
+  const cv::Mat pic = cv::imdecode(png, cv::IMREAD_COLOR);
+  cv::Mat panel(h, w, CV_8UC3, cv::Scalar(255, 255, 255));
+  if (pic.empty()) return panel;
+  const double s = std::min({1.0, static_cast<double>(w) / pic.cols, static_cast<double>(h) / pic.rows});
+  cv::Mat scaled;
+  cv::resize(pic, scaled, {}, s, s, cv::INTER_AREA);
+  scaled.copyTo(panel(cv::Rect((w - scaled.cols) / 2, (h - scaled.rows) / 2, scaled.cols, scaled.rows)));
+  return panel;
 }
 
-void run_record(const RecordArgs& a) {
-  if (a.task != "2d") throw std::invalid_argument("--task: unknown task '" + a.task + "' (known: 2d)");
-  if (a.checkpoint.empty() == a.policy.empty())
-    throw std::invalid_argument("give exactly one of --checkpoint and --policy");
-  if (!a.policy.empty() && a.policy != "random" && a.policy != "oracle")
-    throw std::invalid_argument("--policy must be random or oracle, got '" + a.policy + "'");
-  if (a.episodes < 1) throw std::invalid_argument("--episodes must be at least 1");
-  if (!(a.fps >= 1 && a.fps <= 120)) throw std::invalid_argument("--fps must be in 1..120");
-  if (!(a.hold > 0 && a.hold <= 10)) throw std::invalid_argument("--hold must be in (0, 10] seconds");
-  if (a.seed < 0 || a.seed >= (1ll << 31)) throw std::invalid_argument("--seed must be in 0..2^31-1");
-  const fs::path out(a.out);
-  if (out.extension() != ".mp4") throw std::invalid_argument("--out must name an .mp4 file");
+// Depth (metres) as TURBO colours over [0, max_m], blue near, red far; black
+// where nothing was drawn (+inf or 0), so "no return" never reads as "far".
+cv::Mat depth_colour(const ImageF32& depth, float max_m) {
+  cv::Mat level(depth.height, depth.width, CV_8UC1), hit(depth.height, depth.width, CV_8UC1);
+  for (int y = 0; y < depth.height; ++y)
+    for (int x = 0; x < depth.width; ++x) {
+      const float v = depth.data[static_cast<size_t>(y) * depth.width + x];
+      const bool ok = std::isfinite(v) && v > 0;
+      hit.at<uint8_t>(y, x) = ok ? 255 : 0;
+      level.at<uint8_t>(y, x) = ok ? static_cast<uint8_t>(std::lround(std::min(v / max_m, 1.f) * 255)) : 0;
+    }
+  cv::Mat bgr;
+  cv::applyColorMap(level, bgr, cv::COLORMAP_TURBO);
+  bgr.setTo(cv::Scalar(0, 0, 0), hit == 0);
+  return bgr;
+}
 
+// The video at a temporary path beside `out` (renamed into place by commit(),
+// removed when destroyed uncommitted), and optionally every frame as a PNG.
+class VideoSink {
+ public:
+  VideoSink(const fs::path& out, const std::string& frames_dir, double fps, cv::Size size)
+      : out_(out), frames_dir_(frames_dir), size_(size) {
+    ensure_writable_dir(out.parent_path().empty() ? fs::path(".") : out.parent_path());
+    if (!frames_dir_.empty()) ensure_writable_dir(frames_dir_);
+    // The container follows the file name, so the temporary keeps ".mp4".
+    tmp_ = out.parent_path() / ("." + out.stem().string() + ".tmp.mp4");
+    video_.open(tmp_.string(), cv::VideoWriter::fourcc('a', 'v', 'c', '1'), fps, size);
+    if (!video_.isOpened()) {
+      std::error_code ec;
+      fs::remove(tmp_, ec);
+      throw std::runtime_error("cannot write H.264 MP4 " + out.string() +
+                               ": OpenCV's video backend has no avc1 encoder (install FFmpeg with libx264 or openh264)");
+    }
+  }
+  VideoSink(const VideoSink&) = delete;
+  VideoSink& operator=(const VideoSink&) = delete;
+  ~VideoSink() {
+    if (committed_) return;
+    video_.release();
+    std::error_code ec;
+    fs::remove(tmp_, ec);
+  }
+
+  void emit(const cv::Mat& f, int times = 1) {
+    if (f.size() != size_ || f.type() != CV_8UC3) throw std::logic_error("record: frame of the wrong size");
+    for (int i = 0; i < times; ++i) {
+      video_.write(f);
+      if (!frames_dir_.empty()) {
+        char name[32];
+        std::snprintf(name, sizeof name, "frame_%05d.png", frames_);
+        std::vector<uint8_t> png;
+        cv::imencode(".png", f, png);
+        write_file_atomic(fs::path(frames_dir_) / name, png);
+      }
+      ++frames_;
+    }
+  }
+
+  void commit() {
+    video_.release();
+    std::error_code ec;
+    fs::rename(tmp_, out_, ec);
+    if (ec) throw std::runtime_error("cannot write " + out_.string() + ": " + ec.message());
+    committed_ = true;
+  }
+
+  int frames() const { return frames_; }
+
+ private:
+  fs::path out_, tmp_;
+  std::string frames_dir_;
+  cv::Size size_;
+  cv::VideoWriter video_;
+  int frames_ = 0;
+  bool committed_ = false;
+};
+
+// The policy's choice on one observation: greedy (as `eval`), with its
+// softmax probabilities and node weights.
+Decision model_decision(PolicyModel& model, const Observation& obs) {
+  torch::NoGradGuard ng;
+  const PolicyOutput po = model->forward(model->make_input({&obs}));
+  const torch::Tensor p = torch::softmax(po.logits, -1)[0].contiguous();
+  Decision d;
+  d.probs.assign(p.data_ptr<float>(), p.data_ptr<float>() + p.numel());
+  d.action = static_cast<int>(po.logits.argmax(-1).item<int64_t>());
+  if (po.node_weights.defined()) {
+    const torch::Tensor w = po.node_weights.contiguous();
+    d.node_weights.assign(w.data_ptr<float>(), w.data_ptr<float>() + w.numel());
+  }
+  return d;
+}
+
+std::string who_of(const LoadedCheckpoint& ck, const std::string& policy) {
+  if (!ck.model) return policy;
+  return ck.meta.config.model + " (" + std::to_string(ck.meta.counters.env_steps) + " steps)";
+}
+
+// A checkpoint records the task it learned; playing it on the other one is a user error.
+void check_checkpoint_task(const RecordArgs& a, const TrainConfig& cfg) {
+  if (cfg.task != a.task)
+    throw std::invalid_argument("--checkpoint " + a.checkpoint + " was trained on the " + cfg.task +
+                                " task, not --task " + a.task + " (record it with --task " + cfg.task + ")");
+}
+
+void run_record_2d(const RecordArgs& a) {
+  for (auto [given, flag] : {std::pair<bool, const char*>{a.has_furniture, "--furniture"},
+                             {a.has_max_steps, "--max-steps"}, {a.has_width, "--width"}, {a.has_height, "--height"}})
+    if (given) throw std::invalid_argument(std::string(flag) + " applies to --task 3d only");
   TrainConfig cfg;
   LoadedCheckpoint ck;
-  std::string who = a.policy;
   if (!a.checkpoint.empty()) {
     ck = load_checkpoint(a.checkpoint);
     cfg = ck.meta.config;
+    check_checkpoint_task(a, cfg);
     ck.model->eval();
-    who = cfg.model + " (" + std::to_string(ck.meta.counters.env_steps) + " steps)";
   }
-  if (!a.distractors.empty()) set_config_value(&cfg, "distractors", a.distractors);
-  if (!a.dummy_types.empty()) set_config_value(&cfg, "dummy_types", a.dummy_types);
+  const std::string who = who_of(ck, a.policy);
+  if (a.has_distractors) set_config_value(&cfg, "distractors", a.distractors);
+  if (a.has_dummy_types) set_config_value(&cfg, "dummy_types", a.dummy_types);
   cfg.env2d.validate();
   Env2D env(cfg.env2d);
   const EnvSpec& spec = env.spec();
 
-  ensure_writable_dir(out.parent_path().empty() ? fs::path(".") : out.parent_path());
-  if (!a.frames_dir.empty()) ensure_writable_dir(a.frames_dir);
-  // The container follows the file name, so the temporary keeps ".mp4".
-  const fs::path tmp = out.parent_path() / ("." + out.stem().string() + ".tmp.mp4");
-  cv::VideoWriter video(tmp.string(), cv::VideoWriter::fourcc('a', 'v', 'c', '1'), a.fps, {kFrameW, kFrameH});
-  if (!video.isOpened()) {
-    fs::remove(tmp);
-    throw std::runtime_error("cannot write H.264 MP4 " + out.string() +
-                             ": OpenCV's video backend has no avc1 encoder (install FFmpeg with libx264 or openh264)");
-  }
+  const fs::path out(a.out);
+  VideoSink sink(out, a.frames_dir, a.fps, {kFrameW, kFrameH});
   const int hold_frames = std::max(1, static_cast<int>(a.fps * a.hold + 0.5));
-  int frame_no = 0, wins = 0;
-  auto emit = [&](const cv::Mat& f) {
-    video.write(f);
-    if (!a.frames_dir.empty()) {
-      char name[32];
-      std::snprintf(name, sizeof name, "frame_%05d.png", frame_no);
-      std::vector<uint8_t> png;
-      cv::imencode(".png", f, png);
-      write_file_atomic(fs::path(a.frames_dir) / name, png);
-    }
-    ++frame_no;
+  int wins = 0;
+  auto compose = [&](const cv::Mat& view, const cv::Mat& graph, const std::string& title, const std::string& status,
+                     cv::Scalar border) {
+    cv::Mat f(kFrameH, kFrameW, CV_8UC3, cv::Scalar(255, 255, 255));
+    view.copyTo(f(cv::Rect(kPad, kTop, kView, kView)));
+    graph.copyTo(f(cv::Rect(kPad + kView + kPad, kTop, kGraphW, kGraphH)));
+    cv::rectangle(f, cv::Rect(kPad - 3, kTop - 3, kView + 6, kView + 6), border, 3);
+    text(f, title, {kPad, 20}, 0.55);
+    text(f, status, {kPad, kTop + kView + 28}, 0.5);
+    return f;
   };
 
   for (int k = 0; k < a.episodes; ++k) {
@@ -142,15 +262,7 @@ void run_record(const RecordArgs& a) {
     Decision d;
     d.probs.assign(static_cast<size_t>(spec.num_actions()), 1.f / spec.num_actions());
     if (ck.model) {
-      torch::NoGradGuard ng;
-      const PolicyOutput po = ck.model->forward(ck.model->make_input({&obs}));
-      const torch::Tensor p = torch::softmax(po.logits, -1)[0].contiguous();
-      d.probs.assign(p.data_ptr<float>(), p.data_ptr<float>() + p.numel());
-      d.action = static_cast<int>(po.logits.argmax(-1).item<int64_t>());
-      if (po.node_weights.defined()) {
-        const torch::Tensor w = po.node_weights.contiguous();
-        d.node_weights.assign(w.data_ptr<float>(), w.data_ptr<float>() + w.numel());
-      }
+      d = model_decision(ck.model, obs);
     } else if (a.policy == "oracle") {
       d.action = correct;
       std::fill(d.probs.begin(), d.probs.end(), 0.f);
@@ -160,13 +272,12 @@ void run_record(const RecordArgs& a) {
     }
     cv::Mat view;
     cv::resize(to_bgr(obs.rgb), view, {kView, kView}, 0, 0, cv::INTER_NEAREST);
-    const cv::Mat graph = graph_panel(obs.graph, spec.vocabulary, d.node_weights);
+    const cv::Mat graph = graph_panel(obs.graph, spec.vocabulary, d.node_weights, kGraphW, kGraphH);
     const std::string title = "goal: " + obs.goal.text + "    policy: " + who;
     char status[160];
     std::snprintf(status, sizeof status, "episode %d/%d  step 0  P(left) %.2f  P(right) %.2f", k + 1, a.episodes,
                   d.probs[0], d.probs[1]);
-    const cv::Mat before = compose(view, graph, title, status, {200, 200, 200});
-    for (int i = 0; i < hold_frames; ++i) emit(before);
+    sink.emit(compose(view, graph, title, status, {200, 200, 200}), hold_frames);
 
     // The choice: an arrow over the chosen half, the outcome in the border.
     const StepOutput so = env.step(d.action);
@@ -178,18 +289,186 @@ void run_record(const RecordArgs& a) {
     std::snprintf(status, sizeof status, "episode %d/%d  step 1  action %s (p %.2f)  reward %.0f  %s", k + 1,
                   a.episodes, spec.action_names[static_cast<size_t>(d.action)].c_str(),
                   d.probs[static_cast<size_t>(d.action)], so.reward, so.info.success ? "SUCCESS" : "FAILURE");
-    const cv::Mat after = compose(chosen, graph, title, status, col);
-    for (int i = 0; i < hold_frames; ++i) emit(after);
+    sink.emit(compose(chosen, graph, title, status, col), hold_frames);
   }
-  video.release();
-  std::error_code ec;
-  fs::rename(tmp, out, ec);
-  if (ec) {
-    fs::remove(tmp);
-    throw std::runtime_error("cannot write " + out.string() + ": " + ec.message());
-  }
+  sink.commit();
   std::printf("recorded %d episodes (%d successes), %d frames of %dx%d at %g fps -> %s\n", a.episodes, wins,
-              frame_no, kFrameW, kFrameH, a.fps, fs::absolute(out).c_str());
+              sink.frames(), kFrameW, kFrameH, a.fps, fs::absolute(out).c_str());
+}
+
+// "N" for the 3D scene's distractor count; anything else names the flag.
+int parse_count(const std::string& flag, const std::string& v) {
+  char* end = nullptr;
+  const long x = std::strtol(v.c_str(), &end, 10);
+  if (v.empty() || *end != '\0' || x < 0 || x > 1000000)
+    throw std::invalid_argument(flag + " for --task 3d takes one count N, got '" + v + "'");
+  return static_cast<int>(x);
+}
+
+// What ended a 3D episode, for the last frame and the summary line.
+std::string outcome_3d(const Env3D& env, const StepOutput& so) {
+  if (so.truncated) return "step limit reached";
+  const int id = env.chosen_id();
+  if (id == 0) return "nothing to choose within reach";
+  const std::string what = env.world().body(id).category + "#" + std::to_string(id);
+  return "chose " + what + (id == env.scene().target_id ? ", the target" : ", the twin");
+}
+
+void run_record_3d(const RecordArgs& a) {
+  if (a.has_dummy_types) throw std::invalid_argument("--dummy-types applies to --task 2d only");
+  TrainConfig cfg;
+  cfg.task = "3d";
+  LoadedCheckpoint ck;
+  if (!a.checkpoint.empty()) {
+    cfg = read_checkpoint_meta(a.checkpoint).config;  // the task first: no model built for the wrong one
+    check_checkpoint_task(a, cfg);
+  }
+  Scene3DConfig& scene = cfg.env3d.scene;
+  const int distractors = a.has_distractors ? parse_count("--distractors", a.distractors) : scene.num_distractors;
+  const std::string furniture = a.has_furniture ? a.furniture : scene.furniture;
+  const int width = a.has_width ? a.width : scene.width, height = a.has_height ? a.height : scene.height;
+  check_scene3d_flags(furniture, distractors, width, height);
+  // The network was built for its training image size.
+  if (!a.checkpoint.empty() && (width != scene.width || height != scene.height))
+    throw std::invalid_argument("--width/--height: the checkpoint was trained on " + std::to_string(scene.width) +
+                                "x" + std::to_string(scene.height) + " images");
+  if (a.has_max_steps && a.max_steps < 1)
+    throw std::invalid_argument("--max-steps must be at least 1, got " + std::to_string(a.max_steps));
+  scene.num_distractors = distractors;
+  scene.furniture = furniture;
+  scene.width = width;
+  scene.height = height;
+  if (a.has_max_steps) cfg.env3d.max_episode_steps = a.max_steps;
+  cfg.env3d.validate();
+  if (!a.checkpoint.empty()) {
+    ck = load_checkpoint(a.checkpoint);
+    ck.model->eval();
+  }
+  const std::string who = who_of(ck, a.policy);
+  Env3D env(cfg.env3d);
+  const EnvSpec& spec = env.spec();
+  // One fixed scale for the whole video (per-frame scaling would flicker):
+  // the room's longer side, so most of the room spans the colours; farther is red.
+  const float max_depth = std::max(scene.room_size[0], scene.room_size[1]);
+  char depth_label[48];
+  std::snprintf(depth_label, sizeof depth_label, "depth: blue 0 m .. red %.1f m", max_depth);
+
+  const fs::path out(a.out);
+  VideoSink sink(out, a.frames_dir, a.fps, {kFrame3W, kFrame3H});
+  const int hold_frames = std::max(1, static_cast<int>(a.fps * a.hold + 0.5));
+  int wins = 0;
+  double spl_sum = 0;
+  std::vector<int> lengths;
+
+  // The panels of the current observation; the text is added by the caller.
+  std::vector<Vec3f> path;
+  auto panels = [&](const Observation& obs, const std::vector<float>& weights, cv::Scalar border) {
+    cv::Mat f(kFrame3H, kFrame3W, CV_8UC3, cv::Scalar(255, 255, 255));
+    cv::Mat rgb = fit(to_bgr(obs.rgb), kView3, kView3, {0, 0, 0});
+    caption(rgb, "RGB " + std::to_string(obs.rgb.width) + "x" + std::to_string(obs.rgb.height));
+    cv::Mat depth = fit(depth_colour(obs.depth, max_depth), kView3, kView3, {0, 0, 0});
+    caption(depth, depth_label);
+    const cv::Mat map = to_bgr(render_topdown_3d(env.scene(), kTopdown3, path));
+    // The partial graph is small at first: a larger dpi keeps its labels readable.
+    cv::Mat graph = graph_panel(obs.graph, spec.vocabulary, weights, kGraph3W, kCol3, 108);
+    caption(graph, weights.empty() ? "partial scene graph" : "partial scene graph: attention blue low .. red high");
+    const int x1 = kPad + kView3 + kPad, x2 = x1 + kTopdown3 + kPad;
+    rgb.copyTo(f(cv::Rect(kPad, kTop, kView3, kView3)));
+    depth.copyTo(f(cv::Rect(kPad, kTop + kView3 + kPad, kView3, kView3)));
+    map.copyTo(f(cv::Rect(x1, kTop, map.cols, map.rows)));
+    graph.copyTo(f(cv::Rect(x2, kTop, kGraph3W, kCol3)));
+    cv::rectangle(f, cv::Rect(kPad - 3, kTop - 3, kView3 + 6, kView3 + 6), border, 3);
+    return f;
+  };
+
+  for (int k = 0; k < a.episodes; ++k) {
+    const uint64_t seed = eval_episode_seed(static_cast<uint64_t>(a.seed), k);
+    const Observation* obs = &env.reset(seed);
+    path.assign(1, env.agent().position);
+    Oracle3D oracle;
+    Rng rng(derive_seed(static_cast<uint64_t>(a.seed), static_cast<uint64_t>(k)));
+    char title[256];
+    std::snprintf(title, sizeof title, "episode %d/%d   goal: %s   policy: %s", k + 1, a.episodes,
+                  obs->goal.text.c_str(), who.c_str());
+    double ret = 0;
+    StepOutput so;
+    while (!env.done()) {
+      Decision d;
+      if (ck.model) {
+        d = model_decision(ck.model, *obs);
+      } else if (a.policy == "oracle") {
+        d.action = oracle.act(env);
+        d.probs.assign(static_cast<size_t>(spec.num_actions()), 0.f);
+        d.probs[static_cast<size_t>(d.action)] = 1.f;
+      } else {
+        d.action = static_cast<int>(rng.uniform_int(0, spec.num_actions() - 1));
+        d.probs.assign(static_cast<size_t>(spec.num_actions()), 1.f / spec.num_actions());
+      }
+      // The frame shows what the agent saw, what it did there and what that earned.
+      cv::Mat f = panels(*obs, d.node_weights, {200, 200, 200});
+      const int step = env.episode_steps();
+      so = env.step(d.action);
+      ret += so.reward;
+      path.push_back(env.agent().position);
+      char line[256];
+      std::snprintf(line, sizeof line, "step %d/%d   action %s (p %.2f)   reward %+.3f   return %+.3f", step + 1,
+                    cfg.env3d.max_episode_steps, spec.action_names[static_cast<size_t>(d.action)].c_str(),
+                    d.probs[static_cast<size_t>(d.action)], so.reward, ret);
+      std::string probs = "P:";
+      for (int i = 0; i < spec.num_actions(); ++i) {
+        char one[48];
+        std::snprintf(one, sizeof one, "  %s %.2f", spec.action_names[static_cast<size_t>(i)].c_str(),
+                      d.probs[static_cast<size_t>(i)]);
+        probs += one;
+      }
+      text(f, title, {kPad, 20}, 0.55);
+      text(f, line, {kPad, kTop + kCol3 + 20}, 0.5);
+      text(f, probs, {kPad, kTop + kCol3 + 42}, 0.45, {90, 90, 90});
+      sink.emit(f, step == 0 ? hold_frames : 1);  // the first view held: time to read the goal
+      obs = so.observation;
+    }
+
+    // The end: where it stopped, the outcome in the border, held.
+    const bool won = so.info.success;
+    wins += won;
+    spl_sum += so.info.spl;
+    lengths.push_back(env.episode_steps());
+    const std::vector<float> weights = ck.model ? model_decision(ck.model, *obs).node_weights : std::vector<float>{};
+    const cv::Scalar col = won ? cv::Scalar(40, 160, 40) : cv::Scalar(40, 40, 200);
+    cv::Mat f = panels(*obs, weights, col);
+    const std::string why = outcome_3d(env, so);
+    char line[256];
+    std::snprintf(line, sizeof line, "after step %d   %s: %s   SPL %.2f   return %+.3f", env.episode_steps(),
+                  won ? "SUCCESS" : "FAILURE", why.c_str(), so.info.spl, ret);
+    text(f, title, {kPad, 20}, 0.55);
+    cv::putText(f, line, {kPad, kTop + kCol3 + 26}, cv::FONT_HERSHEY_SIMPLEX, 0.6, col, 2, cv::LINE_AA);
+    sink.emit(f, hold_frames);
+    std::printf("episode %d: seed %llu, %d steps, %s (%s), SPL %.3f, return %.3f\n", k + 1,
+                static_cast<unsigned long long>(seed), env.episode_steps(), won ? "SUCCESS" : "FAILURE",
+                why.c_str(), so.info.spl, ret);
+  }
+  sink.commit();
+  std::string lens;
+  for (int l : lengths) lens += (lens.empty() ? "" : ",") + std::to_string(l);
+  std::printf("recorded %d episodes (%d successes, mean SPL %.3f, steps %s), %d frames of %dx%d at %g fps -> %s\n",
+              a.episodes, wins, spl_sum / a.episodes, lens.c_str(), sink.frames(), kFrame3W, kFrame3H, a.fps,
+              fs::absolute(out).c_str());
+}
+
+void run_record(const RecordArgs& a) {
+  if (a.task != "2d" && a.task != "3d")
+    throw std::invalid_argument("--task: unknown task '" + a.task + "' (known: 2d, 3d)");
+  if (a.checkpoint.empty() == a.policy.empty())
+    throw std::invalid_argument("give exactly one of --checkpoint and --policy");
+  if (!a.policy.empty() && a.policy != "random" && a.policy != "oracle")
+    throw std::invalid_argument("--policy must be random or oracle, got '" + a.policy + "'");
+  if (a.episodes < 1) throw std::invalid_argument("--episodes must be at least 1");
+  if (!(a.fps >= 1 && a.fps <= 120)) throw std::invalid_argument("--fps must be in 1..120");
+  if (!(a.hold > 0 && a.hold <= 10)) throw std::invalid_argument("--hold must be in (0, 10] seconds");
+  if (a.seed < 0 || a.seed >= (1ll << 31)) throw std::invalid_argument("--seed must be in 0..2^31-1");
+  if (fs::path(a.out).extension() != ".mp4") throw std::invalid_argument("--out must name an .mp4 file");
+  if (a.task == "3d") run_record_3d(a);
+  else run_record_2d(a);
 }
 
 }  // namespace
@@ -197,18 +476,30 @@ void run_record(const RecordArgs& a) {
 void add_record_command(CLI::App& app) {
   auto a = std::make_shared<RecordArgs>();
   CLI::App* c = app.add_subcommand("record", "Record a video (H.264 MP4) of a policy playing held-out episodes");
-  c->add_option("--task", a->task, "Task: 2d");
+  c->add_option("--task", a->task, "Task: 2d or 3d");
   c->add_option("--checkpoint", a->checkpoint, "checkpoint.pt of a training run");
   c->add_option("--policy", a->policy, "Instead of a checkpoint: random or oracle");
   c->add_option("--seed", a->seed, "Evaluation seed of the episodes");
   c->add_option("--episodes", a->episodes, "Number of episodes");
-  c->add_option("--fps", a->fps, "Frame rate");
-  c->add_option("--hold", a->hold, "Seconds each state is shown");
-  c->add_option("--distractors", a->distractors, "Override the distractor range MIN:MAX");
-  c->add_option("--dummy-types", a->dummy_types, "Override the dummy types");
+  c->add_option("--fps", a->fps, "Frame rate (3D: one frame per step)");
+  c->add_option("--hold", a->hold, "Seconds each state is shown (3D: the first and last of each episode)");
+  c->add_option("--distractors", a->distractors, "Override the distractors: 2D a range MIN:MAX, 3D a count N");
+  c->add_option("--dummy-types", a->dummy_types, "2D: override the dummy types");
+  c->add_option("--furniture", a->furniture, "3D: shelf, cabinet, table or random");
+  c->add_option("--width", a->width, "3D: image width in pixels (a checkpoint keeps its own)");
+  c->add_option("--height", a->height, "3D: image height in pixels (a checkpoint keeps its own)");
+  c->add_option("--max-steps", a->max_steps, "3D: step limit of an episode");
   c->add_option("--frames-dir", a->frames_dir, "Also write every frame as a PNG here");
   c->add_option("--out", a->out, "Video file (.mp4)")->required();
-  c->callback([a] { run_record(*a); });
+  c->callback([a, c] {
+    a->has_distractors = c->count("--distractors") > 0;
+    a->has_dummy_types = c->count("--dummy-types") > 0;
+    a->has_furniture = c->count("--furniture") > 0;
+    a->has_width = c->count("--width") > 0;
+    a->has_height = c->count("--height") > 0;
+    a->has_max_steps = c->count("--max-steps") > 0;
+    run_record(*a);
+  });
 }
 
 }  // namespace relnav::cli

@@ -8,6 +8,7 @@
 #include <string>
 
 #include "cli/commands.h"
+#include "cli/scene3d_flags.h"
 #include "sim/episode_io_3d.h"
 #include "sim/file_io.h"
 #include "sim/scene_3d.h"
@@ -30,15 +31,7 @@ struct Scene3DArgs {
 void run_scene3d(const Scene3DArgs& a) {
   // Check every flag before anything touches the disk.
   if (a.count < 1) throw std::invalid_argument("--count must be at least 1, got " + std::to_string(a.count));
-  if (a.furniture != "random" && a.furniture != "shelf" && a.furniture != "cabinet" && a.furniture != "table")
-    throw std::invalid_argument("--furniture: unknown furniture '" + a.furniture +
-                                "' (shelf, cabinet, table or random)");
-  if (a.distractors < 0 || a.distractors > kMaxDistractors3D)
-    throw std::invalid_argument("--distractors must be in [0, " + std::to_string(kMaxDistractors3D) + "], got " +
-                                std::to_string(a.distractors));
-  for (auto [flag, v] : {std::pair<const char*, int>{"--width", a.width}, {"--height", a.height}})
-    if (v < 16 || v > 4096)
-      throw std::invalid_argument(std::string(flag) + " must be in [16, 4096], got " + std::to_string(v));
+  check_scene3d_flags(a.furniture, a.distractors, a.width, a.height);
   if (!(a.hfov >= 10 && a.hfov <= 170))
     throw std::invalid_argument("--hfov must be in [10, 170] degrees, got " + std::to_string(a.hfov));
   Scene3DConfig cfg;

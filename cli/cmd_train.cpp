@@ -121,10 +121,10 @@ void run_eval(const EvalArgs& a) {
   TrainConfig cfg = ck.meta.config;  // the task the model was trained on, unless overridden
   if (a.o_distractors->count()) set_config_value(&cfg, "distractors", a.distractors);
   if (a.o_dummy->count()) set_config_value(&cfg, "dummy_types", a.dummy_types);
-  cfg.env2d.validate();
+  cfg.validate();
   set_torch_threads(a.threads);
   const EvalResult r = evaluate(ck.model, cfg, a.episodes, static_cast<uint64_t>(a.seed), a.sample);
-  const nlohmann::json out = {{"success_rate", r.success_rate},
+  nlohmann::json out = {{"success_rate", r.success_rate},
                               {"std_error", r.std_error},
                               {"episodes", r.episodes},
                               {"seed", a.seed},
@@ -135,6 +135,10 @@ void run_eval(const EvalArgs& a) {
                               {"dummy_types", cfg.dummy_types},
                               {"trained_env_steps", ck.meta.counters.env_steps},
                               {"checkpoint", a.checkpoint}};
+  if (cfg.task == "3d") {
+    out["spl"] = r.spl;
+    out["episode_length"] = r.episode_length;
+  }
   std::printf("%s\n", out.dump().c_str());
 }
 
@@ -144,7 +148,7 @@ void add_train_command(CLI::App& app) {
   auto a = std::make_shared<TrainArgs>();
   CLI::App* c = app.add_subcommand("train", "Train a policy with PPO");
   c->add_option("--config", a->config_file, "JSON object of config keys");
-  a->o_task = c->add_option("--task", a->task, "Task: 2d");
+  a->o_task = c->add_option("--task", a->task, "Task: 2d (one-step choice) or 3d (navigate and choose)");
   a->o_model = c->add_option("--model", a->model, "rgb, rgb_sg, rgb_sg_td, rgb_sg_ln, sg, sg_td, sg_ln");
   a->o_distractors = c->add_option("--distractors", a->distractors, "Distractor count range MIN:MAX");
   a->o_dummy = c->add_option("--dummy-types", a->dummy_types, "Distractor shape count or names");

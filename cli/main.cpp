@@ -6,6 +6,7 @@
 #include <string>
 
 #include "cli/commands.h"
+#include "policy/torch_runtime.h"
 
 int main(int argc, char** argv) {
   // libgomp reads OMP_WAIT_POLICY as it loads, before main. Its default
@@ -15,6 +16,7 @@ int main(int argc, char** argv) {
     ::setenv("OMP_WAIT_POLICY", "PASSIVE", 1);
     ::execv("/proc/self/exe", argv);  // returns only on failure: carry on as we are
   }
+  relnav::quiet_known_warnings();
   CLI::App app{"relnav: relational object search simulator and learning stack"};
   app.require_subcommand(1);
   relnav::cli::add_env2d_command(app);

@@ -91,7 +91,7 @@ CheckpointMeta read_meta(torch::serialize::InputArchive& ar, const fs::path& pat
 
 PolicyModel build_model(const TrainConfig& cfg) {
   ModelConfig net = cfg.net;
-  const ModelConfig task = model_config_for(env_2d_spec(cfg.env2d));
+  const ModelConfig task = model_config_for(task_spec(cfg));
   net.vocab_size = task.vocab_size;
   net.num_actions = task.num_actions;
   net.image_height = task.image_height;

@@ -4,6 +4,7 @@
 #include <torch/torch.h>
 
 #include <mutex>
+#include <string>
 
 #include "sim/thread_pool.h"
 
@@ -20,8 +21,30 @@ void keep_freed_memory() {
   });
 }
 
+namespace {
+
+// LibTorch 1.13 flags scatter_reduce (our scatter max, policy/scatter.cpp) as
+// beta on first use; users would read it as a fault. Everything else still
+// reaches the default handler.
+class QuietBetaNotices : public c10::WarningHandler {
+ public:
+  void process(const c10::SourceLocation& where, const std::string& msg, const bool verbatim) override {
+    if (msg.find("scatter_reduce() is in beta") != std::string::npos) return;
+    c10::WarningHandler::process(where, msg, verbatim);
+  }
+};
+
+}  // namespace
+
+void quiet_known_warnings() {
+  static QuietBetaNotices handler;
+  static std::once_flag once;
+  std::call_once(once, [] { c10::Warning::set_warning_handler(&handler); });
+}
+
 void set_torch_threads(int n) {
   keep_freed_memory();
+  quiet_known_warnings();
   torch::set_num_threads(n > 0 ? n : num_cores());
 }
 

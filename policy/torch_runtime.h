@@ -4,8 +4,12 @@
 namespace relnav {
 
 // Sets LibTorch's intra-op threads (n > 0 as given, 0 = every core) and, once
-// per process, keeps freed memory in the heap (keep_freed_memory).
+// per process, keeps freed memory in the heap (keep_freed_memory) and
+// quiets LibTorch's notices that carry no news (quiet_known_warnings).
 void set_torch_threads(int n);
+
+// Drops LibTorch's "scatter_reduce() is in beta" notice; other warnings print.
+void quiet_known_warnings();
 
 // glibc serves every allocation above its mmap threshold (at most 32 MiB) with
 // a fresh mmap and unmaps it on free, so each training step page-faults its

@@ -91,6 +91,7 @@ const std::vector<Field>& fields() {
       {"distractors",
        [](TrainConfig& c, const std::string&, const std::string& v) {
          parse_distractor_range(v, &c.env2d.min_distractors, &c.env2d.max_distractors);
+         c.env3d.scene.num_distractors = c.env2d.max_distractors;
          c.distractors = v;
        },
        [](const TrainConfig& c) { return json(c.distractors); }},
@@ -100,8 +101,26 @@ const std::vector<Field>& fields() {
          c.dummy_types = v;
        },
        [](const TrainConfig& c) { return json(c.dummy_types); }},
-      scalar("width", RELNAV_MEMBER(env2d.width)),
-      scalar("height", RELNAV_MEMBER(env2d.height)),
+      // The image size is one setting for either task.
+      {"width",
+       [](TrainConfig& c, const std::string& k, const std::string& v) {
+         c.env2d.width = c.env3d.scene.width = static_cast<int>(to_int(k, v));
+       },
+       [](const TrainConfig& c) { return json(c.task == "3d" ? c.env3d.scene.width : c.env2d.width); }},
+      {"height",
+       [](TrainConfig& c, const std::string& k, const std::string& v) {
+         c.env2d.height = c.env3d.scene.height = static_cast<int>(to_int(k, v));
+       },
+       [](const TrainConfig& c) { return json(c.task == "3d" ? c.env3d.scene.height : c.env2d.height); }},
+      // 3D task only (task=3d).
+      {"furniture", [](TrainConfig& c, const std::string&, const std::string& v) { c.env3d.scene.furniture = v; },
+       [](const TrainConfig& c) { return json(c.env3d.scene.furniture); }},
+      scalar("hfov", RELNAV_MEMBER(env3d.scene.hfov_deg)),
+      scalar("max_episode_steps", RELNAV_MEMBER(env3d.max_episode_steps)),
+      scalar("success_reward", RELNAV_MEMBER(env3d.success_reward)),
+      scalar("failure_penalty", RELNAV_MEMBER(env3d.failure_penalty)),
+      scalar("time_penalty", RELNAV_MEMBER(env3d.time_penalty)),
+      scalar("shaping_scale", RELNAV_MEMBER(env3d.shaping_scale)),
       scalar("steps", RELNAV_MEMBER(steps)),
       scalar("seed", RELNAV_MEMBER(seed)),
       scalar("num_envs", RELNAV_MEMBER(num_envs)),
@@ -182,9 +201,20 @@ json config_to_json(const TrainConfig& cfg) {
 
 void TrainConfig::validate() const {
   auto fail = [](const std::string& m) { throw std::invalid_argument(m); };
-  if (task != "2d") fail("config key 'task': unknown task '" + task + "' (known: 2d)");
-  model_spec(model);  // throws with the list of names
-  env2d.validate();
+  if (task != "2d" && task != "3d") fail("config key 'task': unknown task '" + task + "' (known: 2d, 3d)");
+  const ModelSpec spec = model_spec(model);  // throws with the list of names
+  if (task == "2d") {
+    env2d.validate();
+    if (spec.depth) fail("config key 'model': " + model + " reads depth, which the 2d task has not (use task=3d)");
+  } else {
+    if (env2d.min_distractors != env2d.max_distractors)
+      fail("config key 'distractors': the 3d task takes one count, not the range '" + distractors + "'");
+    try {
+      env3d.validate();
+    } catch (const std::invalid_argument& e) {
+      fail(std::string("task 3d: ") + e.what());
+    }
+  }
   if (steps < 1) fail("config key 'steps' must be at least 1");
   if (num_envs < 1 || num_envs > 4096) fail("config key 'num_envs' must be 1..4096");
   if (num_steps < 1) fail("config key 'num_steps' must be at least 1");
@@ -201,6 +231,15 @@ void TrainConfig::validate() const {
   if (snapshot_every < 0) fail("config key 'snapshot_every' must be >= 0");
   if (checkpoint_every < 0) fail("config key 'checkpoint_every' must be >= 0");
   net.resnet.validate();
+}
+
+EnvSpec task_spec(const TrainConfig& cfg) {
+  return cfg.task == "3d" ? env_3d_spec(cfg.env3d) : env_2d_spec(cfg.env2d);
+}
+
+std::unique_ptr<Env> make_task_env(const TrainConfig& cfg) {
+  if (cfg.task == "3d") return std::make_unique<Env3D>(cfg.env3d);
+  return std::make_unique<Env2D>(cfg.env2d);
 }
 
 }  // namespace relnav

@@ -11,15 +11,27 @@
 
 #include "policy/model.h"
 #include "policy/ppo.h"
+#include <memory>
+
+#include "sim/env.h"
+#include "sim/env_2d.h"
+#include "sim/env_3d.h"
 #include "sim/scene_2d.h"
 
 namespace relnav {
 
 struct TrainConfig {
-  std::string task = "2d";
+  std::string task = "2d";  // 2d (one-step choice) or 3d (navigate and choose)
   std::string model = "rgb_sg_td";
   Env2DConfig env2d;
-  std::string distractors = "0:0";  // kept as given, parsed into env2d
+  Env3DConfig env3d = [] {  // its distractor count follows `distractors`
+    Env3DConfig c;
+    c.scene.num_distractors = 0;
+    return c;
+  }();
+  // Kept as given, parsed into env2d's range; the 3D scene takes one count
+  // ("N" or "N:N"), so a 3d run refuses a range.
+  std::string distractors = "0:0";
   std::string dummy_types = "1";
   int64_t steps = 50000;            // environment steps in all
   uint64_t seed = 1;
@@ -32,7 +44,15 @@ struct TrainConfig {
   int num_minibatches = 2;
   double lr = 1e-3;
   bool anneal_lr = true;
-  PpoHyper ppo;
+  // CleanRL's hyper-parameters but for the entropy bonus: at its 0.01 the
+  // graph models on the 0-75 distractor task went deterministic at a partial
+  // solution on 4 of 12 runs (rgb_sg_td eval SR 0.746 on seeds 2 and 3, 10k
+  // steps); at 0.05 rgb_sg_td reached eval SR 1.000 on seeds 2, 3, 4 and 5.
+  PpoHyper ppo = [] {
+    PpoHyper p;
+    p.ent_coef = 0.05;
+    return p;
+  }();
   int threads = 0;                  // 0 = all cores
   int sr_window = 500;              // episodes in the success-rate window
   int64_t snapshot_every = 0;       // env steps between kept checkpoints; 0 = none
@@ -52,5 +72,9 @@ void apply_override(TrainConfig* cfg, const std::string& assignment);
 void apply_json(TrainConfig* cfg, const nlohmann::json& j);
 nlohmann::json config_to_json(const TrainConfig& cfg);
 std::vector<std::string> config_keys();
+
+// The task a (validated) config describes: its spec, and a fresh env of it.
+EnvSpec task_spec(const TrainConfig& cfg);
+std::unique_ptr<Env> make_task_env(const TrainConfig& cfg);
 
 }  // namespace relnav

@@ -31,8 +31,6 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 
-std::unique_ptr<Env> make_env(const TrainConfig& cfg) { return std::make_unique<Env2D>(cfg.env2d); }
-
 std::string human(double x) {
   char buf[32];
   if (x >= 1e6)
@@ -118,7 +116,7 @@ TrainResult train(const TrainConfig& cfg, const TrainOptions& opts) {
   at::Generator gen = at::make_generator<at::CPUGeneratorImpl>(derive_seed(cfg.seed, 7));
   const int N = cfg.num_envs, T = cfg.num_steps;
   const int env_threads = std::min(N, num_cores());
-  BatchedEnv envs(N, [&](int) { return make_env(cfg); }, derive_seed(cfg.seed, 1), env_threads);
+  BatchedEnv envs(N, [&](int) { return make_task_env(cfg); }, derive_seed(cfg.seed, 1), env_threads);
   envs.reset();
 
   TrainCounters counters;
@@ -316,32 +314,63 @@ TrainResult train(const TrainConfig& cfg, const TrainOptions& opts) {
 
 EvalResult evaluate(PolicyModel& model, const TrainConfig& cfg, int64_t episodes, uint64_t seed, bool sample) {
   if (episodes < 1) throw std::invalid_argument("evaluation needs at least one episode");
+  cfg.validate();
   torch::NoGradGuard ng;
   model->eval();
   at::Generator gen = at::make_generator<at::CPUGeneratorImpl>(derive_seed(seed, 11));
-  const int n = static_cast<int>(std::min<int64_t>(64, episodes));
+  // A 3D env holds a physics world and a navigation grid: fewer at once.
+  const int n = static_cast<int>(std::min<int64_t>(cfg.task == "3d" ? 16 : 64, episodes));
   std::vector<std::unique_ptr<Env>> envs;
-  for (int i = 0; i < n; ++i) envs.push_back(make_env(cfg));
+  for (int i = 0; i < n; ++i) envs.push_back(make_task_env(cfg));
   ThreadPool pool(std::min(n, num_cores()));
-  int64_t wins = 0;
+  int64_t wins = 0, steps = 0;
+  double spl = 0;
   std::vector<const Observation*> obs(static_cast<size_t>(n));
+  std::vector<StepOutput> outs(static_cast<size_t>(n));
+  std::vector<int> live, acts;
   for (int64_t start = 0; start < episodes; start += n) {
     const int m = static_cast<int>(std::min<int64_t>(n, episodes - start));
     pool.parallel_for(m, [&](int b, int e) {
       for (int j = b; j < e; ++j)
         obs[static_cast<size_t>(j)] = &envs[static_cast<size_t>(j)]->reset(eval_episode_seed(seed, start + j));
     });
-    const std::vector<const Observation*> batch(obs.begin(), obs.begin() + m);
-    const PolicyOutput out = model->forward(model->make_input(batch));
-    const auto a = sample ? torch::multinomial(torch::softmax(out.logits, -1), 1, true, gen).squeeze(1)
-                          : out.logits.argmax(-1);
-    const int64_t* ap = a.data_ptr<int64_t>();
-    for (int j = 0; j < m; ++j) wins += envs[static_cast<size_t>(j)]->step(static_cast<int>(ap[j])).info.success;
+    live.resize(static_cast<size_t>(m));
+    for (int j = 0; j < m; ++j) live[static_cast<size_t>(j)] = j;
+    while (!live.empty()) {
+      std::vector<const Observation*> batch;
+      for (int j : live) batch.push_back(obs[static_cast<size_t>(j)]);
+      const PolicyOutput out = model->forward(model->make_input(batch));
+      const auto a = sample ? torch::multinomial(torch::softmax(out.logits, -1), 1, true, gen).squeeze(1)
+                            : out.logits.argmax(-1);
+      const int64_t* ap = a.data_ptr<int64_t>();
+      acts.assign(ap, ap + live.size());
+      pool.parallel_for(static_cast<int>(live.size()), [&](int b, int e) {
+        for (int k = b; k < e; ++k) {
+          const int j = live[static_cast<size_t>(k)];
+          outs[static_cast<size_t>(j)] = envs[static_cast<size_t>(j)]->step(acts[static_cast<size_t>(k)]);
+        }
+      });
+      std::vector<int> still;
+      for (int j : live) {
+        const StepOutput& o = outs[static_cast<size_t>(j)];
+        if (o.done) {
+          wins += o.info.success;
+          spl += o.info.spl;
+          steps += o.info.episode_steps;
+        } else {
+          obs[static_cast<size_t>(j)] = o.observation;
+          still.push_back(j);
+        }
+      }
+      live.swap(still);
+    }
   }
   EvalResult r;
   r.episodes = episodes;
   r.success_rate = static_cast<double>(wins) / static_cast<double>(episodes);
   r.std_error = std::sqrt(r.success_rate * (1 - r.success_rate) / static_cast<double>(episodes));
+  r.spl = spl / static_cast<double>(episodes);
+  r.episode_length = static_cast<double>(steps) / static_cast<double>(episodes);
   return r;
 }
 

@@ -40,13 +40,16 @@ struct EvalResult {
   double success_rate = 0;
   double std_error = 0;  // sqrt(p (1 - p) / n)
   int64_t episodes = 0;
+  double spl = 0;              // mean SPL (navigation tasks; 0 for the 2D choice)
+  double episode_length = 0;   // mean steps per episode
 };
 
 // Episode seeds of evaluation run `seed`: kEvalSeedBase + seed * 2^32 + k, a
 // range training never draws (sim/batched_env.h). seed < 2^31.
 uint64_t eval_episode_seed(uint64_t seed, int64_t k);
 
-// Greedy (argmax) actions unless `sample`. Runs on the task settings of `cfg`.
+// Greedy (argmax) actions unless `sample`; every episode runs to its end (a
+// choice, or the step limit). Runs on the task settings of `cfg`.
 EvalResult evaluate(PolicyModel& model, const TrainConfig& cfg, int64_t episodes, uint64_t seed,
                     bool sample = false);
 

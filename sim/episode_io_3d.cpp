@@ -129,7 +129,7 @@ std::vector<uint8_t> encode_png_u16(const ImageU16& img) {
   return png;
 }
 
-ImageU8 render_topdown_3d(const Scene3D& sc, int size) {
+ImageU8 render_topdown_3d(const Scene3D& sc, int size, const std::vector<Vec3f>& path) {
   if (size < 128 || size > 4096) throw std::invalid_argument("render_topdown_3d: size must be 128-4096");
   const World3D& w = *sc.world;
   const Box3& room = w.spec().room;
@@ -186,6 +186,17 @@ ImageU8 render_topdown_3d(const Scene3D& sc, int size) {
                 ring, 1, cv::LINE_AA);
   }
 
+  // The path so far, under the agent, with a dot where it started.
+  if (!path.empty()) {
+    std::vector<cv::Point> pts;
+    for (const Vec3f& p : path) {
+      const cv::Point2f q = px(p[0], p[1]);
+      pts.emplace_back(int(std::lround(q.x)), int(std::lround(q.y)));
+    }
+    cv::polylines(img, pts, false, cv::Scalar(0, 140, 255), 2, cv::LINE_AA);
+    cv::circle(img, pts.front(), 4, cv::Scalar(0, 100, 200), cv::FILLED, cv::LINE_AA);
+  }
+
   // The agent: a disc, its heading and the camera's horizontal field of view.
   const cv::Point2f a = px(sc.agent.position[0], sc.agent.position[1]);
   const double half = 0.5 * sc.camera.hfov_deg * 3.14159265358979323846 / 180;
@@ -204,8 +215,12 @@ ImageU8 render_topdown_3d(const Scene3D& sc, int size) {
 
   // Legend: goal, markers, then one swatch per object category present.
   const int y0 = size + 4;
-  cv::putText(img, "goal: " + sc.goal.text + "   (x up, y left; seed " + std::to_string(sc.seed) + ")",
-              cv::Point(margin, y0 + 14), font, 0.45, cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
+  // Evaluation seeds have 19 digits: shrink the line rather than cut it off.
+  const std::string goal_line = "goal: " + sc.goal.text + "   (x up, y left; seed " + std::to_string(sc.seed) + ")";
+  double goal_font = 0.45;
+  while (goal_font > 0.3 && cv::getTextSize(goal_line, font, goal_font, 1, nullptr).width > width - 2 * margin)
+    goal_font -= 0.05;
+  cv::putText(img, goal_line, cv::Point(margin, y0 + 14), font, goal_font, cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
   cv::circle(img, cv::Point(margin + 6, y0 + 32), 6, cv::Scalar(40, 170, 40), 2, cv::LINE_AA);
   cv::putText(img, "target", cv::Point(margin + 18, y0 + 36), font, 0.4, cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
   cv::circle(img, cv::Point(margin + 86, y0 + 32), 6, cv::Scalar(40, 40, 210), 2, cv::LINE_AA);
@@ -213,6 +228,11 @@ ImageU8 render_topdown_3d(const Scene3D& sc, int size) {
   cv::circle(img, cv::Point(margin + 156, y0 + 32), 6, cv::Scalar(200, 110, 30), cv::FILLED, cv::LINE_AA);
   cv::putText(img, "agent + heading", cv::Point(margin + 168, y0 + 36), font, 0.4, cv::Scalar(0, 0, 0), 1,
               cv::LINE_AA);
+  if (!path.empty()) {
+    cv::line(img, cv::Point(margin + 290, y0 + 32), cv::Point(margin + 306, y0 + 32), cv::Scalar(0, 140, 255), 2,
+             cv::LINE_AA);
+    cv::putText(img, "path", cv::Point(margin + 312, y0 + 36), font, 0.4, cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
+  }
   int x = margin, row = y0 + 58;
   for (const auto& [name, colour] : legend) {
     if (x + 90 > width) {

@@ -24,8 +24,9 @@ std::vector<uint8_t> encode_png_u16(const ImageU16& img);
 // A top-down map (RGB): room, furniture footprints with names, objects coloured
 // by their material, the target (green ring) and twin (red ring), the agent with
 // its heading and field of view, and a legend. World +x points up the image,
-// +y to the left, as the agent sees it.
-ImageU8 render_topdown_3d(const Scene3D& scene, int size = 512);
+// +y to the left, as the agent sees it. `path` (x-y of each point; z ignored),
+// when given, is drawn as a polyline under the agent: where it has been.
+ImageU8 render_topdown_3d(const Scene3D& scene, int size = 512, const std::vector<Vec3f>& path = {});
 
 // Writes DIR/<seed>/{rgb.png, depth.png, seg.png, graph.json, graph.png,
 // topdown.png, state.json}, all or nothing. `view` is the agent camera's

@@ -35,7 +35,10 @@ gtest_discover_tests(relnav_gl_tests DISCOVERY_TIMEOUT 60)
 # The Bullet world and the 3D scene generator (renders through OSMesa, like relnav_gl_tests).
 add_executable(relnav_world_tests sim/test_world_3d.cpp sim/test_scene_3d.cpp sim/test_env_3d.cpp)
 target_include_directories(relnav_world_tests PRIVATE ${PROJECT_SOURCE_DIR})
-target_link_libraries(relnav_world_tests PRIVATE relnav_sim GTest::gtest_main relnav_exe_defaults relnav_warnings)
+target_link_libraries(relnav_world_tests PRIVATE relnav_sim opencv_core opencv_imgproc opencv_imgcodecs
+  GTest::gtest_main relnav_exe_defaults relnav_warnings)
+# Golden images and other fixtures live beside the tests that read them.
+target_compile_definitions(relnav_world_tests PRIVATE RELNAV_FIXTURES_DIR="${CMAKE_CURRENT_SOURCE_DIR}/sim/fixtures")
 gtest_discover_tests(relnav_world_tests DISCOVERY_TIMEOUT 60)
 
 add_executable(relnav_cli_tests cli/test_cli.cpp cli/test_cli_sweep.cpp cli/test_cli_record.cpp cli/test_cli_3d.cpp)
@@ -58,4 +61,5 @@ add_executable(relnav_policy_tests
 target_include_directories(relnav_policy_tests PRIVATE ${PROJECT_SOURCE_DIR})
 target_link_libraries(relnav_policy_tests PRIVATE relnav_policy GTest::gtest_main relnav_exe_defaults relnav_warnings)
 target_precompile_headers(relnav_policy_tests PRIVATE ${PROJECT_SOURCE_DIR}/policy/pch.h)
+target_compile_definitions(relnav_policy_tests PRIVATE RELNAV_SANITIZED=$<BOOL:${RELNAV_SANITIZE}>)
 gtest_discover_tests(relnav_policy_tests DISCOVERY_TIMEOUT 120)

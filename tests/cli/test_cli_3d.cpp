@@ -1,6 +1,5 @@
 // relnav scene3d, run as a user would.
 #include <gtest/gtest.h>
-#include <sys/wait.h>
 
 #include <algorithm>
 #include <cstdlib>
@@ -12,39 +11,18 @@
 #include <opencv2/imgcodecs.hpp>
 
 #include "sim/file_io.h"
-#include "tests/temp_dir_test.h"
+#include "tests/cli/cli_test_util.h"
 
 namespace relnav {
 namespace {
 
 namespace fs = std::filesystem;
 
-class Cli3D : public TempDirTest {
- protected:
-  struct Result {
-    int code;
-    std::string out, err;
-  };
-  Result run(const std::string& args) {
-    const std::string cmd = std::string(RELNAV_BIN) + " " + args + " >" + (dir_ / "stdout").string() +
-                            " 2>" + (dir_ / "stderr").string();
-    const int status = std::system(cmd.c_str());
-    Result r{WIFEXITED(status) ? WEXITSTATUS(status) : -1, read_file(dir_ / "stdout"), read_file(dir_ / "stderr")};
-    fs::remove(dir_ / "stdout");
-    fs::remove(dir_ / "stderr");
-    return r;
-  }
-  void expect_one_line_error(const Result& r, const std::string& needle) {
-    EXPECT_EQ(r.code, 2);
-    EXPECT_EQ(r.err.rfind("relnav: error: ", 0), 0u) << r.err;
-    EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
-    EXPECT_NE(r.err.find(needle), std::string::npos) << r.err;
-  }
-};
+using Cli3D = CliTest;
 
 TEST_F(Cli3D, Scene3DWritesEveryFileAndStateIdsMatchSegmentation) {
   const fs::path out = dir_ / "scenes";
-  const Result r = run("scene3d --seed 3 --distractors 6 --out " + out.string());
+  const CliResult r = run("scene3d --seed 3 --distractors 6 --out " + out.string());
   ASSERT_EQ(r.code, 0) << r.err;
   EXPECT_NE(r.out.find("wrote 1 scene"), std::string::npos) << r.out;
   const fs::path ep = out / "3";
@@ -120,7 +98,7 @@ TEST_F(Cli3D, Scene3DBadFlagsAreOneLineErrorsAndWriteNothing) {
 
 TEST_F(Cli3D, Env3DActionsWriteEveryStepAndTheEpisode) {
   const fs::path out = dir_ / "ep";
-  const Result r = run("env3d --seed 5 --furniture shelf --actions \"l,f,f,r,c\" --out " + out.string());
+  const CliResult r = run("env3d --seed 5 --furniture shelf --actions \"l,f,f,r,c\" --out " + out.string());
   ASSERT_EQ(r.code, 0) << r.err;
   EXPECT_NE(r.out.find("step 5: choose"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("wrote 6 steps"), std::string::npos) << r.out;
@@ -168,7 +146,7 @@ TEST_F(Cli3D, Env3DActionsWriteEveryStepAndTheEpisode) {
 TEST_F(Cli3D, Env3DInteractiveReadsCommandsFromStdin) {
   write_file_atomic(dir_ / "keys", std::string("w\na\nx\nq\n"));
   const fs::path out = dir_ / "ep";
-  const Result r = run("env3d --seed 2 --interactive --out " + out.string() + " < " + (dir_ / "keys").string());
+  const CliResult r = run("env3d --seed 2 --interactive --out " + out.string() + " < " + (dir_ / "keys").string());
   ASSERT_EQ(r.code, 0) << r.err;
   EXPECT_NE(r.out.find("step 1: move_forward"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("step 2: turn_left"), std::string::npos) << r.out;
@@ -181,7 +159,7 @@ TEST_F(Cli3D, Env3DInteractiveReadsCommandsFromStdin) {
 
 TEST_F(Cli3D, Env3DOracleSucceeds) {
   const fs::path out = dir_ / "ep";
-  const Result r = run("env3d --seed 100 --oracle --width 64 --height 64 --out " + out.string());
+  const CliResult r = run("env3d --seed 100 --oracle --width 64 --height 64 --out " + out.string());
   ASSERT_EQ(r.code, 0) << r.err;
   EXPECT_NE(r.out.find("done: SUCCESS"), std::string::npos) << r.out;
   const auto ep = nlohmann::json::parse(read_file(out / "episode.json"));

@@ -2,7 +2,9 @@
 #include <gtest/gtest.h>
 
 #include <filesystem>
+#include <regex>
 #include <string>
+#include <vector>
 
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/videoio.hpp>
@@ -49,6 +51,10 @@ TEST_F(CliTest, RecordPlaysACheckpointAndShowsItsAttention) {
   ASSERT_EQ(r.code, 0) << r.err;
   EXPECT_NE(r.out.find("recorded 2 episodes"), std::string::npos) << r.out;
   EXPECT_TRUE(fs::exists(dir_ / "td.mp4"));
+  expect_one_line_error(run("record --task 3d --checkpoint " + (runp / "checkpoint.pt").string() + " --out " +
+                            (dir_ / "v.mp4").string()),
+                        "trained on the 2d task, not --task 3d");
+  EXPECT_FALSE(fs::exists(dir_ / "v.mp4"));
 }
 
 TEST_F(CliTest, RecordRefusesBadInputInOneLine) {
@@ -59,7 +65,130 @@ TEST_F(CliTest, RecordRefusesBadInputInOneLine) {
   expect_one_line_error(run("record --policy random --task 5d" + out), "unknown task '5d'");
   expect_one_line_error(run("record --policy random --out " + (dir_ / "v.avi").string()), ".mp4");
   expect_one_line_error(run("record --checkpoint " + (dir_ / "none.pt").string() + out), "no such file");
+  expect_one_line_error(run("record --policy random --furniture shelf" + out), "--furniture applies to --task 3d");
   EXPECT_FALSE(fs::exists(dir_ / "v.mp4"));
+}
+
+// The episode lengths from record's summary line ("steps 7,12").
+std::vector<int> episode_lengths(const std::string& out) {
+  std::smatch m;
+  std::vector<int> lengths;
+  if (!std::regex_search(out, m, std::regex("steps ([0-9,]+)\\)"))) return lengths;
+  const std::string list = m[1];
+  size_t start = 0;
+  while (start < list.size()) {
+    const size_t comma = std::min(list.find(',', start), list.size());
+    lengths.push_back(std::stoi(list.substr(start, comma - start)));
+    start = comma + 1;
+  }
+  return lengths;
+}
+
+int video_frames(const fs::path& video, int* width, int* height) {
+  cv::VideoCapture cap(video.string());
+  if (!cap.isOpened()) return -1;
+  *width = static_cast<int>(cap.get(cv::CAP_PROP_FRAME_WIDTH));
+  *height = static_cast<int>(cap.get(cv::CAP_PROP_FRAME_HEIGHT));
+  int frames = 0;
+  cv::Mat f;
+  while (cap.read(f)) ++frames;
+  return frames;
+}
+
+// Small, short 3D episodes keep these fast (and bearable under ASan).
+const std::string kSmall3D = " --width 64 --height 64 --distractors 1 --fps 10 --hold 0.2";
+
+TEST_F(CliTest, Record3DWritesAFramePerStepWithTheFirstAndLastHeld) {
+  const fs::path video = dir_ / "oracle3d.mp4", frames = dir_ / "frames";
+  const CliResult r = run("record --task 3d --policy oracle --episodes 1 --seed 4 --max-steps 14" + kSmall3D +
+                          " --frames-dir " + frames.string() + " --out " + video.string());
+  ASSERT_EQ(r.code, 0) << r.err;
+  const std::vector<int> lengths = episode_lengths(r.out);
+  ASSERT_EQ(lengths.size(), 1u) << r.out;
+  EXPECT_GE(lengths[0], 1);
+  EXPECT_LE(lengths[0], 14);
+  // hold 0.2 s at 10 fps = 2 frames for the first and the last view, one per step between.
+  const int expected = 2 + (lengths[0] - 1) + 2;
+  EXPECT_NE(r.out.find(std::to_string(expected) + " frames of 1192x602"), std::string::npos) << r.out;
+  int w = 0, h = 0;
+  EXPECT_EQ(video_frames(video, &w, &h), expected);
+  EXPECT_EQ(w, 1192);
+  EXPECT_EQ(h, 602);
+  int pngs = 0;
+  for (const auto& e : fs::directory_iterator(frames)) pngs += e.path().extension() == ".png";
+  EXPECT_EQ(pngs, expected);
+  auto frame = [&](int i) {
+    const std::string n = std::to_string(i);
+    return cv::imread((frames / ("frame_" + std::string(5 - n.size(), '0') + n + ".png")).string());
+  };
+  // The last frame's top-down map (right of the views) shows the path, drawn in orange.
+  const cv::Mat last = frame(expected - 1);
+  ASSERT_EQ(last.rows, 602);
+  cv::Mat orange;
+  cv::inRange(last(cv::Rect(8 + 256 + 8, 30, 424, 424)), cv::Scalar(0, 130, 240), cv::Scalar(20, 150, 255), orange);
+  EXPECT_GT(cv::countNonZero(orange), 10) << "no path on the map";
+  // At the start the view shows nothing above the walls: black in the RGB
+  // view, and black at exactly those pixels of the depth colour map (below
+  // the panels' captions).
+  const cv::Mat first = frame(0);
+  ASSERT_EQ(first.rows, 602);
+  cv::Mat rgb_black, depth_black, differ;
+  cv::inRange(first(cv::Rect(8, 30 + 24, 256, 232)), cv::Scalar(0, 0, 0), cv::Scalar(0, 0, 0), rgb_black);
+  cv::inRange(first(cv::Rect(8, 30 + 256 + 8 + 24, 256, 232)), cv::Scalar(0, 0, 0), cv::Scalar(0, 0, 0), depth_black);
+  EXPECT_GT(cv::countNonZero(depth_black), 0);
+  EXPECT_LT(cv::countNonZero(depth_black), 256 * 232 / 2);
+  cv::bitwise_xor(rgb_black, depth_black, differ);
+  EXPECT_EQ(cv::countNonZero(differ), 0);
+  for (const auto& e : fs::directory_iterator(dir_)) EXPECT_EQ(e.path().string().find(".tmp"), std::string::npos);
+}
+
+TEST_F(CliTest, Record3DRandomPolicyIsDeterministic) {
+  const std::string args = "record --task 3d --policy random --episodes 2 --seed 1 --max-steps 6" + kSmall3D;
+  const CliResult a = run(args + " --out " + (dir_ / "a.mp4").string());
+  ASSERT_EQ(a.code, 0) << a.err;
+  const CliResult b = run(args + " --out " + (dir_ / "b.mp4").string());
+  ASSERT_EQ(b.code, 0) << b.err;
+  const std::vector<int> lengths = episode_lengths(a.out);
+  ASSERT_EQ(lengths.size(), 2u) << a.out;
+  EXPECT_EQ(lengths, episode_lengths(b.out));
+  EXPECT_EQ(a.out.substr(0, a.out.find(" -> ")), b.out.substr(0, b.out.find(" -> ")));
+  int expected = 0;
+  for (int l : lengths) expected += 2 + (l - 1) + 2;
+  int w = 0, h = 0;
+  EXPECT_EQ(video_frames(dir_ / "a.mp4", &w, &h), expected);
+  EXPECT_GE(h, 256);
+}
+
+TEST_F(CliTest, Record3DPlaysA3DCheckpointAndRefusesTheOtherTask) {
+  const fs::path runp = dir_ / "run3d";
+  const CliResult t = run("train --task 3d --model sg_td --steps 8 --seed 1 --out " + runp.string() +
+                          " num_envs=2 num_steps=4 num_minibatches=2 update_epochs=1 max_episode_steps=4 "
+                          "width=64 height=64 threads=1");
+  ASSERT_EQ(t.code, 0) << t.err;
+  const std::string ck = (runp / "checkpoint.pt").string();
+  const CliResult r = run("record --task 3d --checkpoint " + ck + " --episodes 1 --max-steps 4 --fps 10 --hold 0.1 --out " +
+                          (dir_ / "ck.mp4").string());
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.out.find("recorded 1 episodes"), std::string::npos) << r.out;
+  const std::vector<int> lengths = episode_lengths(r.out);
+  ASSERT_EQ(lengths.size(), 1u) << r.out;
+  int w = 0, h = 0;
+  EXPECT_EQ(video_frames(dir_ / "ck.mp4", &w, &h), 1 + (lengths[0] - 1) + 1);
+  const std::string out = " --out " + (dir_ / "v.mp4").string();
+  expect_one_line_error(run("record --checkpoint " + ck + out), "trained on the 3d task");
+  EXPECT_FALSE(fs::exists(dir_ / "v.mp4"));
+}
+
+TEST_F(CliTest, Record3DRefusesBadFlagsInOneLineAndWritesNothing) {
+  const std::string rest = " --frames-dir " + (dir_ / "frames").string() + " --out " + (dir_ / "v.mp4").string();
+  const std::string r3 = "record --task 3d --policy oracle";
+  expect_one_line_error(run(r3 + " --furniture sofa" + rest), "unknown furniture 'sofa'");
+  expect_one_line_error(run(r3 + " --distractors 1:3" + rest), "one count N");
+  expect_one_line_error(run(r3 + " --width 8" + rest), "--width must be in [16, 4096]");
+  expect_one_line_error(run(r3 + " --max-steps 0" + rest), "--max-steps must be at least 1");
+  expect_one_line_error(run(r3 + " --dummy-types 2" + rest), "--dummy-types applies to --task 2d");
+  EXPECT_FALSE(fs::exists(dir_ / "v.mp4"));
+  EXPECT_FALSE(fs::exists(dir_ / "frames"));
 }
 
 }  // namespace

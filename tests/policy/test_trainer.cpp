@@ -62,6 +62,46 @@ TEST(TrainConfig, BadKeysAndValuesAreRefusedByName) {
   TrainConfig no_task;
   no_task.task = "4d";
   EXPECT_THROW(no_task.validate(), std::invalid_argument);
+  TrainConfig depth_in_2d;
+  depth_in_2d.model = "rgbd_sg";
+  EXPECT_THROW(depth_in_2d.validate(), std::invalid_argument);
+  TrainConfig range_in_3d;
+  apply_override(&range_in_3d, "task=3d");
+  apply_override(&range_in_3d, "distractors=2:6");
+  try {
+    range_in_3d.validate();
+    FAIL();
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("one count"), std::string::npos) << e.what();
+  }
+  TrainConfig bad_furniture;
+  apply_override(&bad_furniture, "task=3d");
+  apply_override(&bad_furniture, "furniture=sofa");
+  EXPECT_THROW(bad_furniture.validate(), std::invalid_argument);
+}
+
+TEST(TrainConfig, ThreeDKeysReachTheEnvAndRoundTrip) {
+  TrainConfig c;
+  for (const char* kv : {"task=3d", "model=rgbd_sg_ln", "distractors=3", "furniture=table", "width=64", "height=48",
+                         "hfov=90", "max_episode_steps=40", "success_reward=5", "time_penalty=0.02"})
+    apply_override(&c, kv);
+  c.validate();
+  EXPECT_EQ(c.env3d.scene.num_distractors, 3);
+  EXPECT_EQ(c.env3d.scene.furniture, "table");
+  EXPECT_EQ(c.env3d.scene.width, 64);
+  EXPECT_EQ(c.env3d.scene.height, 48);
+  EXPECT_FLOAT_EQ(c.env3d.scene.hfov_deg, 90.f);
+  EXPECT_EQ(c.env3d.max_episode_steps, 40);
+  EXPECT_FLOAT_EQ(c.env3d.success_reward, 5.f);
+  const EnvSpec spec = task_spec(c);
+  EXPECT_EQ(spec.task, "3d");
+  EXPECT_TRUE(spec.has_depth);
+  EXPECT_EQ(spec.max_episode_steps, 40);
+  TrainConfig d;
+  apply_json(&d, nlohmann::json::parse(config_to_json(c).dump()));
+  EXPECT_EQ(config_to_json(d), config_to_json(c));
+  EXPECT_EQ(d.env3d.scene.num_distractors, 3);
+  EXPECT_EQ(task_spec(TrainConfig{}).task, "2d");
 }
 
 TEST_F(TrainerTest, CheckpointRoundTripIsBitwise) {
@@ -141,17 +181,27 @@ TEST(Evaluate, UsesSeedsTrainingNeverDraws) {
 // sample than the defaults give, so it is not the one tested.
 TEST_F(TrainerTest, TinyTrainingRunLearnsTheTask) {
   TrainConfig cfg;
+#if RELNAV_SANITIZED
+  // Under ASan the 4k steps take 15 minutes; the sanitizer pass is here for
+  // memory errors, which a few updates already exercise.
+  cfg.steps = 256;
+#else
   cfg.steps = 4000;
+#endif
   cfg.seed = 3;
   cfg.threads = 1;  // ctest runs tests side by side; OpenMP spinning would crawl
   TrainOptions opts;
   opts.out_dir = dir_;
   opts.progress = false;
   const TrainResult r = train(cfg, opts);
-  EXPECT_EQ(r.counters.env_steps, 4032);  // whole updates of 64
   LoadedCheckpoint ck = load_checkpoint(dir_ / "checkpoint.pt");
   const EvalResult e = evaluate(ck.model, ck.meta.config, 1000, 0);
+#if !RELNAV_SANITIZED
+  EXPECT_EQ(r.counters.env_steps, 4032);  // whole updates of 64
   EXPECT_GT(e.success_rate, 0.9) << "training-window SR " << r.window_success_rate;
+#endif
+  EXPECT_EQ(e.episodes, 1000);
+  EXPECT_DOUBLE_EQ(e.episode_length, 1.0);  // one choice per episode
   std::ifstream metrics(dir_ / "metrics.csv");
   std::string header;
   std::getline(metrics, header);
@@ -176,6 +226,37 @@ std::vector<std::string> untimed_rows(const fs::path& csv) {
     rows.push_back(line.substr(0, cut));
   }
   return rows;
+}
+
+// The same trainer drives the multi-step 3D task: episodes span updates, the
+// depth model reads RGB-D, evaluation plays every episode to its end.
+TEST_F(TrainerTest, ThreeDTaskTrainsChecksAndEvaluates) {
+  TrainConfig cfg;
+  for (const char* kv : {"task=3d", "model=rgbd_sg_td", "distractors=1", "width=32", "height=32",
+                         "max_episode_steps=6", "num_envs=2", "num_steps=4", "num_minibatches=2", "steps=24",
+                         "threads=1"})
+    apply_override(&cfg, kv);
+  TrainOptions opts;
+  opts.out_dir = dir_;
+  opts.progress = false;
+  const TrainResult r = train(cfg, opts);
+  EXPECT_EQ(r.counters.env_steps, 24);
+  EXPECT_EQ(r.counters.updates, 3);
+  // 2 envs x 12 steps with episodes of at most 6 steps: each env ended at least two.
+  EXPECT_GE(r.counters.episodes, 4);
+  LoadedCheckpoint ck = load_checkpoint(dir_ / "checkpoint.pt");
+  EXPECT_EQ(ck.meta.config.task, "3d");
+  EXPECT_TRUE(ck.model->spec().depth);
+  const EvalResult e = evaluate(ck.model, ck.meta.config, 3, 0);
+  EXPECT_EQ(e.episodes, 3);
+  EXPECT_GE(e.episode_length, 1.0);
+  EXPECT_LE(e.episode_length, 6.0);
+  EXPECT_GE(e.spl, 0.0);
+  EXPECT_LE(e.spl, e.success_rate);  // SPL <= 1 per success, 0 per failure
+  // Same seeds, same episodes.
+  const EvalResult again = evaluate(ck.model, ck.meta.config, 3, 0);
+  EXPECT_EQ(again.episode_length, e.episode_length);
+  EXPECT_EQ(again.success_rate, e.success_rate);
 }
 
 TEST_F(TrainerTest, StoppedAndResumedRunEndsLikeAnUninterruptedOne) {

@@ -3,10 +3,15 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdlib>
 #include <cstring>
+#include <filesystem>
 #include <map>
 #include <set>
 #include <stdexcept>
+
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
 
 #include "sim/episode_io_3d.h"
 
@@ -285,6 +290,38 @@ TEST(Scene3D, DepthToMillimetres) {
   d.data = {0.f, 1.2345f, 0.0001f, 100.f};
   const ImageU16 mm = depth_to_millimetres(d);
   EXPECT_EQ(mm.data, (std::vector<uint16_t>{0, 1235, 1, 65535}));
+}
+
+// The standard scene's first view against a picture committed beside this
+// test: catches changes to assets, placement, physics, camera or shading that
+// every other test would let through. A small mean difference is allowed for
+// another Mesa build's rounding. After an intended change, regenerate with
+//   RELNAV_UPDATE_GOLDEN=1 build/tests/relnav_world_tests --gtest_filter='*Golden*'
+// and look at the picture before committing it.
+TEST(Scene3D, StandardSceneMatchesItsGoldenImage) {
+  const std::filesystem::path golden = std::filesystem::path(RELNAV_FIXTURES_DIR) / "standard_scene_seed7_rgb.png";
+  Scene3DConfig cfg;  // defaults: random furniture, 4 distractors, 128 x 128
+  const Scene3D sc = generate_scene_3d(cfg, catalog(), 7);
+  WorldRenderer r(cfg.width, cfg.height);
+  RenderOutput out;
+  r.render(*sc.world, sc.camera, &out);
+  const cv::Mat rgb(out.rgb.height, out.rgb.width, CV_8UC3, out.rgb.data.data());
+  cv::Mat bgr;
+  cv::cvtColor(rgb, bgr, cv::COLOR_RGB2BGR);
+  if (std::getenv("RELNAV_UPDATE_GOLDEN")) {
+    ASSERT_TRUE(cv::imwrite(golden.string(), bgr));
+    GTEST_SKIP() << "wrote " << golden;
+  }
+  const cv::Mat want = cv::imread(golden.string(), cv::IMREAD_COLOR);
+  ASSERT_FALSE(want.empty()) << "cannot read " << golden;
+  ASSERT_EQ(want.size(), bgr.size());
+  cv::Mat diff;
+  cv::absdiff(want, bgr, diff);
+  const cv::Scalar mean = cv::mean(diff);
+  EXPECT_LT((mean[0] + mean[1] + mean[2]) / 3, 1.0) << "mean absolute difference per channel, 0-255";
+  cv::Mat gray;
+  cv::cvtColor(diff, gray, cv::COLOR_BGR2GRAY);
+  EXPECT_LT(cv::countNonZero(gray > 40), bgr.rows * bgr.cols / 100) << "pixels far off the golden image";
 }
 
 }  // namespace
