@@ -193,7 +193,7 @@ TEST_F(TrainerTest, TinyTrainingRunLearnsTheTask) {
   TrainOptions opts;
   opts.out_dir = dir_;
   opts.progress = false;
-  const TrainResult r = train(cfg, opts);
+  [[maybe_unused]] const TrainResult r = train(cfg, opts);
   LoadedCheckpoint ck = load_checkpoint(dir_ / "checkpoint.pt");
   const EvalResult e = evaluate(ck.model, ck.meta.config, 1000, 0);
 #if !RELNAV_SANITIZED
