@@ -1,5 +1,6 @@
 #include <unistd.h>
 
+#include <csignal>
 #include <cstdio>
 #include <cstdlib>
 #include <exception>
@@ -16,6 +17,9 @@ int main(int argc, char** argv) {
     ::setenv("OMP_WAIT_POLICY", "PASSIVE", 1);
     ::execv("/proc/self/exe", argv);  // returns only on failure: carry on as we are
   }
+  // Past a file-size limit the kernel would kill us with SIGXFSZ; ignored, the
+  // write fails with EFBIG and gets the same one-line error as a full disk.
+  std::signal(SIGXFSZ, SIG_IGN);
   relnav::quiet_known_warnings();
   CLI::App app{"relnav: relational object search simulator and learning stack"};
   app.require_subcommand(1);

@@ -1,11 +1,11 @@
 #include "policy/checkpoint.h"
 
-#include <unistd.h>
-
 #include <cstring>
+#include <sstream>
 #include <stdexcept>
 
 #include "sim/env_2d.h"
+#include "sim/file_io.h"
 
 namespace relnav {
 
@@ -111,21 +111,17 @@ void save_checkpoint(const fs::path& path, PolicyModel& model, torch::optim::Opt
   }
   if (generator_state.defined()) ar.write("relnav_generator", generator_state);
   ar.write("relnav_meta", text_tensor(meta_to_json(meta).dump()));
-  const fs::path tmp = path.string() + ".tmp-" + std::to_string(::getpid());
+  // Serialised in memory, then written by write_file_atomic: when LibTorch's
+  // own file writer fails (a full disk) it throws through miniz's C code,
+  // which ends the process instead of reaching any catch.
+  std::ostringstream bytes;
   try {
-    ar.save_to(tmp.string());
+    ar.save_to(bytes);
   } catch (const c10::Error& e) {
-    std::error_code ec;
-    fs::remove(tmp, ec);
     throw std::runtime_error("cannot write checkpoint " + path.string() + ": " +
                              first_line(e.what_without_backtrace()));
   }
-  std::error_code ec;
-  fs::rename(tmp, path, ec);
-  if (ec) {
-    fs::remove(tmp, ec);
-    throw std::runtime_error("cannot write checkpoint " + path.string() + ": " + ec.message());
-  }
+  write_file_atomic(path, bytes.str());  // "cannot write PATH: <reason>"
 }
 
 CheckpointMeta read_checkpoint_meta(const fs::path& path) {

@@ -120,6 +120,7 @@ const std::vector<Field>& fields() {
       scalar("success_reward", RELNAV_MEMBER(env3d.success_reward)),
       scalar("failure_penalty", RELNAV_MEMBER(env3d.failure_penalty)),
       scalar("time_penalty", RELNAV_MEMBER(env3d.time_penalty)),
+      scalar("timeout_penalty", RELNAV_MEMBER(env3d.timeout_penalty)),
       scalar("shaping_scale", RELNAV_MEMBER(env3d.shaping_scale)),
       scalar("steps", RELNAV_MEMBER(steps)),
       scalar("seed", RELNAV_MEMBER(seed)),

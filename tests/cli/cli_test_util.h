@@ -20,8 +20,9 @@ struct CliResult {
 
 class CliTest : public TempDirTest {
  protected:
-  CliResult run(const std::string& args) {
-    const std::string cmd = std::string(RELNAV_BIN) + " " + args + " >" + (dir_ / "stdout").string() + " 2>" +
+  // `shell_prefix` runs first in the same shell, e.g. "ulimit -f 64; ".
+  CliResult run(const std::string& args, const std::string& shell_prefix = "") {
+    const std::string cmd = shell_prefix + std::string(RELNAV_BIN) + " " + args + " >" + (dir_ / "stdout").string() + " 2>" +
                             (dir_ / "stderr").string();
     const int status = std::system(cmd.c_str());
     CliResult r{WIFEXITED(status) ? WEXITSTATUS(status) : -1, read_file(dir_ / "stdout"),

@@ -96,6 +96,22 @@ TEST_F(Cli, TrainThenEvalPrintsJson) {
   EXPECT_EQ(j["model"], "sg_td");
 }
 
+// A full disk (here a file-size limit, which fails writes the same way) while
+// training saves: a one-line error, and the checkpoint already on disk stays
+// whole, with no temporary left beside it.
+TEST_F(Cli, FullDiskWhileSavingKeepsTheOldCheckpoint) {
+  const fs::path out = dir_ / "run";
+  const std::string flags = " --model sg_td --steps 64 --seed 2 --out " + out.string() + " num_envs=8 threads=1";
+  ASSERT_EQ(run("train" + flags).code, 0);
+  const std::string before = read_file(out / "checkpoint.pt");
+  ASSERT_GT(before.size(), 256u * 1024);  // far beyond the limit below
+  // --resume of a finished run only saves its checkpoint again.
+  expect_one_line_error(run("train --resume --out " + out.string(), "ulimit -f 64; "), "checkpoint.pt: File too large");
+  EXPECT_EQ(read_file(out / "checkpoint.pt"), before);
+  for (const auto& e : fs::directory_iterator(out))
+    EXPECT_EQ(e.path().filename().string().find(".tmp"), std::string::npos) << e.path();
+}
+
 TEST_F(Cli, HelpExitsZero) {
   const Result r = run("env2d --help");
   EXPECT_EQ(r.code, 0);

@@ -83,7 +83,8 @@ TEST(TrainConfig, BadKeysAndValuesAreRefusedByName) {
 TEST(TrainConfig, ThreeDKeysReachTheEnvAndRoundTrip) {
   TrainConfig c;
   for (const char* kv : {"task=3d", "model=rgbd_sg_ln", "distractors=3", "furniture=table", "width=64", "height=48",
-                         "hfov=90", "max_episode_steps=40", "success_reward=5", "time_penalty=0.02"})
+                         "hfov=90", "max_episode_steps=40", "success_reward=5", "time_penalty=0.02",
+                         "timeout_penalty=3"})
     apply_override(&c, kv);
   c.validate();
   EXPECT_EQ(c.env3d.scene.num_distractors, 3);
@@ -93,6 +94,7 @@ TEST(TrainConfig, ThreeDKeysReachTheEnvAndRoundTrip) {
   EXPECT_FLOAT_EQ(c.env3d.scene.hfov_deg, 90.f);
   EXPECT_EQ(c.env3d.max_episode_steps, 40);
   EXPECT_FLOAT_EQ(c.env3d.success_reward, 5.f);
+  EXPECT_FLOAT_EQ(c.env3d.timeout_penalty, 3.f);
   const EnvSpec spec = task_spec(c);
   EXPECT_EQ(spec.task, "3d");
   EXPECT_TRUE(spec.has_depth);
@@ -101,7 +103,8 @@ TEST(TrainConfig, ThreeDKeysReachTheEnvAndRoundTrip) {
   apply_json(&d, nlohmann::json::parse(config_to_json(c).dump()));
   EXPECT_EQ(config_to_json(d), config_to_json(c));
   EXPECT_EQ(d.env3d.scene.num_distractors, 3);
-  EXPECT_EQ(task_spec(TrainConfig{}).task, "2d");
+  const TrainConfig defaults;
+  EXPECT_EQ(task_spec(defaults).task, "2d");
 }
 
 TEST_F(TrainerTest, CheckpointRoundTripIsBitwise) {

@@ -3,7 +3,11 @@
 
 #include <gtest/gtest.h>
 
+#include <sys/resource.h>
+#include <sys/wait.h>
 #include <unistd.h>
+
+#include <csignal>
 
 namespace relnav {
 namespace {
@@ -27,6 +31,31 @@ TEST_F(FileIo, AtomicWriteReplacesAndLeavesNoTemporary) {
 TEST_F(FileIo, AtomicWriteIntoMissingFolderFailsCleanly) {
   EXPECT_THROW(write_file_atomic(dir_ / "nope" / "a.txt", std::string("x")), std::runtime_error);
   EXPECT_EQ(entries(), 0u);
+}
+
+// A write that runs out of space (a file-size limit fails it the same way as
+// a full disk) throws and leaves the old file whole, with no temporary.
+TEST_F(FileIo, AtomicWriteOutOfSpaceKeepsTheOldFile) {
+  write_file_atomic(dir_ / "a.bin", std::string("old"));
+  const pid_t pid = ::fork();
+  ASSERT_GE(pid, 0);
+  if (pid == 0) {  // the limit is per process: set it in a child only
+    std::signal(SIGXFSZ, SIG_IGN);
+    const rlimit lim{4096, 4096};
+    ::setrlimit(RLIMIT_FSIZE, &lim);
+    try {
+      write_file_atomic(dir_ / "a.bin", std::string(1 << 20, 'x'));
+    } catch (const std::runtime_error& e) {
+      ::_exit(std::string(e.what()).find("a.bin") != std::string::npos ? 0 : 2);
+    }
+    ::_exit(1);  // the write went through
+  }
+  int status = 0;
+  ::waitpid(pid, &status, 0);
+  ASSERT_TRUE(WIFEXITED(status));
+  EXPECT_EQ(WEXITSTATUS(status), 0) << "1: no error, 2: error without the file name";
+  EXPECT_EQ(read_file(dir_ / "a.bin"), "old");
+  EXPECT_EQ(entries(), 1u);
 }
 
 TEST_F(FileIo, UncommittedStagedDirVanishes) {
