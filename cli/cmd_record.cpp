@@ -23,6 +23,7 @@
 #include "policy/checkpoint.h"
 #include "policy/trainer.h"
 #include "sim/env_2d.h"
+#include "sim/scene_2d.h"
 #include "sim/env_3d.h"
 #include "sim/episode_io_3d.h"
 #include "sim/file_io.h"
@@ -297,12 +298,17 @@ void run_record_2d(const RecordArgs& a) {
 }
 
 // "N" for the 3D scene's distractor count; anything else names the flag.
+// The 3D scene takes one distractor count: "N" or "N:N", parsed as the
+// training config parses it (parse_distractor_range).
 int parse_count(const std::string& flag, const std::string& v) {
-  char* end = nullptr;
-  const long x = std::strtol(v.c_str(), &end, 10);
-  if (v.empty() || *end != '\0' || x < 0 || x > 1000000)
-    throw std::invalid_argument(flag + " for --task 3d takes one count N, got '" + v + "'");
-  return static_cast<int>(x);
+  int lo = 0, hi = 0;
+  try {
+    parse_distractor_range(v, &lo, &hi);
+  } catch (const std::invalid_argument&) {
+    lo = -1;
+  }
+  if (lo != hi || lo < 0) throw std::invalid_argument(flag + " for --task 3d takes one count N, got '" + v + "'");
+  return lo;
 }
 
 // What ended a 3D episode, for the last frame and the summary line.
