@@ -6,11 +6,11 @@
 // The action cycle is one move then twelve left turns (half a turn), so every
 // step renders and the agent walks back and forth without touching anything.
 // BM_BatchedEnvStep: env steps/s of 8 envs in a BatchedEnv on 1 and 2 threads
-// (each thread renders with its own GL context). BM_EnvReset: episodes
+// (each thread renders with its own GL context and its own copy of the driver). BM_EnvReset: episodes
 // started/s (scene sampling + settling + NavGrid + the first render).
 // BM_MemoryPerEnv: resident memory growth per added env after its reset
 // (/proc/self/statm), averaged over 32 envs; BM_MemoryPerScene the same for
-// bare scenes. Run the memory lines in a fresh process each
+// bare scenes; BM_MemoryPerRenderThread what a rendering thread adds. Run the memory lines in a fresh process each
 // (--benchmark_filter): memory freed by earlier benchmarks is reused and hides growth.
 #include <benchmark/benchmark.h>
 #include <unistd.h>
@@ -18,10 +18,12 @@
 #include <cstdint>
 #include <cstdio>
 #include <memory>
+#include <thread>
 #include <vector>
 
 #include "sim/batched_env.h"
 #include "sim/env_3d.h"
+#include "sim/render_gl.h"
 
 namespace relnav {
 namespace {
@@ -86,6 +88,22 @@ double resident_bytes() {
   return double(resident) * double(::sysconf(_SC_PAGESIZE));
 }
 
+// Pages only this process has written (/proc/self/smaps_rollup): resident
+// memory less the library code a second copy of a library maps again from the
+// page cache, which is what a copy really costs.
+double private_dirty_bytes() {
+  FILE* f = std::fopen("/proc/self/smaps_rollup", "r");
+  if (f == nullptr) return 0;
+  char line[256];
+  double kib = 0;
+  while (std::fgets(line, sizeof line, f)) {
+    long v = 0;
+    if (std::sscanf(line, "Private_Dirty: %ld kB", &v) == 1) kib = double(v);
+  }
+  std::fclose(f);
+  return kib * 1024.0;
+}
+
 void BM_MemoryPerEnv(benchmark::State& state) {
   const int added = 32;
   const int distractors = static_cast<int>(state.range(0));
@@ -120,6 +138,33 @@ void BM_MemoryPerScene(benchmark::State& state) {
   }
 }
 BENCHMARK(BM_MemoryPerScene)->ArgName("distractors")->Arg(4)->Iterations(1)->UseRealTime();
+
+// What a rendering thread costs on top of its envs: the first one (the GL
+// context, shaders, meshes; the driver library is mapped at start-up) and each
+// further one (the same plus its private copy of the driver, sim/gl_functions.h).
+void BM_MemoryPerRenderThread(benchmark::State& state) {
+  for (auto _ : state) {
+    const double start = resident_bytes(), start_dirty = private_dirty_bytes();
+    Env3D first(bench_config(4));
+    first.reset(0);
+    const double after_first = resident_bytes(), after_first_dirty = private_dirty_bytes();
+    double after_second = 0, after_second_dirty = 0;
+    int copy = -1;
+    std::thread([&] {
+      Env3D second(bench_config(4));
+      second.reset(1);
+      after_second = resident_bytes();
+      after_second_dirty = private_dirty_bytes();
+      copy = loaded_driver_copies();
+    }).join();
+    state.counters["first_thread_KiB"] = (after_first - start) / 1024.0;
+    state.counters["first_thread_dirty_KiB"] = (after_first_dirty - start_dirty) / 1024.0;
+    state.counters["extra_thread_KiB"] = (after_second - after_first) / 1024.0;
+    state.counters["extra_thread_dirty_KiB"] = (after_second_dirty - after_first_dirty) / 1024.0;
+    state.counters["driver_copies"] = copy;
+  }
+}
+BENCHMARK(BM_MemoryPerRenderThread)->Iterations(1)->UseRealTime();
 
 }  // namespace
 }  // namespace relnav

@@ -52,7 +52,8 @@ void BM_RenderScene(benchmark::State& state) {
   }
   state.counters["frames/s"] = benchmark::Counter(static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
 }
-BENCHMARK(BM_RenderScene)->UseRealTime();
+// threads:2 gives each thread its own scene and renderer (OSMesa context); frames/s is the total.
+BENCHMARK(BM_RenderScene)->UseRealTime()->Threads(1)->Threads(2);
 
 }  // namespace
 }  // namespace relnav

@@ -9,6 +9,7 @@ add_library(relnav_sim
   file_io.cpp
   episode_io_2d.cpp
   nav_grid.cpp
+  mesh.cpp
   asset_catalog.cpp
   render_gl.cpp
   gl_functions.cpp

@@ -315,6 +315,7 @@ Mesh load_mesh(const fs::path& file, const std::string& name) {
     }
   }
   if (mesh.triangle_count() == 0) fail(file, "mesh has no triangles");
+  mesh.closed = is_closed_solid(mesh);
   return mesh;
 }
 

@@ -72,7 +72,8 @@ AssetCatalog load_asset_catalog(const std::filesystem::path& catalog_json);
 
 // One OBJ (with its MTL) through assimp: triangulated, one MeshPart per
 // material with its diffuse colour, unit normals (the file's, or flat ones
-// where it has none). Throws std::runtime_error naming the file.
+// where it has none), and Mesh::closed from is_closed_solid. Throws
+// std::runtime_error naming the file.
 Mesh load_mesh(const std::filesystem::path& file, const std::string& name);
 
 // The assets folder: $RELNAV_ASSETS when set and non-empty, else the source

@@ -30,11 +30,20 @@ struct MeshPart {
 struct Mesh {
   std::string name;  // asset name, e.g. "shelf"
   std::vector<MeshPart> parts;
+  // The triangles bound solids and wind counter-clockwise seen from outside, so
+  // the renderer may skip faces turned away from the camera (set it only where
+  // is_closed_solid says so; a wrong flag makes surfaces vanish).
+  bool closed = false;
   size_t triangle_count() const {
     size_t n = 0;
     for (const auto& p : parts) n += p.indices.size() / 3;
     return n;
   }
 };
+
+// True when every edge of every triangle (by exact vertex position, across
+// parts) is matched by the same edge walked the other way, and the enclosed
+// volume is positive: a union of closed, outward-wound surfaces.
+bool is_closed_solid(const Mesh& mesh);
 
 }  // namespace relnav

@@ -157,11 +157,37 @@ struct GpuPart {
 struct GpuMesh {
   GLuint vao = 0, vbo = 0, ibo = 0;
   std::vector<GpuPart> parts;
+  bool cull_back_faces = false;  // Mesh::closed
+  std::array<float, 3> lo{}, hi{};  // bounds of the positions, for the draw order
 };
+
+// The square of the distance from `eye` to the farthest corner of the mesh's
+// box placed by `model`: small near things come first, the room's floor and
+// walls (whose far corners are far) last.
+float far_corner_distance2(const GpuMesh& mesh, const Mat4f& model, const float eye[3]) {
+  float best = 0;
+  for (int c = 0; c < 8; ++c) {
+    const float p[3] = {(c & 1) ? mesh.hi[0] : mesh.lo[0], (c & 2) ? mesh.hi[1] : mesh.lo[1],
+                        (c & 4) ? mesh.hi[2] : mesh.lo[2]};
+    float d2 = 0;
+    for (int r = 0; r < 3; ++r) {
+      const float w = model[r] * p[0] + model[4 + r] * p[1] + model[8 + r] * p[2] + model[12 + r];
+      d2 += (w - eye[r]) * (w - eye[r]);
+    }
+    best = std::max(best, d2);
+  }
+  return best;
+}
+
+float det3(const Mat4f& m) {
+  return m[0] * (m[5] * m[10] - m[9] * m[6]) - m[4] * (m[1] * m[10] - m[9] * m[2]) +
+         m[8] * (m[1] * m[6] - m[5] * m[2]);
+}
 
 }  // namespace
 
 struct GlRenderer::Impl {
+  gl::DriverLease driver;  // this thread's copy of the driver
   const gl::Functions& f;
   OSMesaContext ctx = nullptr;
   unsigned char dummy_buffer[4] = {};  // OSMesa needs a default framebuffer; we draw into the FBO
@@ -173,26 +199,22 @@ struct GlRenderer::Impl {
   GLint u_colour = -1, u_to_light = -1, u_ambient = -1, u_diffuse = -1, u_instance = -1;
   std::vector<GpuMesh> meshes;
   Lighting lighting;
+  std::vector<std::pair<float, size_t>> order;  // render()'s draw order, storage reused
 
-  Impl() : f(gl::functions()) {}
+  Impl() : f(driver.functions()) {}
 
   void make_current() {
-    if (OSMesaGetCurrentContext() == ctx) return;
-    if (!OSMesaMakeCurrent(ctx, dummy_buffer, GL_UNSIGNED_BYTE, 1, 1))
+    if (f.osmesa.GetCurrentContext() == ctx) return;
+    if (!f.osmesa.MakeCurrent(ctx, dummy_buffer, GL_UNSIGNED_BYTE, 1, 1))
       throw std::runtime_error("GlRenderer: OSMesaMakeCurrent failed");
   }
 
   void create_context() {
     std::lock_guard<std::mutex> lock(context_mutex());
-    static bool env_done = false;  // llvmpipe reads it when the first context is made
-    if (!env_done) {
-      setenv("LP_NUM_THREADS", "0", /*overwrite=*/0);
-      env_done = true;
-    }
     const int attribs[] = {OSMESA_FORMAT, OSMESA_RGBA, OSMESA_DEPTH_BITS, 0,
                            OSMESA_STENCIL_BITS, 0, OSMESA_PROFILE, OSMESA_CORE_PROFILE,
                            OSMESA_CONTEXT_MAJOR_VERSION, 3, OSMESA_CONTEXT_MINOR_VERSION, 3, 0};
-    ctx = OSMesaCreateContextAttribs(attribs, nullptr);
+    ctx = f.osmesa.CreateContextAttribs(attribs, nullptr);
     if (!ctx)
       throw std::runtime_error(
           "GlRenderer: OSMesaCreateContextAttribs gave no OpenGL 3.3 core context");
@@ -203,8 +225,8 @@ struct GlRenderer::Impl {
     std::lock_guard<std::mutex> lock(context_mutex());
     // Unbind first: Mesa would otherwise flush the freed context on the thread's
     // next make-current.
-    if (OSMesaGetCurrentContext() == ctx) OSMesaMakeCurrent(nullptr, nullptr, 0, 0, 0);
-    OSMesaDestroyContext(ctx);
+    if (f.osmesa.GetCurrentContext() == ctx) f.osmesa.MakeCurrent(nullptr, nullptr, 0, 0, 0);
+    f.osmesa.DestroyContext(ctx);
     ctx = nullptr;
   }
 
@@ -306,6 +328,7 @@ GlRenderer::GlRenderer(int width, int height) : impl_(std::make_unique<Impl>()) 
     m.max_size = std::min({rb_max, vp_max[0], vp_max[1]});
     check_size(width, height, m.max_size);
     m.f.Enable(GL_DEPTH_TEST);
+    m.f.CullFace(GL_BACK);
     m.f.PixelStorei(GL_PACK_ALIGNMENT, 1);  // tight RGB rows
     m.build_program();
     m.build_framebuffer(width, height);
@@ -330,6 +353,7 @@ GlRenderer& GlRenderer::operator=(GlRenderer&& o) noexcept {
 }
 
 int GlRenderer::width() const { return impl_->width; }
+int GlRenderer::driver_instance() const { return impl_->driver.instance(); }
 int GlRenderer::height() const { return impl_->height; }
 int GlRenderer::mesh_count() const { return static_cast<int>(impl_->meshes.size()); }
 const Lighting& GlRenderer::lighting() const { return impl_->lighting; }
@@ -355,6 +379,11 @@ int GlRenderer::upload_mesh(const Mesh& mesh) {
   std::vector<float> vertices;  // interleaved position, normal
   std::vector<uint32_t> indices;
   GpuMesh gpu;
+  gpu.cull_back_faces = mesh.closed;
+  gpu.lo = {std::numeric_limits<float>::max(), std::numeric_limits<float>::max(),
+            std::numeric_limits<float>::max()};
+  gpu.hi = {std::numeric_limits<float>::lowest(), std::numeric_limits<float>::lowest(),
+            std::numeric_limits<float>::lowest()};
   for (size_t p = 0; p < mesh.parts.size(); ++p) {
     const MeshPart& part = mesh.parts[p];
     const std::string where = "GlRenderer::upload_mesh: mesh '" + mesh.name + "' part " +
@@ -376,6 +405,10 @@ int GlRenderer::upload_mesh(const Mesh& mesh) {
     if (base + part.positions.size() > std::numeric_limits<uint32_t>::max())
       throw std::invalid_argument(where + "pushes the mesh past 2^32 vertices");
     for (size_t v = 0; v < part.positions.size(); ++v) {
+      for (int k = 0; k < 3; ++k) {
+        gpu.lo[k] = std::min(gpu.lo[k], part.positions[v][k]);
+        gpu.hi[k] = std::max(gpu.hi[k], part.positions[v][k]);
+      }
       vertices.insert(vertices.end(), part.positions[v].begin(), part.positions[v].end());
       vertices.insert(vertices.end(), part.normals[v].begin(), part.normals[v].end());
     }
@@ -489,9 +522,30 @@ void GlRenderer::render(const Camera& cam, const std::vector<DrawItem>& items,
   f.Uniform3fv(m.u_to_light, 1, to_light_f);
   f.Uniform1f(m.u_ambient, L.ambient);
   f.Uniform1f(m.u_diffuse, L.diffuse);
-  for (const DrawItem& item : items) {
+  // Near things first: the depth test then rejects what they hide before it is
+  // shaded, which halves the fragment work of the standard scene. Only exact
+  // depth ties depend on the order (the first drawn wins); the order is a pure
+  // function of the inputs, so images stay bitwise reproducible.
+  m.order.clear();
+  for (size_t i = 0; i < items.size(); ++i)
+    if (!m.meshes[items[i].mesh].parts.empty())
+      m.order.emplace_back(far_corner_distance2(m.meshes[items[i].mesh], items[i].model, eye_f), i);
+  std::sort(m.order.begin(), m.order.end());
+  // The projection flips y, which turns counter-clockwise (outside) faces
+  // clockwise on screen; a mirroring model matrix turns them back.
+  bool culling = false;
+  GLenum front = 0;
+  for (const auto& [distance2, index] : m.order) {
+    const DrawItem& item = items[index];
     const GpuMesh& mesh = m.meshes[item.mesh];
-    if (mesh.parts.empty()) continue;
+    if (mesh.cull_back_faces != culling) {
+      culling = mesh.cull_back_faces;
+      culling ? f.Enable(GL_CULL_FACE) : f.Disable(GL_CULL_FACE);
+    }
+    if (culling) {
+      const GLenum want = det3(item.model) > 0 ? GL_CW : GL_CCW;
+      if (want != front) f.FrontFace(front = want);
+    }
     const std::array<float, 9> nm = normal_matrix(item.model);
     f.UniformMatrix4fv(m.u_model, 1, GL_FALSE, item.model.data());
     f.UniformMatrix3fv(m.u_normal_matrix, 1, GL_FALSE, nm.data());
@@ -504,6 +558,7 @@ void GlRenderer::render(const Camera& cam, const std::vector<DrawItem>& items,
     }
   }
   f.BindVertexArray(0);
+  if (culling) f.Disable(GL_CULL_FACE);
 
   out->rgb.resize(m.height, m.width, 3);
   out->seg.resize(m.height, m.width, 1);
@@ -516,5 +571,7 @@ void GlRenderer::render(const Camera& cam, const std::vector<DrawItem>& items,
   f.ReadPixels(0, 0, m.width, m.height, GL_RED, GL_FLOAT, out->depth.data.data());
   check_gl(f, "render");
 }
+
+int loaded_driver_copies() { return gl::private_driver_count(); }
 
 }  // namespace relnav

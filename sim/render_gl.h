@@ -16,13 +16,19 @@
 // Pixels are sampled at their centres, one sample each (no anti-aliasing), so seg
 // ids are never blended. Same inputs give bitwise identical images.
 //
+// Draw order and culling: items are drawn nearest first (by the far corner of
+// each placed mesh's box), and meshes marked Mesh::closed have the faces turned
+// away from the camera skipped. Neither changes an image except where two
+// surfaces tie exactly in depth, and both keep images bitwise reproducible.
+//
 // Threads: an OSMesa context is current per thread. Create, use and destroy a
 // GlRenderer on one thread; for parallel rendering give each thread its own
 // renderer. Several renderers on one thread are fine (each call makes its own
-// context current). Before the first context of the process is created the
-// constructor sets LP_NUM_THREADS=0 unless the environment already sets it:
-// llvmpipe's own rasteriser threads cost more than they gain at 128 x 128, and
-// llvmpipe reads the variable only once per process.
+// context current). Each thread renders through its own copy of the driver
+// (see sim/gl_functions.h): llvmpipe serialises the rasterisation of all the
+// contexts of one copy. Unless the environment already sets LP_NUM_THREADS, it
+// is 0 for every copy: llvmpipe's own rasteriser threads cost more than they
+// gain at 128 x 128.
 #pragma once
 
 #include <array>
@@ -83,6 +89,9 @@ class GlRenderer {
 
   int width() const;
   int height() const;
+  // Which copy of the driver this renderer's thread draws with: 0 = the
+  // process's own libOSMesa, 1, 2, ... = private copies (sim/gl_functions.h).
+  int driver_instance() const;
   // Reallocates the framebuffer; meshes stay uploaded. Same errors as the constructor.
   void resize(int width, int height);
 
@@ -103,5 +112,8 @@ class GlRenderer {
   struct Impl;
   std::unique_ptr<Impl> impl_;
 };
+
+// How many private copies of the driver this process has loaded (never falls).
+int loaded_driver_copies();
 
 }  // namespace relnav

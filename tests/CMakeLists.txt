@@ -8,6 +8,7 @@ add_executable(relnav_core_tests
   graph/test_graph_json.cpp
   graph/test_graph_picture.cpp
   sim/test_rng.cpp
+  sim/test_mesh.cpp
   sim/test_asset_catalog.cpp
   sim/test_thread_pool.cpp
   sim/test_raster_2d.cpp

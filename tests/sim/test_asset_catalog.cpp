@@ -67,6 +67,9 @@ TEST(AssetCatalog, MeshesHaveTrianglesUnitNormalsAndOutwardWinding) {
     SCOPED_TRACE(a.name);
     ASSERT_FALSE(a.mesh.parts.empty());
     EXPECT_GT(a.mesh.triangle_count(), 0u);
+    // Closed solids: the renderer culls their back faces.
+    EXPECT_TRUE(a.mesh.closed);
+    EXPECT_TRUE(is_closed_solid(a.mesh));
     for (const MeshPart& p : a.mesh.parts) {
       SCOPED_TRACE(p.material);
       ASSERT_EQ(p.normals.size(), p.positions.size());

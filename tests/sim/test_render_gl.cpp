@@ -2,7 +2,9 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <cstdlib>
 #include <functional>
 #include <stdexcept>
 #include <string>
@@ -352,6 +354,120 @@ TEST(RenderGl, RendererPerThreadMatchesSingleThread) {
   for (auto& th : threads) th.join();
   EXPECT_TRUE(same[0]);
   EXPECT_TRUE(same[1]);
+}
+
+// unit_box() rewound counter-clockwise seen from outside (each triangle turned
+// to agree with its normals) and marked closed.
+Mesh closed_box() {
+  Mesh m = unit_box();
+  for (MeshPart& p : m.parts)
+    for (size_t t = 0; t < p.indices.size(); t += 3) {
+      const Vec3f& a = p.positions[p.indices[t]];
+      const Vec3f& b = p.positions[p.indices[t + 1]];
+      const Vec3f& c = p.positions[p.indices[t + 2]];
+      const Vec3f& n = p.normals[p.indices[t]];
+      const float e1[3] = {b[0] - a[0], b[1] - a[1], b[2] - a[2]};
+      const float e2[3] = {c[0] - a[0], c[1] - a[1], c[2] - a[2]};
+      const float face[3] = {e1[1] * e2[2] - e1[2] * e2[1], e1[2] * e2[0] - e1[0] * e2[2],
+                             e1[0] * e2[1] - e1[1] * e2[0]};
+      if (face[0] * n[0] + face[1] * n[1] + face[2] * n[2] < 0)
+        std::swap(p.indices[t + 1], p.indices[t + 2]);
+    }
+  m.closed = true;
+  return m;
+}
+
+size_t pixels_with_id(const RenderOutput& out, uint16_t id) {
+  return static_cast<size_t>(std::count(out.seg.data.begin(), out.seg.data.end(), id));
+}
+
+TEST(RenderGl, ClosedMeshesLookTheSameWithTheirBackFacesCulled) {
+  GlRenderer r(64, 48);
+  Mesh open = closed_box();
+  ASSERT_TRUE(is_closed_solid(open));
+  open.closed = false;
+  const int culled = r.upload_mesh(closed_box()), plain = r.upload_mesh(open);
+  // Turned, stretched, and mirrored (negative determinant: the winding flips).
+  const float c = std::cos(0.6f), s = std::sin(0.6f);
+  Mat4f turned = translate_scale({3, 0.4f, -0.2f}, {1, 1.5f, 0.7f});
+  turned[0] = c;
+  turned[1] = s;
+  turned[4] = -1.5f * s;
+  turned[5] = 1.5f * c;
+  const Mat4f mirrored = translate_scale({2.5f, -0.6f, 0.3f}, {-0.8f, 1.2f, 1});
+  for (const Mat4f& model : {translate_scale({2, 0, 0}), turned, mirrored}) {
+    for (Vec3f forward : {Vec3f{1, 0, 0}, Vec3f{1, 0.3f, -0.2f}, Vec3f{1, -0.2f, 0.25f}}) {
+      Camera cam = camera_x(70);
+      cam.forward = forward;
+      RenderOutput a, b;
+      r.render(cam, {{culled, model, 7}}, &a);
+      r.render(cam, {{plain, model, 7}}, &b);
+      EXPECT_GT(pixels_with_id(a, 7), 50u);
+      EXPECT_TRUE(a.rgb == b.rgb && a.depth == b.depth && a.seg == b.seg)
+          << "model[0] " << model[0] << " forward " << forward[1] << "," << forward[2];
+    }
+  }
+  // From inside the box only back faces face the camera: the closed box is
+  // culled away, the open one is seen all round.
+  RenderOutput inside_culled, inside_plain;
+  r.render(camera_x(), {{culled, translate_scale({0, 0, 0}, {4, 4, 4}), 7}}, &inside_culled);
+  r.render(camera_x(), {{plain, translate_scale({0, 0, 0}, {4, 4, 4}), 7}}, &inside_plain);
+  EXPECT_EQ(pixels_with_id(inside_culled, 7), 0u);
+  EXPECT_EQ(pixels_with_id(inside_plain, 7), 64u * 48u);
+}
+
+TEST(RenderGl, DrawOrderDoesNotChangeTheImage) {
+  GlRenderer r(80, 60);
+  const int box = r.upload_mesh(unit_box());
+  const int solid = r.upload_mesh(closed_box());
+  const int wall = r.upload_mesh(quad(0, {8, 0, 0}, 10, 10));
+  std::vector<DrawItem> items = many_boxes(box);
+  for (size_t i = 0; i < items.size(); i += 2) items[i].mesh = solid;
+  items.push_back({wall, kIdentity4, 500});
+  Camera cam = camera_x(75);
+  cam.forward = {1, 0.1f, -0.05f};
+  RenderOutput a, b, c;
+  r.render(cam, items, &a);
+  std::vector<DrawItem> reversed(items.rbegin(), items.rend());
+  r.render(cam, reversed, &b);
+  std::vector<DrawItem> interleaved;
+  for (size_t i = 0; i < items.size(); i += 2) interleaved.push_back(items[i]);
+  for (size_t i = 1; i < items.size(); i += 2) interleaved.push_back(items[i]);
+  r.render(cam, interleaved, &c);
+  EXPECT_TRUE(a.rgb == b.rgb && a.depth == b.depth && a.seg == b.seg);
+  EXPECT_TRUE(a.rgb == c.rgb && a.depth == c.depth && a.seg == c.seg);
+  EXPECT_GT(pixels_with_id(a, 500), 0u);
+}
+
+// llvmpipe rasterises all contexts of one library copy under one lock, so a
+// thread that renders beside another gets its own copy of the driver.
+TEST(RenderGl, ConcurrentThreadsRenderThroughTheirOwnDriverCopies) {
+  GlRenderer main_thread(32, 32);
+  EXPECT_EQ(main_thread.driver_instance(), 0);
+  GlRenderer same_thread(16, 16);
+  EXPECT_EQ(same_thread.driver_instance(), 0) << "one thread, one driver";
+  int other = -1, with_copies_off = -1;
+  std::thread([&] {
+    GlRenderer r(32, 32);
+    other = r.driver_instance();
+  }).join();
+  EXPECT_GE(other, 1);
+  EXPECT_GE(loaded_driver_copies(), 1);
+  ASSERT_EQ(setenv("RELNAV_GL_PRIVATE_DRIVERS", "0", 1), 0);
+  std::thread([&] {
+    GlRenderer r(32, 32);
+    with_copies_off = r.driver_instance();
+  }).join();
+  unsetenv("RELNAV_GL_PRIVATE_DRIVERS");
+  EXPECT_EQ(with_copies_off, 0) << "RELNAV_GL_PRIVATE_DRIVERS=0 shares the process's driver";
+  // A copy freed by its thread is handed to the next thread, not loaded again.
+  const int loaded = loaded_driver_copies();
+  std::thread([&] {
+    GlRenderer r(32, 32);
+    other = r.driver_instance();
+  }).join();
+  EXPECT_GE(other, 1);
+  EXPECT_EQ(loaded_driver_copies(), loaded);
 }
 
 TEST(RenderGl, ResizeChangesImageSizeAndKeepsMeshes) {

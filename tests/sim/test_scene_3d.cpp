@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdlib>
 #include <cstring>
@@ -133,6 +134,51 @@ TEST(Scene3D, SameSeedSameSceneOtherSeedOther) {
   for (int id = 1; !differs && id <= a.world->num_bodies(); ++id)
     differs = std::memcmp(&a.world->body(id).pose, &c.world->body(id).pose, sizeof(Pose3)) != 0;
   EXPECT_TRUE(differs);
+}
+
+// The renderer skips the back faces of closed meshes and draws near things
+// first (sim/render_gl.h). Over several scenes and views, that must give the
+// image that drawing every face in the given order gives.
+TEST(Scene3D, BackFaceCullingAndDrawOrderLeaveImagesUnchanged) {
+  Scene3DConfig cfg;
+  cfg.num_distractors = 8;
+  GlRenderer gl(cfg.width, cfg.height);
+  std::map<std::string, std::pair<int, int>> handles;  // category -> (closed, open) mesh
+  int views = 0, culled_meshes = 0;
+  for (uint64_t seed : {1, 2, 3, 4}) {
+    const Scene3D sc = generate_scene_3d(cfg, catalog(), seed);
+    std::vector<DrawItem> culled, unculled;
+    for (const BodyState& b : sc.world->bodies()) {
+      auto it = handles.find(b.category);
+      if (it == handles.end()) {
+        Mesh mesh = catalog()->at(b.category).mesh;
+        culled_meshes += mesh.closed;
+        const int closed = gl.upload_mesh(mesh);
+        mesh.closed = false;
+        it = handles.emplace(b.category, std::make_pair(closed, gl.upload_mesh(mesh))).first;
+      }
+      culled.push_back({it->second.first, b.model, static_cast<uint16_t>(b.id)});
+      unculled.push_back({it->second.second, b.model, static_cast<uint16_t>(b.id)});
+    }
+    std::reverse(unculled.begin(), unculled.end());  // the far walls first
+    for (float yaw_deg : {0.f, 35.f, -60.f, 180.f}) {
+      Camera cam = sc.camera;
+      const float a = yaw_deg * static_cast<float>(M_PI) / 180;
+      cam.forward = {std::cos(a) * sc.camera.forward[0] - std::sin(a) * sc.camera.forward[1],
+                     std::sin(a) * sc.camera.forward[0] + std::cos(a) * sc.camera.forward[1],
+                     sc.camera.forward[2]};
+      RenderOutput fast, plain;
+      gl.render(cam, culled, &fast);
+      gl.render(cam, unculled, &plain);
+      SCOPED_TRACE("seed " + std::to_string(seed) + " yaw " + std::to_string(yaw_deg));
+      EXPECT_TRUE(fast.rgb == plain.rgb);
+      EXPECT_TRUE(fast.depth == plain.depth);
+      EXPECT_TRUE(fast.seg == plain.seg);
+      ++views;
+    }
+  }
+  EXPECT_EQ(views, 16);
+  EXPECT_EQ(culled_meshes, static_cast<int>(handles.size())) << "every asset mesh is closed";
 }
 
 TEST(Scene3D, ResamplingIsDeterministic) {
