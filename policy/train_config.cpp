@@ -122,6 +122,8 @@ const std::vector<Field>& fields() {
       scalar("time_penalty", RELNAV_MEMBER(env3d.time_penalty)),
       scalar("timeout_penalty", RELNAV_MEMBER(env3d.timeout_penalty)),
       scalar("shaping_scale", RELNAV_MEMBER(env3d.shaping_scale)),
+      scalar("curriculum_start_prob", RELNAV_MEMBER(env3d.curriculum_start_prob)),
+      scalar("curriculum_start_distance", RELNAV_MEMBER(env3d.curriculum_start_distance)),
       scalar("steps", RELNAV_MEMBER(steps)),
       scalar("seed", RELNAV_MEMBER(seed)),
       scalar("num_envs", RELNAV_MEMBER(num_envs)),

@@ -312,9 +312,12 @@ TrainResult train(const TrainConfig& cfg, const TrainOptions& opts) {
   return result;
 }
 
-EvalResult evaluate(PolicyModel& model, const TrainConfig& cfg, int64_t episodes, uint64_t seed, bool sample) {
+EvalResult evaluate(PolicyModel& model, const TrainConfig& train_cfg, int64_t episodes, uint64_t seed,
+                    bool sample) {
   if (episodes < 1) throw std::invalid_argument("evaluation needs at least one episode");
-  cfg.validate();
+  train_cfg.validate();
+  TrainConfig cfg = train_cfg;
+  cfg.env3d.curriculum_start_prob = 0;  // a training aid: evaluation starts where the task starts
   torch::NoGradGuard ng;
   model->eval();
   at::Generator gen = at::make_generator<at::CPUGeneratorImpl>(derive_seed(seed, 11));

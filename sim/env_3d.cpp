@@ -14,6 +14,7 @@ namespace {
 
 constexpr double kPi = 3.14159265358979323846;
 constexpr float kInf = std::numeric_limits<float>::infinity();
+constexpr uint64_t kCurriculumStream = 0xC1A551C;  // derive_seed stream of the curriculum start
 
 // One renderer per thread and image size: an OSMesa context is current on one
 // thread only, and BatchedEnv may step an env from any of its pool threads.
@@ -32,6 +33,13 @@ double wrap_deg(double d) {
   if (d > 180.0) d -= 360.0;
   if (d <= -180.0) d += 360.0;
   return d;
+}
+
+// The reachable heading (a multiple of turn_deg from the start's) nearest `deg`.
+double lattice_heading(double deg, double turn) { return wrap_deg(std::round(deg / turn) * turn); }
+
+double heading_to(const Vec3f& from, const Vec3f& to) {
+  return std::atan2(double(to[1]) - from[1], double(to[0]) - from[0]) * 180.0 / kPi;
 }
 
 // Distance in x-y from (x, y) to a rectangle (0 inside it).
@@ -66,6 +74,10 @@ void Env3DConfig::validate() const {
                          {"time_penalty", time_penalty},
                          {"shaping_scale", shaping_scale}})
     need(std::isfinite(v) && v >= 0, std::string(name) + " must be finite and >= 0, got " + num(v));
+  need(curriculum_start_prob >= 0 && curriculum_start_prob <= 1,
+       "curriculum_start_prob must be in [0, 1], got " + num(curriculum_start_prob));
+  need(curriculum_start_distance >= 0 && curriculum_start_distance <= 10,
+       "curriculum_start_distance must be in [0, 10] metres, got " + num(curriculum_start_distance));
   need(nav_cell > 0 && nav_cell <= 0.5f, "nav_cell must be in (0, 0.5] metres, got " + num(nav_cell));
   need(collision_substep > 0 && collision_substep <= 0.5f,
        "collision_substep must be in (0, 0.5] metres, got " + num(collision_substep));
@@ -133,6 +145,10 @@ const Observation& Env3D::reset(uint64_t seed) {
     throw std::runtime_error("Env3D: seed " + std::to_string(seed) + ": the agent's start collides (agent_radius " +
                              std::to_string(cfg_.agent_radius) + ")");
   set_pose(start, double(scene_.agent.yaw) * 180.0 / kPi);
+  if (cfg_.curriculum_start_prob > 0) {
+    Rng rng(derive_seed(seed, kCurriculumStream));
+    if (rng.uniform() < cfg_.curriculum_start_prob) start_near_target(&rng, tc);
+  }
   shortest_path_ = goal_distance();
   if (!std::isfinite(shortest_path_))
     throw std::runtime_error("Env3D: seed " + std::to_string(seed) + ": the target's choose region is unreachable");
@@ -146,6 +162,21 @@ const Observation& Env3D::reset(uint64_t seed) {
   render_and_observe();
   active_ = true;
   return obs_;
+}
+
+void Env3D::start_near_target(Rng* rng, const Vec3f& target_centre) {
+  const Box3& room = scene_.world->spec().room;
+  std::vector<Vec3f> starts;
+  for (int cy = 0; cy < grid_->height(); ++cy)
+    for (int cx = 0; cx < grid_->width(); ++cx) {
+      const Vec3f p{room.min[0] + (cx + 0.5f) * grid_->cell(), room.min[1] + (cy + 0.5f) * grid_->cell(), 0.f};
+      if (grid_->free_cell(cx, cy) && field_[static_cast<size_t>(cy) * grid_->width() + cx] <=
+                                          cfg_.curriculum_start_distance && collision_free(p))
+        starts.push_back(p);
+    }
+  if (starts.empty()) return;  // keep the standard start
+  const Vec3f p = starts[static_cast<size_t>(rng->uniform_int(0, static_cast<int64_t>(starts.size()) - 1))];
+  set_pose(p, lattice_heading(heading_to(p, target_centre), cfg_.turn_deg));
 }
 
 void Env3D::set_pose(const Vec3f& position, double yaw_deg) {
@@ -280,17 +311,6 @@ int Env3D::pixels_from(const AgentPose3& pose, int body_id) const {
   for (uint16_t id : view.seg.data) n += id == body_id;
   return n;
 }
-
-namespace {
-
-// The reachable heading (a multiple of turn_deg from the start's) nearest `deg`.
-double lattice_heading(double deg, double turn) { return wrap_deg(std::round(deg / turn) * turn); }
-
-double heading_to(const Vec3f& from, const Vec3f& to) {
-  return std::atan2(double(to[1]) - from[1], double(to[0]) - from[0]) * 180.0 / kPi;
-}
-
-}  // namespace
 
 // The oracle has arrived within this many metres of its viewpoint.
 constexpr float kArrive = 0.1f;

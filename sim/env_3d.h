@@ -47,6 +47,7 @@
 
 #include "sim/env.h"
 #include "sim/nav_grid.h"
+#include "sim/rng.h"
 #include "sim/scene_3d.h"
 
 namespace relnav {
@@ -68,6 +69,13 @@ struct Env3DConfig {
   float timeout_penalty = 0.f;    // reaching the step limit
   float time_penalty = 0.01f;     // every step
   float shaping_scale = 1.f;      // times the decrease of the geodesic distance
+  // Training curriculum (a reverse curriculum: success first, then the walk).
+  // With this probability an episode starts at a random free cell within
+  // curriculum_start_distance metres (geodesic) of the choose region, facing
+  // the target (nearest reachable heading), instead of the standard start.
+  // The draw comes from the episode seed. evaluate() always uses 0.
+  float curriculum_start_prob = 0.f;
+  float curriculum_start_distance = 0.5f;
   float nav_cell = 0.05f;         // NavGrid cell, metres
   float collision_substep = 0.01f;  // a move advances in steps of at most this many metres
 
@@ -154,6 +162,7 @@ class Env3D final : public Env {
 
  private:
   void set_pose(const Vec3f& position, double yaw_deg);
+  void start_near_target(Rng* rng, const Vec3f& target_centre);
   void render_and_observe();
   int choose_target() const;
 

@@ -84,7 +84,7 @@ TEST(TrainConfig, ThreeDKeysReachTheEnvAndRoundTrip) {
   TrainConfig c;
   for (const char* kv : {"task=3d", "model=rgbd_sg_ln", "distractors=3", "furniture=table", "width=64", "height=48",
                          "hfov=90", "max_episode_steps=40", "success_reward=5", "time_penalty=0.02",
-                         "timeout_penalty=3"})
+                         "timeout_penalty=3", "curriculum_start_prob=0.25", "curriculum_start_distance=0.75"})
     apply_override(&c, kv);
   c.validate();
   EXPECT_EQ(c.env3d.scene.num_distractors, 3);
@@ -95,6 +95,8 @@ TEST(TrainConfig, ThreeDKeysReachTheEnvAndRoundTrip) {
   EXPECT_EQ(c.env3d.max_episode_steps, 40);
   EXPECT_FLOAT_EQ(c.env3d.success_reward, 5.f);
   EXPECT_FLOAT_EQ(c.env3d.timeout_penalty, 3.f);
+  EXPECT_FLOAT_EQ(c.env3d.curriculum_start_prob, 0.25f);
+  EXPECT_FLOAT_EQ(c.env3d.curriculum_start_distance, 0.75f);
   const EnvSpec spec = task_spec(c);
   EXPECT_EQ(spec.task, "3d");
   EXPECT_TRUE(spec.has_depth);
@@ -260,6 +262,13 @@ TEST_F(TrainerTest, ThreeDTaskTrainsChecksAndEvaluates) {
   const EvalResult again = evaluate(ck.model, ck.meta.config, 3, 0);
   EXPECT_EQ(again.episode_length, e.episode_length);
   EXPECT_EQ(again.success_rate, e.success_rate);
+  // The curriculum start is for training only: evaluation starts at the origin.
+  TrainConfig with_curriculum = ck.meta.config;
+  with_curriculum.env3d.curriculum_start_prob = 1;
+  const EvalResult standard = evaluate(ck.model, with_curriculum, 3, 0);
+  EXPECT_EQ(standard.episode_length, e.episode_length);
+  EXPECT_EQ(standard.success_rate, e.success_rate);
+  EXPECT_EQ(standard.spl, e.spl);
 }
 
 TEST_F(TrainerTest, StoppedAndResumedRunEndsLikeAnUninterruptedOne) {

@@ -399,6 +399,54 @@ TEST(Env3D, BatchedEnvIsBitwiseIdenticalOnOneAndTwoThreads) {
   EXPECT_GT(dones, 0);  // the auto-reset path ran too
 }
 
+TEST(Env3D, CurriculumStartsNearTheTargetFacingIt) {
+  Env3DConfig cfg = config();
+  cfg.curriculum_start_prob = 0.5f;
+  cfg.curriculum_start_distance = 0.4f;
+  Env3D env(cfg), same(cfg), plain(config());
+  int near = 0, standard = 0, in_reach = 0, chose_right = 0;
+  for (uint64_t seed = 0; seed < 24; ++seed) {
+    SCOPED_TRACE("seed " + std::to_string(seed));
+    const Observation& o = env.reset(seed);
+    same.reset(seed);
+    EXPECT_TRUE(same_bits(o, same.observation())) << "the draw comes from the seed";
+    plain.reset(seed);
+    const Vec3f p = env.agent().position;
+    if (p[0] == 0.f && p[1] == 0.f && env.yaw_deg() == 0.0) {
+      ++standard;
+      EXPECT_TRUE(same_bits(o, plain.observation())) << "a standard start is the plain env's";
+      continue;
+    }
+    ++near;
+    EXPECT_LE(env.goal_distance(), 0.4f + 1e-4f);
+    EXPECT_TRUE(env.collision_free(p));
+    EXPECT_DOUBLE_EQ(env.shortest_path(), env.goal_distance()) << "SPL counts from the actual start";
+    // Facing the target: the nearest heading on the 15-degree lattice.
+    const Vec3f tc = env.world().body(env.scene().target_id).aabb.centre();
+    const double to_target = std::atan2(tc[1] - p[1], tc[0] - p[0]) * 180.0 / kPi;
+    double off = std::fmod(to_target - env.yaw_deg() + 540.0, 360.0) - 180.0;
+    EXPECT_LE(std::abs(off), 7.5 + 1e-9);
+    EXPECT_DOUBLE_EQ(std::fmod(env.yaw_deg() + 360.0, 15.0), 0.0);
+    const bool in_region = env.goal_distance() == 0.f;
+    in_reach += in_region;
+    const bool success = env.step(kActChoose).info.success;
+    chose_right += success;
+    if (success) {
+      EXPECT_TRUE(in_region);
+    }
+  }
+  EXPECT_GE(near, 6);
+  EXPECT_GE(standard, 6);
+  std::printf("[ starts   ] %d near (%d in the choose region, %d chose the target at once), %d standard\n", near,
+              in_reach, chose_right, standard);
+  EXPECT_GE(chose_right, in_reach / 2) << "most starts in the choose region see the target";
+  cfg.curriculum_start_prob = 1.5f;
+  EXPECT_THROW(Env3D{cfg}, std::invalid_argument);
+  cfg.curriculum_start_prob = 1;
+  cfg.curriculum_start_distance = -1;
+  EXPECT_THROW(Env3D{cfg}, std::invalid_argument);
+}
+
 TEST(Env3D, StepAfterDoneOrBeforeResetThrowsLogicError) {
   Env3D env(config());
   EXPECT_THROW(env.step(kActForward), std::logic_error);
