@@ -23,10 +23,11 @@ using nlohmann::json;
 
 namespace {
 
-json read_json(const fs::path& p) {
+template <typename Json = json>
+Json read_json(const fs::path& p) {
   try {
-    return json::parse(read_file(p));
-  } catch (const json::exception& e) {
+    return Json::parse(read_file(p));
+  } catch (const nlohmann::json::exception& e) {
     throw std::runtime_error(p.string() + ": not valid JSON (" + e.what() + ")");
   }
 }
@@ -247,8 +248,10 @@ BandCurve band_curve(const std::vector<const RunRecord*>& runs, int points) {
 
 ReportFiles write_report(const std::vector<RunRecord>& runs, const ReportOptions& opts) {
   if (runs.empty()) throw std::runtime_error("no runs to report (no folder with config.json and metrics.csv)");
-  json ref = json::object();
-  if (!opts.reference.empty()) ref = read_json(opts.reference);
+  // Ordered: the reference's order of settings and models is the tables' order.
+  using ordered = nlohmann::ordered_json;
+  ordered ref = ordered::object();
+  if (!opts.reference.empty()) ref = read_json<ordered>(opts.reference);
   ensure_writable_dir(opts.out);
   ReportFiles files;
 
@@ -268,13 +271,16 @@ ReportFiles write_report(const std::vector<RunRecord>& runs, const ReportOptions
   auto add_unique = [](std::vector<std::string>* v, const std::string& s) {
     if (std::find(v->begin(), v->end(), s) == v->end()) v->push_back(s);
   };
-  const json ref_settings = ref.value("settings", json::object());
+  const ordered ref_settings = ref.value("settings", ordered::object());
   for (auto it = ref_settings.begin(); it != ref_settings.end(); ++it)
     for (const RunRecord& r : runs)
       if (r.setting == it.key()) add_unique(&settings, it.key());
   for (const RunRecord& r : runs) add_unique(&settings, r.setting);
+  const ordered model_titles = ref.value("model_titles", ordered::object());
+  for (auto it = model_titles.begin(); it != model_titles.end(); ++it)
+    for (const RunRecord& r : runs)
+      if (r.model == it.key()) add_unique(&models, it.key());
   for (const RunRecord& r : runs) add_unique(&models, r.model);
-  const json model_titles = ref.value("model_titles", json::object());
   auto model_title = [&](const std::string& m) { return model_titles.value(m, m); };
 
   const std::string title = ref.value("title", std::string("Sweep report"));
@@ -289,8 +295,8 @@ ReportFiles write_report(const std::vector<RunRecord>& runs, const ReportOptions
       "SR: greedy success rate on held-out evaluation episodes, mean ± sample std over seeds (each seed's "
       "standard error in `summary.csv`). Written by `relnav report`.\n";
   for (const std::string& s : settings) {
-    const json rs = ref_settings.value(s, json::object());
-    const json ref_models = rs.value("models", json::object());
+    const ordered rs = ref_settings.value(s, ordered::object());
+    const ordered ref_models = rs.value("models", ordered::object());
     md += "\n## " + rs.value("title", s) + "\n\n";
     html += "<h2>" + html_escape(rs.value("title", s)) + "</h2>\n<table>\n";
     const bool has_ref = !ref_models.empty();

@@ -75,7 +75,9 @@ std::vector<uint8_t> render_graph_png(const SceneGraph& g, const Vocabulary& voc
     const Node& n = g.nodes[i];
     const std::string name = "n" + std::to_string(i);
     Agnode_t* an = agnode(graph, const_cast<char*>(name.c_str()), 1);
-    set(an, "label", vocab.name(n.category) + "\n#" + std::to_string(i));
+    // 3D nodes name their body (the ids of state.json and seg.png); others their index.
+    set(an, "label", vocab.name(n.category) + "\n" +
+                         (n.body_id >= 0 ? "id " + std::to_string(n.body_id) : "#" + std::to_string(i)));
     set(an, "style", "filled");
     set(an, "fontname", "Helvetica");
     set(an, "fontsize", "10");

@@ -221,6 +221,33 @@ TEST_F(SweepCli, ReportAggregatesRunsIntoCsvMarkdownAndPlots) {
   expect_one_line_error(run("report " + (dir_ / "empty").string()), "no runs to report");
 }
 
+TEST_F(SweepCli, ReportFollowsTheReferencesOrderOfSettingsAndModels) {
+  for (const char* setting : {"alpha", "zeta"})
+    for (const char* model : {"rgb_sg_ln", "rgb", "rgb_sg_td", "sg"}) {
+      const fs::path d = dir_ / "sw" / setting / model / "seed1";
+      fs::create_directories(d);
+      write_file_atomic(d / "config.json", json{{"model", model}, {"seed", 1}}.dump());
+      write_file_atomic(d / "metrics.csv", "update,env_steps,episodes,success_rate,wall_s\n1,100,100,0.5,1.0\n");
+    }
+  // Keys out of alphabetical order: the tables must keep this order, not sort.
+  write_file_atomic(dir_ / "ref.json", std::string(R"({"model_titles": {"rgb": "RGB", "rgb_sg_td": "TD", "rgb_sg_ln": "LN"},
+      "settings": {"zeta": {"title": "Zeta table"}, "alpha": {"title": "Alpha table"}}})"));
+  const Result r = run("report " + (dir_ / "sw").string() + " --out " + (dir_ / "rep").string() +
+                       " --name tables --reference " + (dir_ / "ref.json").string());
+  ASSERT_EQ(r.code, 0) << r.err;
+  const std::string md = read_file(dir_ / "rep" / "tables.md");
+  const size_t zeta = md.find("## Zeta table"), alpha = md.find("## Alpha table");
+  ASSERT_NE(zeta, std::string::npos) << md;
+  ASSERT_NE(alpha, std::string::npos) << md;
+  EXPECT_LT(zeta, alpha) << md;
+  const size_t rgb = md.find("| RGB |", zeta), td = md.find("| TD |", zeta), ln = md.find("| LN |", zeta),
+               sg = md.find("| sg |", zeta);
+  EXPECT_LT(rgb, td) << md;
+  EXPECT_LT(td, ln) << md;
+  EXPECT_LT(ln, sg) << "models the reference does not name come last\n" << md;
+  EXPECT_LT(sg, alpha) << md;
+}
+
 TEST_F(SweepCli, AttentionFigureHasOnePanelPerCheckpoint) {
   const fs::path runp = dir_ / "ln";
   const Result t = run("train --model sg_ln --distractors 0:10 --steps 96 --seed 1 --out " + runp.string() +
