@@ -23,11 +23,11 @@
 #include "policy/checkpoint.h"
 #include "policy/trainer.h"
 #include "sim/env_2d.h"
-#include "sim/scene_2d.h"
 #include "sim/env_3d.h"
 #include "sim/episode_io_3d.h"
 #include "sim/file_io.h"
 #include "sim/rng.h"
+#include "sim/scene_2d.h"
 
 namespace relnav::cli {
 
@@ -297,7 +297,6 @@ void run_record_2d(const RecordArgs& a) {
               sink.frames(), kFrameW, kFrameH, a.fps, fs::absolute(out).c_str());
 }
 
-// "N" for the 3D scene's distractor count; anything else names the flag.
 // The 3D scene takes one distractor count: "N" or "N:N", parsed as the
 // training config parses it (parse_distractor_range).
 int parse_count(const std::string& flag, const std::string& v) {

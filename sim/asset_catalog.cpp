@@ -208,17 +208,6 @@ struct Reader {
   }
 };
 
-Aabb bounds_of(const Mesh& m) {
-  Aabb b{{INFINITY, INFINITY, INFINITY}, {-INFINITY, -INFINITY, -INFINITY}};
-  for (const auto& p : m.parts)
-    for (const auto& v : p.positions)
-      for (int k = 0; k < 3; ++k) {
-        b.min[k] = std::min(b.min[k], v[k]);
-        b.max[k] = std::max(b.max[k], v[k]);
-      }
-  return b;
-}
-
 }  // namespace
 
 const char* asset_kind_name(AssetKind k) {

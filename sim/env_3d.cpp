@@ -165,13 +165,13 @@ const Observation& Env3D::reset(uint64_t seed) {
 }
 
 void Env3D::start_near_target(Rng* rng, const Vec3f& target_centre) {
-  const Box3& room = scene_.world->spec().room;
   std::vector<Vec3f> starts;
   for (int cy = 0; cy < grid_->height(); ++cy)
     for (int cx = 0; cx < grid_->width(); ++cx) {
-      const Vec3f p{room.min[0] + (cx + 0.5f) * grid_->cell(), room.min[1] + (cy + 0.5f) * grid_->cell(), 0.f};
-      if (grid_->free_cell(cx, cy) && field_[static_cast<size_t>(cy) * grid_->width() + cx] <=
-                                          cfg_.curriculum_start_distance && collision_free(p))
+      const auto [x, y] = grid_->cell_centre(cx, cy);
+      const Vec3f p{x, y, 0.f};
+      if (grid_->free_cell(cx, cy) && grid_->distance_at(field_, x, y) <= cfg_.curriculum_start_distance &&
+          collision_free(p))
         starts.push_back(p);
     }
   if (starts.empty()) return;  // keep the standard start
@@ -323,7 +323,6 @@ void Oracle3D::plan(const Env3D& env) {
   const Vec3f tc = env.world().body(target).aabb.centre();
   const std::vector<float> from_start = grid.distance_field(start[0], start[1], grid.cell());  // >= 1 source cell
   const int thr = cfg.visible_pixel_threshold();
-  const Box3& room = env.world().spec().room;
   const int stride = std::max(1, static_cast<int>(std::lround(0.2f / grid.cell())));
   // Best so far per tier: 0 = clearly visible, 1 = visible, 2 = anything.
   float best_d[3] = {kInf, kInf, kInf};
@@ -331,7 +330,7 @@ void Oracle3D::plan(const Env3D& env) {
   Vec3f best[3] = {start, start, start};
   for (int cy = 0; cy < grid.height(); cy += stride)
     for (int cx = 0; cx < grid.width(); cx += stride) {
-      const float x = room.min[0] + (cx + 0.5f) * grid.cell(), y = room.min[1] + (cy + 0.5f) * grid.cell();
+      const auto [x, y] = grid.cell_centre(cx, cy);
       const Vec3f p{x, y, 0.f};
       if (!grid.free_cell(cx, cy) || !env.collision_free(p)) continue;
       // Well inside the choose region, so that arriving near the viewpoint is arriving in it.

@@ -1,9 +1,22 @@
 #include "sim/mesh.h"
 
+#include <algorithm>
+#include <cmath>
 #include <map>
 #include <utility>
 
 namespace relnav {
+
+Aabb bounds_of(const Mesh& mesh) {
+  Aabb b{{INFINITY, INFINITY, INFINITY}, {-INFINITY, -INFINITY, -INFINITY}};
+  for (const auto& p : mesh.parts)
+    for (const auto& v : p.positions)
+      for (int k = 0; k < 3; ++k) {
+        b.min[k] = std::min(b.min[k], v[k]);
+        b.max[k] = std::max(b.max[k], v[k]);
+      }
+  return b;
+}
 
 bool is_closed_solid(const Mesh& mesh) {
   // Directed edge -> times walked; a closed oriented surface walks each edge

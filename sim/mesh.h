@@ -41,6 +41,9 @@ struct Mesh {
   }
 };
 
+// Box of every part's positions (min > max on each axis when there are none).
+Aabb bounds_of(const Mesh& mesh);
+
 // True when every edge of every triangle (by exact vertex position, across
 // parts) is matched by the same edge walked the other way, and the enclosed
 // volume is positive: a union of closed, outward-wound surfaces.

@@ -19,7 +19,7 @@ NavGrid::NavGrid(const Rect2& bounds, const std::vector<Rect2>& obstacles, const
   const float r = cfg.agent_radius;
   for (int cy = 0; cy < h_; ++cy) {
     for (int cx = 0; cx < w_; ++cx) {
-      const float x = bounds.x0 + (cx + 0.5f) * cfg.cell, y = bounds.y0 + (cy + 0.5f) * cfg.cell;
+      const auto [x, y] = cell_centre(cx, cy);
       // The agent's disc must fit inside the room...
       bool ok = x - r >= bounds.x0 && x + r <= bounds.x1 && y - r >= bounds.y0 && y + r <= bounds.y1;
       // ...and keep clear of every footprint (distance from centre to rectangle).
@@ -51,7 +51,7 @@ std::vector<float> NavGrid::distance_field(float gx, float gy, float radius) con
   for (int cy = 0; cy < h_; ++cy)
     for (int cx = 0; cx < w_; ++cx) {
       if (!free_[index(cx, cy)]) continue;
-      const float x = bounds_.x0 + (cx + 0.5f) * cfg_.cell, y = bounds_.y0 + (cy + 0.5f) * cfg_.cell;
+      const auto [x, y] = cell_centre(cx, cy);
       if ((x - gx) * (x - gx) + (y - gy) * (y - gy) <= radius * radius) {
         dist[index(cx, cy)] = 0.f;
         open.emplace(0.f, static_cast<int>(index(cx, cy)));

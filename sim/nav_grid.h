@@ -32,6 +32,10 @@ class NavGrid {
   bool free_at(float x, float y) const;  // false outside the bounds
   bool free_cell(int cx, int cy) const { return inside(cx, cy) && free_[index(cx, cy)]; }
   std::array<int, 2> cell_of(float x, float y) const;
+  // Centre (x, y) of a cell, metres: where the grid tests the agent's disc.
+  std::array<float, 2> cell_centre(int cx, int cy) const {
+    return {bounds_.x0 + (cx + 0.5f) * cfg_.cell, bounds_.y0 + (cy + 0.5f) * cfg_.cell};
+  }
 
   // Distance field (metres, 8-connected moves of cell or cell*sqrt(2), no
   // corner cutting past obstacles) from every free cell to the nearest free

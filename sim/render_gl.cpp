@@ -158,7 +158,7 @@ struct GpuMesh {
   GLuint vao = 0, vbo = 0, ibo = 0;
   std::vector<GpuPart> parts;
   bool cull_back_faces = false;  // Mesh::closed
-  std::array<float, 3> lo{}, hi{};  // bounds of the positions, for the draw order
+  Aabb bounds;                   // bounds_of(the mesh), for the draw order
 };
 
 // The square of the distance from `eye` to the farthest corner of the mesh's
@@ -167,8 +167,9 @@ struct GpuMesh {
 float far_corner_distance2(const GpuMesh& mesh, const Mat4f& model, const float eye[3]) {
   float best = 0;
   for (int c = 0; c < 8; ++c) {
-    const float p[3] = {(c & 1) ? mesh.hi[0] : mesh.lo[0], (c & 2) ? mesh.hi[1] : mesh.lo[1],
-                        (c & 4) ? mesh.hi[2] : mesh.lo[2]};
+    const Aabb& b = mesh.bounds;
+    const float p[3] = {(c & 1) ? b.max[0] : b.min[0], (c & 2) ? b.max[1] : b.min[1],
+                        (c & 4) ? b.max[2] : b.min[2]};
     float d2 = 0;
     for (int r = 0; r < 3; ++r) {
       const float w = model[r] * p[0] + model[4 + r] * p[1] + model[8 + r] * p[2] + model[12 + r];
@@ -380,10 +381,7 @@ int GlRenderer::upload_mesh(const Mesh& mesh) {
   std::vector<uint32_t> indices;
   GpuMesh gpu;
   gpu.cull_back_faces = mesh.closed;
-  gpu.lo = {std::numeric_limits<float>::max(), std::numeric_limits<float>::max(),
-            std::numeric_limits<float>::max()};
-  gpu.hi = {std::numeric_limits<float>::lowest(), std::numeric_limits<float>::lowest(),
-            std::numeric_limits<float>::lowest()};
+  gpu.bounds = bounds_of(mesh);
   for (size_t p = 0; p < mesh.parts.size(); ++p) {
     const MeshPart& part = mesh.parts[p];
     const std::string where = "GlRenderer::upload_mesh: mesh '" + mesh.name + "' part " +
@@ -405,10 +403,6 @@ int GlRenderer::upload_mesh(const Mesh& mesh) {
     if (base + part.positions.size() > std::numeric_limits<uint32_t>::max())
       throw std::invalid_argument(where + "pushes the mesh past 2^32 vertices");
     for (size_t v = 0; v < part.positions.size(); ++v) {
-      for (int k = 0; k < 3; ++k) {
-        gpu.lo[k] = std::min(gpu.lo[k], part.positions[v][k]);
-        gpu.hi[k] = std::max(gpu.hi[k], part.positions[v][k]);
-      }
       vertices.insert(vertices.end(), part.positions[v].begin(), part.positions[v].end());
       vertices.insert(vertices.end(), part.normals[v].begin(), part.normals[v].end());
     }

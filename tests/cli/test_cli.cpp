@@ -74,6 +74,8 @@ TEST_F(Cli, TrainAndEvalRefuseBadInputInOneLine) {
   expect_one_line_error(run("train --steps 10 --out " + out + " lr=fast"), "'fast' is not a number");
   expect_one_line_error(run("train --distractors 5:1 --steps 10 --out " + out), "MIN > MAX");
   expect_one_line_error(run("train --task 4d --steps 10 --out " + out), "unknown task '4d'");
+  expect_one_line_error(run("train --task 3d --steps 10 --out " + out + " curriculum_start_prob=2"),
+                        "curriculum_start_prob must be in [0, 1]");
   write_file_atomic(dir_ / "bad.json", std::string("{not json"));
   expect_one_line_error(run("train --config " + (dir_ / "bad.json").string() + " --out " + out), "not valid JSON");
   EXPECT_FALSE(fs::exists(out));

@@ -93,6 +93,8 @@ TEST(Env3D, BadConfigNamesTheField) {
   expect_bad([](Env3DConfig& c) { c.min_visible_pixels = 0; }, "min_visible_pixels");
   expect_bad([](Env3DConfig& c) { c.failure_penalty = NAN; }, "failure_penalty");
   expect_bad([](Env3DConfig& c) { c.scene.num_distractors = 99; }, "num_distractors");
+  expect_bad([](Env3DConfig& c) { c.curriculum_start_prob = 1.5f; }, "curriculum_start_prob");
+  expect_bad([](Env3DConfig& c) { c.curriculum_start_distance = -1; }, "curriculum_start_distance");
 }
 
 TEST(Env3D, VisibleThresholdScalesWithImageArea) {
