@@ -38,6 +38,7 @@ add_subdirectory(graph)
 add_subdirectory(sim)
 add_subdirectory(assets)
 add_subdirectory(policy)
+add_subdirectory(experiments)
 add_subdirectory(cli)
 
 if(RELNAV_BUILD_BENCH)

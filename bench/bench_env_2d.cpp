@@ -5,9 +5,9 @@
 
 #include <memory>
 
-#include "sim/batched_env.h"
-#include "sim/env_2d.h"
-#include "sim/render_2d.h"
+#include "sim/env/batched_env.h"
+#include "sim/task2d/env_2d.h"
+#include "sim/task2d/render_2d.h"
 
 namespace relnav {
 namespace {

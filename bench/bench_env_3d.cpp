@@ -1,4 +1,4 @@
-// The 3D navigate-and-choose env's costs (sim/env_3d.h, default config:
+// The 3D navigate-and-choose env's costs (sim/task3d/env_3d.h, default config:
 // random furniture, 128 x 128):
 //   build/bench/bench_env_3d
 // BM_EnvStep: env.step/s of one env on one thread: render (RGB-D-seg) +
@@ -21,9 +21,9 @@
 #include <thread>
 #include <vector>
 
-#include "sim/batched_env.h"
-#include "sim/env_3d.h"
-#include "sim/render_gl.h"
+#include "sim/env/batched_env.h"
+#include "sim/task3d/env_3d.h"
+#include "sim/render/render_gl.h"
 
 namespace relnav {
 namespace {
@@ -141,7 +141,7 @@ BENCHMARK(BM_MemoryPerScene)->ArgName("distractors")->Arg(4)->Iterations(1)->Use
 
 // What a rendering thread costs on top of its envs: the first one (the GL
 // context, shaders, meshes; the driver library is mapped at start-up) and each
-// further one (the same plus its private copy of the driver, sim/gl_functions.h).
+// further one (the same plus its private copy of the driver, sim/render/gl_functions.h).
 void BM_MemoryPerRenderThread(benchmark::State& state) {
   for (auto _ : state) {
     const double start = resident_bytes(), start_dirty = private_dirty_bytes();

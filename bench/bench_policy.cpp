@@ -10,7 +10,7 @@
 #include "policy/checkpoint.h"
 #include "policy/hgt.h"
 #include "policy/trainer.h"
-#include "sim/env_2d.h"
+#include "sim/task2d/env_2d.h"
 
 namespace relnav {
 namespace {

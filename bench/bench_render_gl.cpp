@@ -1,4 +1,4 @@
-// Frames per second of the OSMesa renderer (sim/render_gl.h): one draw of a
+// Frames per second of the OSMesa renderer (sim/render/render_gl.h): one draw of a
 // ~5,000-triangle room plus readback of RGB, depth and segmentation.
 //   build/bench/bench_render_gl
 // threads:2 runs two threads, each with its own renderer; frames/s is their total.
@@ -6,7 +6,7 @@
 
 #include <cmath>
 
-#include "sim/render_gl.h"
+#include "sim/render/render_gl.h"
 
 namespace relnav {
 namespace {

@@ -1,4 +1,4 @@
-// The 3D world's costs on the standard scene (sim/scene_3d.h, default config:
+// The 3D world's costs on the standard scene (sim/task3d/scene_3d.h, default config:
 // random furniture, 4 distractors):
 //   build/bench/bench_world_3d
 // BM_PhysicsStep: Bullet steps/s of a settled scene (nothing sleeps, so a
@@ -9,8 +9,8 @@
 
 #include <cstdint>
 
-#include "sim/scene_3d.h"
-#include "sim/world_3d.h"
+#include "sim/task3d/scene_3d.h"
+#include "sim/physics/world_3d.h"
 
 namespace relnav {
 namespace {

@@ -1,7 +1,7 @@
 # The relnav command line: a thin layer over the libraries.
-add_executable(relnav main.cpp cmd_env2d.cpp cmd_scene3d.cpp cmd_env3d.cpp cmd_train.cpp cmd_sweep.cpp cmd_attention.cpp cmd_record.cpp sweep.cpp report.cpp)
+add_executable(relnav main.cpp cmd_env2d.cpp cmd_scene3d.cpp cmd_env3d.cpp cmd_train.cpp cmd_sweep.cpp cmd_attention.cpp cmd_record.cpp)
 target_include_directories(relnav PRIVATE ${PROJECT_SOURCE_DIR})
-target_link_libraries(relnav PRIVATE relnav_sim relnav_policy CLI11::CLI11 opencv_core opencv_imgproc opencv_imgcodecs opencv_videoio relnav_exe_defaults relnav_warnings)
+target_link_libraries(relnav PRIVATE relnav_sim relnav_policy relnav_experiments CLI11::CLI11 opencv_core opencv_imgproc opencv_imgcodecs opencv_videoio relnav_exe_defaults relnav_warnings)
 set_target_properties(relnav PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})
 # cmd_train.cpp sees LibTorch through policy/; the header is precompiled once.
 target_precompile_headers(relnav PRIVATE ${PROJECT_SOURCE_DIR}/policy/pch.h)

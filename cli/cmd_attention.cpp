@@ -13,12 +13,13 @@
 #include <opencv2/imgproc.hpp>
 
 #include "cli/commands.h"
-#include "graph/graph_picture.h"
+#include "sim/io/graph_picture.h"
 #include "policy/checkpoint.h"
 #include "policy/trainer.h"
-#include "sim/env_2d.h"
-#include "sim/file_io.h"
-#include "sim/render_2d.h"
+#include "sim/env/batched_env.h"
+#include "sim/task2d/env_2d.h"
+#include "sim/io/file_io.h"
+#include "sim/task2d/render_2d.h"
 
 namespace relnav::cli {
 
@@ -82,12 +83,16 @@ void run_attention(const AttentionArgs& a) {
   for (const auto& [step, path] : picked) {
     LoadedCheckpoint ck = load_checkpoint(path);
     const TrainConfig& cfg = ck.meta.config;
-    if (cfg.task != "2d") throw std::invalid_argument(path.string() + ": attention pictures are for the 2d task");
+    if (cfg.task.kind != TaskKind::k2D)
+      throw std::invalid_argument(path.string() + ": attention pictures are for the 2d task");
     if (ck.model->spec().pooling != GraphPooling::kLearned && ck.model->spec().pooling != GraphPooling::kTaskDriven)
       throw std::invalid_argument(path.string() + ": model '" + cfg.model +
                                   "' has no node attention (use a _td or _ln model)");
-    Env2D env(cfg.env2d);
-    const Observation& obs = env.reset(eval_episode_seed(static_cast<uint64_t>(a.seed), a.episode));
+    const Env2DConfig env_cfg = cfg.task.env_2d();
+    BatchedEnv envs(1, [&env_cfg](int) { return std::make_unique<Env2D>(env_cfg); }, 0, 1, kManualReset);
+    envs.reset({0}, {eval_episode_seed(static_cast<uint64_t>(a.seed), a.episode)});
+    const Env2D& env = static_cast<const Env2D&>(envs.env(0));
+    const Observation& obs = env.observation();
     goal_text = obs.goal.text;
     torch::NoGradGuard ng;
     ck.model->eval();
@@ -98,7 +103,7 @@ void run_attention(const AttentionArgs& a) {
       throw std::runtime_error(path.string() + ": attention over " + std::to_string(w.size(0)) +
                                " nodes for a graph of " + std::to_string(scene.shapes.size() + 1));
     const float* wp = w.data_ptr<float>();
-    // Node 0 is the room; node i + 1 is shape i (sim/scene_2d.h).
+    // Node 0 is the room; node i + 1 is shape i (sim/task2d/scene_2d.h).
     const float lo = *std::min_element(wp + 1, wp + w.size(0)), hi = *std::max_element(wp + 1, wp + w.size(0));
     std::vector<std::array<uint8_t, 3>> colours(scene.shapes.size());
     Panel p;

@@ -8,9 +8,9 @@
 #include <string>
 
 #include "cli/commands.h"
-#include "sim/env_2d.h"
-#include "sim/episode_io_2d.h"
-#include "sim/file_io.h"
+#include "sim/task2d/env_2d.h"
+#include "sim/io/episode_io_2d.h"
+#include "sim/io/file_io.h"
 
 namespace relnav::cli {
 

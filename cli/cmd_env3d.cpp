@@ -16,12 +16,14 @@
 
 #include "cli/commands.h"
 #include "cli/scene3d_flags.h"
-#include "graph/graph_json.h"
-#include "graph/graph_picture.h"
-#include "sim/env_3d.h"
-#include "sim/episode_io_2d.h"
-#include "sim/episode_io_3d.h"
-#include "sim/file_io.h"
+#include "sim/io/graph_json.h"
+#include "sim/io/graph_picture.h"
+#include "sim/env/episode_loop.h"
+#include "sim/task3d/env_3d.h"
+#include "sim/task3d/oracle_3d.h"
+#include "sim/io/episode_io_2d.h"
+#include "sim/io/episode_io_3d.h"
+#include "sim/io/file_io.h"
 
 namespace relnav::cli {
 
@@ -145,48 +147,54 @@ void run_env3d(const Env3DArgs& a) {
     throw std::invalid_argument("--out must name a folder, got '" + a.out + "'");
   check_out_dir(dir);
 
-  Env3D env(cfg);
-  env.reset(a.seed);
-  StagedDir staged(dir);  // removed unless committed: no half-written episode
-  const fs::path& p = staged.path();
-  write_file_atomic(p / "state.json", scene_3d_state_json(env.scene()).dump(1) + "\n");
-  write_frames(env, p, 0);
-
+  BatchedEnv envs(1, [&cfg](int) { return std::make_unique<Env3D>(cfg); }, 0, 1, kManualReset);
+  const Env3D& env = static_cast<const Env3D&>(envs.env(0));
+  std::unique_ptr<StagedDir> staged;  // removed unless committed: no half-written episode
   json steps = json::array(), actions = json::array(), rewards = json::array();
-  json ids0 = json::array();
-  std::printf("seed %llu: %s (%s); actions: w/f forward, a/l left, d/r right, c choose%s\n",
-              static_cast<unsigned long long>(a.seed), env.scene().goal.text.c_str(), env.scene().furniture.c_str(),
-              a.interactive ? ", q quit" : "");
-  std::printf("step 0: at (%.2f, %.2f) yaw %.0f, sees %s\n", env.agent().position[0], env.agent().position[1],
-              env.yaw_deg(), visible_text(env, &ids0).c_str());
   StepOutput last;
   double total = 0;
   Oracle3D oracle;
   size_t next = 0;
-  while (!env.done()) {
-    int action = -1;
+  EpisodeHooks hooks;
+  hooks.on_start = [&](int, int64_t) {
+    staged = std::make_unique<StagedDir>(dir);
+    const fs::path& p = staged->path();
+    write_file_atomic(p / "state.json", scene_3d_state_json(env.scene()).dump(1) + "\n");
+    write_frames(env, p, 0);
+    json ids0 = json::array();
+    std::printf("seed %llu: %s (%s); actions: w/f forward, a/l left, d/r right, c choose%s\n",
+                static_cast<unsigned long long>(a.seed), env.scene().goal.text.c_str(), env.scene().furniture.c_str(),
+                a.interactive ? ", q quit" : "");
+    std::printf("step 0: at (%.2f, %.2f) yaw %.0f, sees %s\n", env.agent().position[0], env.agent().position[1],
+                env.yaw_deg(), visible_text(env, &ids0).c_str());
+  };
+  hooks.act = [&](const std::vector<int>&, std::vector<int>* out) {
+    int action = kStopEpisode;
     if (a.interactive) {
-      std::printf("> ");
-      std::fflush(stdout);
-      std::string line;
-      if (!std::getline(std::cin, line)) break;  // end of input: stop like q
-      const size_t b = line.find_first_not_of(" \t\r"), e = line.find_last_not_of(" \t\r");
-      line = b == std::string::npos ? "" : line.substr(b, e - b + 1);
-      if (line == "q" || line == "quit") break;
-      action = parse_action(line);
-      if (action < 0) {
+      while (true) {
+        std::printf("> ");
+        std::fflush(stdout);
+        std::string line;
+        if (!std::getline(std::cin, line)) break;  // end of input: stop like q
+        const size_t b = line.find_first_not_of(" \t\r"), e = line.find_last_not_of(" \t\r");
+        line = b == std::string::npos ? "" : line.substr(b, e - b + 1);
+        if (line == "q" || line == "quit") break;
+        action = parse_action(line);
+        if (action >= 0) break;
         std::printf("unknown command '%s': w forward, a left, d right, c choose, q quit\n", line.c_str());
-        continue;
+        action = kStopEpisode;
       }
     } else if (a.oracle) {
       action = oracle.act(env);
-    } else {
-      if (next == script.size()) break;
+    } else if (next < script.size()) {
       action = script[next++];
     }
-    last = env.step(action);
+    (*out)[0] = action;
+  };
+  hooks.on_step = [&](int, int64_t, int action, const StepOutput& out) {
+    last = out;
     total += last.reward;
-    write_frames(env, p, env.episode_steps());
+    write_frames(env, staged->path(), env.episode_steps());
     json ids = json::array();
     const std::string seen = visible_text(env, &ids);
     const std::string& name = env.spec().action_names[static_cast<size_t>(action)];
@@ -211,7 +219,8 @@ void run_env3d(const Env3DArgs& a) {
       std::printf("done: %s (%s), SPL %.3f\n", last.info.success ? "SUCCESS" : "FAILURE", what.c_str(),
                   last.info.spl);
     }
-  }
+  };
+  play_episodes(envs, 1, [&a](int64_t) { return static_cast<uint64_t>(a.seed); }, hooks);
   if (a.actions_given && next < script.size())
     throw std::invalid_argument("--actions: the episode ended after action " + std::to_string(next) + " of " +
                                 std::to_string(script.size()));
@@ -244,8 +253,8 @@ void run_env3d(const Env3DArgs& a) {
       {"shortest_path", r4(env.shortest_path())},
       {"path_length", r4(env.path_length())},
       {"steps", steps}};
-  write_file_atomic(p / "episode.json", episode.dump(1) + "\n");
-  staged.commit();
+  write_file_atomic(staged->path() / "episode.json", episode.dump(1) + "\n");
+  staged->commit();
   std::printf("wrote %d step%s to %s\n", env.episode_steps() + 1, env.episode_steps() == 0 ? "" : "s",
               fs::absolute(dir).c_str());
 }

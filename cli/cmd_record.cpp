@@ -19,19 +19,25 @@
 
 #include "cli/commands.h"
 #include "cli/scene3d_flags.h"
-#include "graph/graph_picture.h"
+#include "experiments/video.h"
+#include "sim/io/graph_picture.h"
 #include "policy/checkpoint.h"
 #include "policy/trainer.h"
-#include "sim/env_2d.h"
-#include "sim/env_3d.h"
-#include "sim/episode_io_3d.h"
-#include "sim/file_io.h"
-#include "sim/rng.h"
-#include "sim/scene_2d.h"
+#include "sim/task2d/env_2d.h"
+#include "sim/task3d/env_3d.h"
+#include "sim/task3d/oracle_3d.h"
+#include "sim/io/episode_io_3d.h"
+#include "sim/io/file_io.h"
+#include "sim/env/episode_loop.h"
+#include "sim/env/rng.h"
+#include "sim/task2d/scene_2d.h"
 
 namespace relnav::cli {
 
 namespace {
+
+using namespace experiments;
+
 
 namespace fs = std::filesystem;
 
@@ -64,137 +70,6 @@ struct Decision {
   std::vector<float> node_weights;  // empty when the policy has none
 };
 
-cv::Mat to_bgr(const ImageU8& img) {
-  cv::Mat rgb(img.height, img.width, CV_8UC3, const_cast<uint8_t*>(img.data.data()));
-  cv::Mat bgr;
-  cv::cvtColor(rgb, bgr, cv::COLOR_RGB2BGR);
-  return bgr;
-}
-
-void text(cv::Mat& img, const std::string& s, cv::Point at, double size, cv::Scalar colour = {20, 20, 20}) {
-  cv::putText(img, s, at, cv::FONT_HERSHEY_SIMPLEX, size, colour, 1, cv::LINE_AA);
-}
-
-// A caption in the top-left corner of a panel, white on dark so it reads on any picture.
-void caption(cv::Mat& panel, const std::string& s) {
-  int base = 0;
-  const cv::Size sz = cv::getTextSize(s, cv::FONT_HERSHEY_SIMPLEX, 0.45, 1, &base);
-  cv::rectangle(panel, cv::Rect(0, 0, sz.width + 8, sz.height + base + 6), cv::Scalar(40, 40, 40), cv::FILLED);
-  text(panel, s, {4, sz.height + 3}, 0.45, {255, 255, 255});
-}
-
-// `img` scaled to fit w x h, centred on `bg`: nearest neighbour when
-// enlarging (the pixels the agent saw stay visible), area when shrinking.
-cv::Mat fit(const cv::Mat& img, int w, int h, cv::Scalar bg) {
-  cv::Mat panel(h, w, CV_8UC3, bg);
-  if (img.empty()) return panel;
-  const double s = std::min(static_cast<double>(w) / img.cols, static_cast<double>(h) / img.rows);
-  cv::Mat scaled;
-  cv::resize(img, scaled, {std::max(1, static_cast<int>(img.cols * s)), std::max(1, static_cast<int>(img.rows * s))},
-             0, 0, s >= 1 ? cv::INTER_NEAREST : cv::INTER_AREA);
-  scaled.copyTo(panel(cv::Rect((w - scaled.cols) / 2, (h - scaled.rows) / 2, scaled.cols, scaled.rows)));
-  return panel;
-}
-
-// The graph picture, scaled to fit its panel and centred on white.
-cv::Mat graph_panel(const SceneGraph& g, const Vocabulary& vocab, const std::vector<float>& weights, int w, int h,
-                    double dpi = 72) {
-  GraphPictureOptions opt;
-  opt.dpi = dpi;
-  opt.show_contains = g.num_nodes() <= 12;  // containment edges swamp big graphs
-  if (!weights.empty()) {
-    const auto [lo, hi] = std::minmax_element(weights.begin(), weights.end());
-    for (float x : weights) opt.node_fill.push_back(attention_colour(*hi > *lo ? (x - *lo) / (*hi - *lo) : 0.5f));
-  }
-  const std::vector<uint8_t> png = render_graph_png(g, vocab, opt);
-  const cv::Mat pic = cv::imdecode(png, cv::IMREAD_COLOR);
-  cv::Mat panel(h, w, CV_8UC3, cv::Scalar(255, 255, 255));
-  if (pic.empty()) return panel;
-  const double s = std::min({1.0, static_cast<double>(w) / pic.cols, static_cast<double>(h) / pic.rows});
-  cv::Mat scaled;
-  cv::resize(pic, scaled, {}, s, s, cv::INTER_AREA);
-  scaled.copyTo(panel(cv::Rect((w - scaled.cols) / 2, (h - scaled.rows) / 2, scaled.cols, scaled.rows)));
-  return panel;
-}
-
-// Depth (metres) as TURBO colours over [0, max_m], blue near, red far; black
-// where nothing was drawn (+inf or 0), so "no return" never reads as "far".
-cv::Mat depth_colour(const ImageF32& depth, float max_m) {
-  cv::Mat level(depth.height, depth.width, CV_8UC1), hit(depth.height, depth.width, CV_8UC1);
-  for (int y = 0; y < depth.height; ++y)
-    for (int x = 0; x < depth.width; ++x) {
-      const float v = depth.data[static_cast<size_t>(y) * depth.width + x];
-      const bool ok = std::isfinite(v) && v > 0;
-      hit.at<uint8_t>(y, x) = ok ? 255 : 0;
-      level.at<uint8_t>(y, x) = ok ? static_cast<uint8_t>(std::lround(std::min(v / max_m, 1.f) * 255)) : 0;
-    }
-  cv::Mat bgr;
-  cv::applyColorMap(level, bgr, cv::COLORMAP_TURBO);
-  bgr.setTo(cv::Scalar(0, 0, 0), hit == 0);
-  return bgr;
-}
-
-// The video at a temporary path beside `out` (renamed into place by commit(),
-// removed when destroyed uncommitted), and optionally every frame as a PNG.
-class VideoSink {
- public:
-  VideoSink(const fs::path& out, const std::string& frames_dir, double fps, cv::Size size)
-      : out_(out), frames_dir_(frames_dir), size_(size) {
-    ensure_writable_dir(out.parent_path().empty() ? fs::path(".") : out.parent_path());
-    if (!frames_dir_.empty()) ensure_writable_dir(frames_dir_);
-    // The container follows the file name, so the temporary keeps ".mp4".
-    tmp_ = out.parent_path() / ("." + out.stem().string() + ".tmp.mp4");
-    video_.open(tmp_.string(), cv::VideoWriter::fourcc('a', 'v', 'c', '1'), fps, size);
-    if (!video_.isOpened()) {
-      std::error_code ec;
-      fs::remove(tmp_, ec);
-      throw std::runtime_error("cannot write H.264 MP4 " + out.string() +
-                               ": OpenCV's video backend has no avc1 encoder (install FFmpeg with libx264 or openh264)");
-    }
-  }
-  VideoSink(const VideoSink&) = delete;
-  VideoSink& operator=(const VideoSink&) = delete;
-  ~VideoSink() {
-    if (committed_) return;
-    video_.release();
-    std::error_code ec;
-    fs::remove(tmp_, ec);
-  }
-
-  void emit(const cv::Mat& f, int times = 1) {
-    if (f.size() != size_ || f.type() != CV_8UC3) throw std::logic_error("record: frame of the wrong size");
-    for (int i = 0; i < times; ++i) {
-      video_.write(f);
-      if (!frames_dir_.empty()) {
-        char name[32];
-        std::snprintf(name, sizeof name, "frame_%05d.png", frames_);
-        std::vector<uint8_t> png;
-        cv::imencode(".png", f, png);
-        write_file_atomic(fs::path(frames_dir_) / name, png);
-      }
-      ++frames_;
-    }
-  }
-
-  void commit() {
-    video_.release();
-    std::error_code ec;
-    fs::rename(tmp_, out_, ec);
-    if (ec) throw std::runtime_error("cannot write " + out_.string() + ": " + ec.message());
-    committed_ = true;
-  }
-
-  int frames() const { return frames_; }
-
- private:
-  fs::path out_, tmp_;
-  std::string frames_dir_;
-  cv::Size size_;
-  cv::VideoWriter video_;
-  int frames_ = 0;
-  bool committed_ = false;
-};
-
 // The policy's choice on one observation: greedy (as `eval`), with its
 // softmax probabilities and node weights.
 Decision model_decision(PolicyModel& model, const Observation& obs) {
@@ -218,9 +93,10 @@ std::string who_of(const LoadedCheckpoint& ck, const std::string& policy) {
 
 // A checkpoint records the task it learned; playing it on the other one is a user error.
 void check_checkpoint_task(const RecordArgs& a, const TrainConfig& cfg) {
-  if (cfg.task != a.task)
-    throw std::invalid_argument("--checkpoint " + a.checkpoint + " was trained on the " + cfg.task +
-                                " task, not --task " + a.task + " (record it with --task " + cfg.task + ")");
+  const std::string trained = task_name(cfg.task.kind);
+  if (trained != a.task)
+    throw std::invalid_argument("--checkpoint " + a.checkpoint + " was trained on the " + trained +
+                                " task, not --task " + a.task + " (record it with --task " + trained + ")");
 }
 
 void run_record_2d(const RecordArgs& a) {
@@ -238,8 +114,10 @@ void run_record_2d(const RecordArgs& a) {
   const std::string who = who_of(ck, a.policy);
   if (a.has_distractors) set_config_value(&cfg, "distractors", a.distractors);
   if (a.has_dummy_types) set_config_value(&cfg, "dummy_types", a.dummy_types);
-  cfg.env2d.validate();
-  Env2D env(cfg.env2d);
+  const Env2DConfig env_cfg = cfg.task.env_2d();
+  env_cfg.validate();
+  BatchedEnv envs(1, [&env_cfg](int) { return std::make_unique<Env2D>(env_cfg); }, 0, 1, kManualReset);
+  const Env2D& env = static_cast<const Env2D&>(envs.env(0));
   const EnvSpec& spec = env.spec();
 
   const fs::path out(a.out);
@@ -257,10 +135,16 @@ void run_record_2d(const RecordArgs& a) {
     return f;
   };
 
-  for (int k = 0; k < a.episodes; ++k) {
-    const Observation& obs = env.reset(eval_episode_seed(static_cast<uint64_t>(a.seed), k));
+  Decision d;
+  cv::Mat view, graph;
+  std::string title;
+  int64_t episode = 0;
+  EpisodeHooks hooks;
+  hooks.act = [&](const std::vector<int>&, std::vector<int>* actions) {
+    const int k = static_cast<int>(episode);
+    const Observation& obs = env.observation();
     const int correct = env.scene().correct_action();
-    Decision d;
+    d = Decision{};
     d.probs.assign(static_cast<size_t>(spec.num_actions()), 1.f / spec.num_actions());
     if (ck.model) {
       d = model_decision(ck.model, obs);
@@ -271,27 +155,31 @@ void run_record_2d(const RecordArgs& a) {
     } else {
       d.action = static_cast<int>(derive_seed(static_cast<uint64_t>(a.seed), static_cast<uint64_t>(k)) % 2);
     }
-    cv::Mat view;
     cv::resize(to_bgr(obs.rgb), view, {kView, kView}, 0, 0, cv::INTER_NEAREST);
-    const cv::Mat graph = graph_panel(obs.graph, spec.vocabulary, d.node_weights, kGraphW, kGraphH);
-    const std::string title = "goal: " + obs.goal.text + "    policy: " + who;
+    graph = graph_panel(obs.graph, spec.vocabulary, d.node_weights, kGraphW, kGraphH);
+    title = "goal: " + obs.goal.text + "    policy: " + who;
     char status[160];
     std::snprintf(status, sizeof status, "episode %d/%d  step 0  P(left) %.2f  P(right) %.2f", k + 1, a.episodes,
                   d.probs[0], d.probs[1]);
     sink.emit(compose(view, graph, title, status, {200, 200, 200}), hold_frames);
-
-    // The choice: an arrow over the chosen half, the outcome in the border.
-    const StepOutput so = env.step(d.action);
+    (*actions)[0] = d.action;
+  };
+  // The choice: an arrow over the chosen half, the outcome in the border.
+  hooks.on_step = [&](int, int64_t k, int, const StepOutput& so) {
     wins += so.info.success;
     cv::Mat chosen = view.clone();
     const int cx = d.action == 0 ? kView / 4 : 3 * kView / 4;
     const cv::Scalar col = so.info.success ? cv::Scalar(40, 160, 40) : cv::Scalar(40, 40, 200);
     cv::arrowedLine(chosen, {cx, kView - 12}, {cx, kView - 60}, col, 4, cv::LINE_AA, 0, 0.35);
-    std::snprintf(status, sizeof status, "episode %d/%d  step 1  action %s (p %.2f)  reward %.0f  %s", k + 1,
-                  a.episodes, spec.action_names[static_cast<size_t>(d.action)].c_str(),
+    char status[160];
+    std::snprintf(status, sizeof status, "episode %d/%d  step 1  action %s (p %.2f)  reward %.0f  %s",
+                  static_cast<int>(k) + 1, a.episodes, spec.action_names[static_cast<size_t>(d.action)].c_str(),
                   d.probs[static_cast<size_t>(d.action)], so.reward, so.info.success ? "SUCCESS" : "FAILURE");
     sink.emit(compose(chosen, graph, title, status, col), hold_frames);
-  }
+  };
+  hooks.on_start = [&](int, int64_t k) { episode = k; };
+  play_episodes(envs, a.episodes, [&a](int64_t k) { return eval_episode_seed(static_cast<uint64_t>(a.seed), k); },
+                hooks);
   sink.commit();
   std::printf("recorded %d episodes (%d successes), %d frames of %dx%d at %g fps -> %s\n", a.episodes, wins,
               sink.frames(), kFrameW, kFrameH, a.fps, fs::absolute(out).c_str());
@@ -322,13 +210,14 @@ std::string outcome_3d(const Env3D& env, const StepOutput& so) {
 void run_record_3d(const RecordArgs& a) {
   if (a.has_dummy_types) throw std::invalid_argument("--dummy-types applies to --task 2d only");
   TrainConfig cfg;
-  cfg.task = "3d";
+  cfg.task.kind = TaskKind::k3D;
   LoadedCheckpoint ck;
   if (!a.checkpoint.empty()) {
     cfg = read_checkpoint_meta(a.checkpoint).config;  // the task first: no model built for the wrong one
     check_checkpoint_task(a, cfg);
   }
-  Scene3DConfig& scene = cfg.env3d.scene;
+  Env3DConfig env_cfg = cfg.task.env_3d();
+  Scene3DConfig& scene = env_cfg.scene;
   const int distractors = a.has_distractors ? parse_count("--distractors", a.distractors) : scene.num_distractors;
   const std::string furniture = a.has_furniture ? a.furniture : scene.furniture;
   const int width = a.has_width ? a.width : scene.width, height = a.has_height ? a.height : scene.height;
@@ -343,14 +232,15 @@ void run_record_3d(const RecordArgs& a) {
   scene.furniture = furniture;
   scene.width = width;
   scene.height = height;
-  if (a.has_max_steps) cfg.env3d.max_episode_steps = a.max_steps;
-  cfg.env3d.validate();
+  if (a.has_max_steps) env_cfg.max_episode_steps = a.max_steps;
+  env_cfg.validate();
   if (!a.checkpoint.empty()) {
     ck = load_checkpoint(a.checkpoint);
     ck.model->eval();
   }
   const std::string who = who_of(ck, a.policy);
-  Env3D env(cfg.env3d);
+  BatchedEnv envs(1, [&env_cfg](int) { return std::make_unique<Env3D>(env_cfg); }, 0, 1, kManualReset);
+  const Env3D& env = static_cast<const Env3D&>(envs.env(0));
   const EnvSpec& spec = env.spec();
   // One fixed scale for the whole video (per-frame scaling would flicker):
   // the room's longer side, so most of the room spans the colours; farther is red.
@@ -386,72 +276,83 @@ void run_record_3d(const RecordArgs& a) {
     return f;
   };
 
-  for (int k = 0; k < a.episodes; ++k) {
-    const uint64_t seed = eval_episode_seed(static_cast<uint64_t>(a.seed), k);
-    const Observation* obs = &env.reset(seed);
+  uint64_t seed = 0;
+  Oracle3D oracle;
+  Rng rng;
+  char title[256];
+  double ret = 0;
+  Decision d;
+  cv::Mat frame;
+  int step = 0;
+  EpisodeHooks hooks;
+  hooks.on_start = [&](int, int64_t k) {
+    seed = eval_episode_seed(static_cast<uint64_t>(a.seed), k);
     path.assign(1, env.agent().position);
-    Oracle3D oracle;
-    Rng rng(derive_seed(static_cast<uint64_t>(a.seed), static_cast<uint64_t>(k)));
-    char title[256];
-    std::snprintf(title, sizeof title, "episode %d/%d   goal: %s   policy: %s", k + 1, a.episodes,
-                  obs->goal.text.c_str(), who.c_str());
-    double ret = 0;
-    StepOutput so;
-    while (!env.done()) {
-      Decision d;
-      if (ck.model) {
-        d = model_decision(ck.model, *obs);
-      } else if (a.policy == "oracle") {
-        d.action = oracle.act(env);
-        d.probs.assign(static_cast<size_t>(spec.num_actions()), 0.f);
-        d.probs[static_cast<size_t>(d.action)] = 1.f;
-      } else {
-        d.action = static_cast<int>(rng.uniform_int(0, spec.num_actions() - 1));
-        d.probs.assign(static_cast<size_t>(spec.num_actions()), 1.f / spec.num_actions());
-      }
-      // The frame shows what the agent saw, what it did there and what that earned.
-      cv::Mat f = panels(*obs, d.node_weights, {200, 200, 200});
-      const int step = env.episode_steps();
-      so = env.step(d.action);
-      ret += so.reward;
-      path.push_back(env.agent().position);
-      char line[256];
-      std::snprintf(line, sizeof line, "step %d/%d   action %s (p %.2f)   reward %+.3f   return %+.3f", step + 1,
-                    cfg.env3d.max_episode_steps, spec.action_names[static_cast<size_t>(d.action)].c_str(),
-                    d.probs[static_cast<size_t>(d.action)], so.reward, ret);
-      std::string probs = "P:";
-      for (int i = 0; i < spec.num_actions(); ++i) {
-        char one[48];
-        std::snprintf(one, sizeof one, "  %s %.2f", spec.action_names[static_cast<size_t>(i)].c_str(),
-                      d.probs[static_cast<size_t>(i)]);
-        probs += one;
-      }
-      text(f, title, {kPad, 20}, 0.55);
-      text(f, line, {kPad, kTop + kCol3 + 20}, 0.5);
-      text(f, probs, {kPad, kTop + kCol3 + 42}, 0.45, {90, 90, 90});
-      sink.emit(f, step == 0 ? hold_frames : 1);  // the first view held: time to read the goal
-      obs = so.observation;
+    oracle = Oracle3D();
+    rng.reseed(derive_seed(static_cast<uint64_t>(a.seed), static_cast<uint64_t>(k)));
+    std::snprintf(title, sizeof title, "episode %d/%d   goal: %s   policy: %s", static_cast<int>(k) + 1,
+                  a.episodes, env.observation().goal.text.c_str(), who.c_str());
+    ret = 0;
+  };
+  hooks.act = [&](const std::vector<int>&, std::vector<int>* actions) {
+    const Observation& obs = env.observation();
+    d = Decision{};
+    if (ck.model) {
+      d = model_decision(ck.model, obs);
+    } else if (a.policy == "oracle") {
+      d.action = oracle.act(env);
+      d.probs.assign(static_cast<size_t>(spec.num_actions()), 0.f);
+      d.probs[static_cast<size_t>(d.action)] = 1.f;
+    } else {
+      d.action = static_cast<int>(rng.uniform_int(0, spec.num_actions() - 1));
+      d.probs.assign(static_cast<size_t>(spec.num_actions()), 1.f / spec.num_actions());
     }
+    // The frame shows what the agent saw, what it did there and what that earned.
+    frame = panels(obs, d.node_weights, {200, 200, 200});
+    step = env.episode_steps();
+    (*actions)[0] = d.action;
+  };
+  hooks.on_step = [&](int, int64_t k, int, const StepOutput& so) {
+    ret += so.reward;
+    path.push_back(env.agent().position);
+    char line[256];
+    std::snprintf(line, sizeof line, "step %d/%d   action %s (p %.2f)   reward %+.3f   return %+.3f", step + 1,
+                  env_cfg.max_episode_steps, spec.action_names[static_cast<size_t>(d.action)].c_str(),
+                  d.probs[static_cast<size_t>(d.action)], so.reward, ret);
+    std::string probs = "P:";
+    for (int i = 0; i < spec.num_actions(); ++i) {
+      char one[48];
+      std::snprintf(one, sizeof one, "  %s %.2f", spec.action_names[static_cast<size_t>(i)].c_str(),
+                    d.probs[static_cast<size_t>(i)]);
+      probs += one;
+    }
+    text(frame, title, {kPad, 20}, 0.55);
+    text(frame, line, {kPad, kTop + kCol3 + 20}, 0.5);
+    text(frame, probs, {kPad, kTop + kCol3 + 42}, 0.45, {90, 90, 90});
+    sink.emit(frame, step == 0 ? hold_frames : 1);  // the first view held: time to read the goal
+    if (!so.done) return;
 
     // The end: where it stopped, the outcome in the border, held.
+    const Observation& obs = env.observation();
     const bool won = so.info.success;
     wins += won;
     spl_sum += so.info.spl;
     lengths.push_back(env.episode_steps());
-    const std::vector<float> weights = ck.model ? model_decision(ck.model, *obs).node_weights : std::vector<float>{};
+    const std::vector<float> weights = ck.model ? model_decision(ck.model, obs).node_weights : std::vector<float>{};
     const cv::Scalar col = won ? cv::Scalar(40, 160, 40) : cv::Scalar(40, 40, 200);
-    cv::Mat f = panels(*obs, weights, col);
+    cv::Mat f = panels(obs, weights, col);
     const std::string why = outcome_3d(env, so);
-    char line[256];
     std::snprintf(line, sizeof line, "after step %d   %s: %s   SPL %.2f   return %+.3f", env.episode_steps(),
                   won ? "SUCCESS" : "FAILURE", why.c_str(), so.info.spl, ret);
     text(f, title, {kPad, 20}, 0.55);
     cv::putText(f, line, {kPad, kTop + kCol3 + 26}, cv::FONT_HERSHEY_SIMPLEX, 0.6, col, 2, cv::LINE_AA);
     sink.emit(f, hold_frames);
-    std::printf("episode %d: seed %llu, %d steps, %s (%s), SPL %.3f, return %.3f\n", k + 1,
+    std::printf("episode %d: seed %llu, %d steps, %s (%s), SPL %.3f, return %.3f\n", static_cast<int>(k) + 1,
                 static_cast<unsigned long long>(seed), env.episode_steps(), won ? "SUCCESS" : "FAILURE",
                 why.c_str(), so.info.spl, ret);
-  }
+  };
+  play_episodes(envs, a.episodes, [&a](int64_t k) { return eval_episode_seed(static_cast<uint64_t>(a.seed), k); },
+                hooks);
   sink.commit();
   std::string lens;
   for (int l : lengths) lens += (lens.empty() ? "" : ",") + std::to_string(l);

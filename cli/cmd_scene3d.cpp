@@ -9,10 +9,10 @@
 
 #include "cli/commands.h"
 #include "cli/scene3d_flags.h"
-#include "sim/episode_io_3d.h"
-#include "sim/file_io.h"
-#include "sim/scene_3d.h"
-#include "sim/world_3d.h"
+#include "sim/io/episode_io_3d.h"
+#include "sim/io/file_io.h"
+#include "sim/task3d/scene_3d.h"
+#include "sim/physics/world_3d.h"
 
 namespace relnav::cli {
 

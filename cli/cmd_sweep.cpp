@@ -5,12 +5,14 @@
 #include <string>
 
 #include "cli/commands.h"
-#include "cli/report.h"
-#include "cli/sweep.h"
+#include "experiments/report.h"
+#include "experiments/sweep.h"
 
 namespace relnav::cli {
 
 namespace {
+
+using namespace experiments;
 
 namespace fs = std::filesystem;
 

@@ -11,7 +11,7 @@
 #include "cli/commands.h"
 #include "policy/checkpoint.h"
 #include "policy/trainer.h"
-#include "sim/file_io.h"
+#include "sim/io/file_io.h"
 
 namespace relnav::cli {
 
@@ -101,7 +101,7 @@ void run_train(const TrainArgs& a) {
   }
   std::printf("trained %s on task %s for %lld env steps (%lld episodes, %.1f s); training SR over the last %d "
               "episodes %.3f\ncheckpoint: %s\n",
-              cfg.model.c_str(), cfg.task.c_str(), static_cast<long long>(r.counters.env_steps),
+              cfg.model.c_str(), task_name(cfg.task.kind), static_cast<long long>(r.counters.env_steps),
               static_cast<long long>(r.counters.episodes), r.counters.wall_seconds, cfg.sr_window,
               r.window_success_rate, std::filesystem::absolute(opts.out_dir / "checkpoint.pt").c_str());
 }
@@ -130,12 +130,12 @@ void run_eval(const EvalArgs& a) {
                               {"seed", a.seed},
                               {"policy", a.sample ? "sample" : "greedy"},
                               {"model", cfg.model},
-                              {"task", cfg.task},
-                              {"distractors", cfg.distractors},
-                              {"dummy_types", cfg.dummy_types},
+                              {"task", task_name(cfg.task.kind)},
+                              {"distractors", cfg.task.distractors},
+                              {"dummy_types", cfg.task.dummy_types},
                               {"trained_env_steps", ck.meta.counters.env_steps},
                               {"checkpoint", a.checkpoint}};
-  if (cfg.task == "3d") {
+  if (cfg.task.kind == TaskKind::k3D) {
     out["spl"] = r.spl;
     out["episode_length"] = r.episode_length;
   }

@@ -10,9 +10,9 @@
 #include "policy/torch_runtime.h"
 
 int main(int argc, char** argv) {
-  // libgomp reads OMP_WAIT_POLICY as it loads, before main. Its default
-  // spinning made training ~20x slower when the other core was busy (a build,
-  // a second run), so run once more with passive waiting unless the user chose.
+  // libgomp reads OMP_WAIT_POLICY as it loads, before main, and its default
+  // spins (README, "Training"): run once more with passive waiting unless the
+  // user chose.
   if (std::getenv("OMP_WAIT_POLICY") == nullptr) {
     ::setenv("OMP_WAIT_POLICY", "PASSIVE", 1);
     ::execv("/proc/self/exe", argv);  // returns only on failure: carry on as we are

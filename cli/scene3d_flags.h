@@ -6,7 +6,7 @@
 #include <string>
 #include <utility>
 
-#include "sim/scene_3d.h"
+#include "sim/task3d/scene_3d.h"
 
 namespace relnav::cli {
 

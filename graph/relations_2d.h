@@ -1,16 +1,10 @@
 // The one geometric rule that turns 2D shapes into scene-graph relations.
 #pragma once
 
+#include "graph/geometry.h"
 #include "graph/scene_graph.h"
 
 namespace relnav {
-
-// Axis-aligned box in image pixels, y pointing down.
-struct Box2 {
-  float x0 = 0, y0 = 0, x1 = 0, y1 = 0;
-  float cx() const { return 0.5f * (x0 + x1); }
-  float cy() const { return 0.5f * (y0 + y1); }
-};
 
 enum class Relation2D { kNone, kAbove, kBelow };
 

@@ -21,7 +21,7 @@ float footprint_overlap(const Box3& a, const Box3& b) {
   const float ax = a.max[0] - a.min[0], ay = a.max[1] - a.min[1];
   const float area = ax * ay;
   if (!(area > 0.f)) {
-    const Vec3 c = a.centre();
+    const Vec3f c = a.centre();
     const bool in = c[0] >= b.min[0] && c[0] <= b.max[0] && c[1] >= b.min[1] && c[1] <= b.max[1];
     return in ? 1.f : 0.f;
   }
@@ -67,7 +67,7 @@ bool is_under_3d(const Box3& object, bool rests_on_furniture,
 }
 
 bool is_in_room_3d(const Box3& node, const Box3& room) {
-  const Vec3 c = node.centre();
+  const Vec3f c = node.centre();
   for (int k = 0; k < 3; ++k)
     if (c[k] < room.min[k] - kRoomTol || c[k] > room.max[k] + kRoomTol) return false;
   return true;
@@ -94,8 +94,8 @@ void build_graph_3d(const std::vector<Body3>& bodies, const std::vector<Contact3
   const float c = std::cos(agent.yaw), s = std::sin(agent.yaw);
   for (size_t i : order) {
     const Body3& b = bodies[i];
-    const Vec3 w = b.box.centre();
-    const Vec3 e = b.box.size();
+    const Vec3f w = b.box.centre();
+    const Vec3f e = b.box.size();
     const float dx = w[0] - agent.position[0], dy = w[1] - agent.position[1];
     Node n;
     n.type = b.kind == BodyKind3::kRoom        ? NodeType::kRoom

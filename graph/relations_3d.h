@@ -8,22 +8,10 @@
 #include <optional>
 #include <vector>
 
+#include "graph/geometry.h"
 #include "graph/scene_graph.h"
 
 namespace relnav {
-
-using Vec3 = std::array<float, 3>;
-
-// Axis-aligned box, min <= max on every axis. A support surface is a flat box
-// (min z == max z) at the surface's height.
-struct Box3 {
-  Vec3 min{};
-  Vec3 max{};
-  Vec3 centre() const {
-    return {0.5f * (min[0] + max[0]), 0.5f * (min[1] + max[1]), 0.5f * (min[2] + max[2])};
-  }
-  Vec3 size() const { return {max[0] - min[0], max[1] - min[1], max[2] - min[2]}; }
-};
 
 // One contact point between two bodies. `normal_on_b` is the unit contact
 // normal pointing from body b towards body a (Bullet's m_normalWorldOnB), so
@@ -31,7 +19,7 @@ struct Box3 {
 struct Contact3 {
   int body_a = -1;
   int body_b = -1;
-  Vec3 normal_on_b{0.f, 0.f, 1.f};
+  Vec3f normal_on_b{0.f, 0.f, 1.f};
 };
 
 // Tolerances of the rules (metres unless stated).
@@ -107,7 +95,7 @@ struct Body3 {
 
 // Agent pose: position in world metres, yaw in radians about +z, 0 facing +x.
 struct AgentPose3 {
-  Vec3 position{};
+  Vec3f position{};
   float yaw = 0.f;
 };
 

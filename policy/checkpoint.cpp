@@ -4,8 +4,8 @@
 #include <sstream>
 #include <stdexcept>
 
-#include "sim/env_2d.h"
-#include "sim/file_io.h"
+#include "sim/task2d/env_2d.h"
+#include "sim/io/file_io.h"
 
 namespace relnav {
 
@@ -91,7 +91,7 @@ CheckpointMeta read_meta(torch::serialize::InputArchive& ar, const fs::path& pat
 
 PolicyModel build_model(const TrainConfig& cfg) {
   ModelConfig net = cfg.net;
-  const ModelConfig task = model_config_for(task_spec(cfg));
+  const ModelConfig task = model_config_for(cfg.task.spec());
   net.vocab_size = task.vocab_size;
   net.num_actions = task.num_actions;
   net.image_height = task.image_height;

@@ -12,7 +12,7 @@
 #include "policy/hgt.h"
 #include "policy/pooling.h"
 #include "policy/resnet.h"
-#include "sim/env.h"
+#include "sim/env/env.h"
 
 namespace relnav {
 

@@ -14,9 +14,7 @@ namespace relnav {
 
 struct ResNetConfig {
   int in_channels = 3;
-  // 32/64/128 with two blocks a stage costs 30 M multiply-adds (61 MFLOPs) at
-  // 128x128, inside the 50-100 MFLOP budget (see resnet_flops). Twice the
-  // widths (122 MFLOPs) trained about 2x slower on 2 cores; the task does not need them.
+  // Sized for 2 cores (README, "The RGB encoder"); resnet_flops gives the cost.
   std::vector<int> widths = {32, 64, 128};
   int blocks_per_stage = 2;
   int pool_grid = 4;  // final map average-pooled to pool_grid x pool_grid; 1 = global

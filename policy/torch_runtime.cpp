@@ -6,7 +6,7 @@
 #include <mutex>
 #include <string>
 
-#include "sim/thread_pool.h"
+#include "sim/env/thread_pool.h"
 
 namespace relnav {
 

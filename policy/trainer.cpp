@@ -11,10 +11,11 @@
 #include <memory>
 #include <stdexcept>
 
-#include "sim/batched_env.h"
-#include "sim/env_2d.h"
-#include "sim/file_io.h"
-#include "sim/thread_pool.h"
+#include "sim/env/batched_env.h"
+#include "sim/env/episode_loop.h"
+#include "sim/task2d/env_2d.h"
+#include "sim/io/file_io.h"
+#include "sim/env/thread_pool.h"
 #include "policy/torch_runtime.h"
 
 namespace relnav {
@@ -116,7 +117,7 @@ TrainResult train(const TrainConfig& cfg, const TrainOptions& opts) {
   at::Generator gen = at::make_generator<at::CPUGeneratorImpl>(derive_seed(cfg.seed, 7));
   const int N = cfg.num_envs, T = cfg.num_steps;
   const int env_threads = std::min(N, num_cores());
-  BatchedEnv envs(N, [&](int) { return make_task_env(cfg); }, derive_seed(cfg.seed, 1), env_threads);
+  BatchedEnv envs(N, [&](int) { return cfg.task.make_env(); }, derive_seed(cfg.seed, 1), env_threads);
   envs.reset();
 
   TrainCounters counters;
@@ -316,58 +317,34 @@ EvalResult evaluate(PolicyModel& model, const TrainConfig& train_cfg, int64_t ep
                     bool sample) {
   if (episodes < 1) throw std::invalid_argument("evaluation needs at least one episode");
   train_cfg.validate();
-  TrainConfig cfg = train_cfg;
-  cfg.env3d.curriculum_start_prob = 0;  // a training aid: evaluation starts where the task starts
+  TaskConfig task = train_cfg.task;
+  task.nav3d.curriculum_start_prob = 0;  // a training aid: evaluation starts where the task starts
   torch::NoGradGuard ng;
   model->eval();
   at::Generator gen = at::make_generator<at::CPUGeneratorImpl>(derive_seed(seed, 11));
   // A 3D env holds a physics world and a navigation grid: fewer at once.
-  const int n = static_cast<int>(std::min<int64_t>(cfg.task == "3d" ? 16 : 64, episodes));
-  std::vector<std::unique_ptr<Env>> envs;
-  for (int i = 0; i < n; ++i) envs.push_back(make_task_env(cfg));
-  ThreadPool pool(std::min(n, num_cores()));
+  const int n = static_cast<int>(std::min<int64_t>(task.kind == TaskKind::k3D ? 16 : 64, episodes));
+  BatchedEnv envs(n, [&task](int) { return task.make_env(); }, 0, std::min(n, num_cores()), kManualReset);
   int64_t wins = 0, steps = 0;
   double spl = 0;
-  std::vector<const Observation*> obs(static_cast<size_t>(n));
-  std::vector<StepOutput> outs(static_cast<size_t>(n));
-  std::vector<int> live, acts;
-  for (int64_t start = 0; start < episodes; start += n) {
-    const int m = static_cast<int>(std::min<int64_t>(n, episodes - start));
-    pool.parallel_for(m, [&](int b, int e) {
-      for (int j = b; j < e; ++j)
-        obs[static_cast<size_t>(j)] = &envs[static_cast<size_t>(j)]->reset(eval_episode_seed(seed, start + j));
-    });
-    live.resize(static_cast<size_t>(m));
-    for (int j = 0; j < m; ++j) live[static_cast<size_t>(j)] = j;
-    while (!live.empty()) {
-      std::vector<const Observation*> batch;
-      for (int j : live) batch.push_back(obs[static_cast<size_t>(j)]);
-      const PolicyOutput out = model->forward(model->make_input(batch));
-      const auto a = sample ? torch::multinomial(torch::softmax(out.logits, -1), 1, true, gen).squeeze(1)
-                            : out.logits.argmax(-1);
-      const int64_t* ap = a.data_ptr<int64_t>();
-      acts.assign(ap, ap + live.size());
-      pool.parallel_for(static_cast<int>(live.size()), [&](int b, int e) {
-        for (int k = b; k < e; ++k) {
-          const int j = live[static_cast<size_t>(k)];
-          outs[static_cast<size_t>(j)] = envs[static_cast<size_t>(j)]->step(acts[static_cast<size_t>(k)]);
-        }
-      });
-      std::vector<int> still;
-      for (int j : live) {
-        const StepOutput& o = outs[static_cast<size_t>(j)];
-        if (o.done) {
-          wins += o.info.success;
-          spl += o.info.spl;
-          steps += o.info.episode_steps;
-        } else {
-          obs[static_cast<size_t>(j)] = o.observation;
-          still.push_back(j);
-        }
-      }
-      live.swap(still);
-    }
-  }
+  std::vector<const Observation*> batch;
+  EpisodeHooks hooks;
+  hooks.act = [&](const std::vector<int>& live, std::vector<int>* acts) {
+    batch.clear();
+    for (int j : live) batch.push_back(&envs.observation(j));
+    const PolicyOutput out = model->forward(model->make_input(batch));
+    const auto a = sample ? torch::multinomial(torch::softmax(out.logits, -1), 1, true, gen).squeeze(1)
+                          : out.logits.argmax(-1);
+    const int64_t* ap = a.data_ptr<int64_t>();
+    acts->assign(ap, ap + live.size());
+  };
+  hooks.on_step = [&](int, int64_t, int, const StepOutput& o) {
+    if (!o.done) return;
+    wins += o.info.success;
+    spl += o.info.spl;
+    steps += o.info.episode_steps;
+  };
+  play_episodes(envs, episodes, [seed](int64_t k) { return eval_episode_seed(seed, k); }, hooks);
   EvalResult r;
   r.episodes = episodes;
   r.success_rate = static_cast<double>(wins) / static_cast<double>(episodes);

@@ -45,7 +45,7 @@ struct EvalResult {
 };
 
 // Episode seeds of evaluation run `seed`: kEvalSeedBase + seed * 2^32 + k, a
-// range training never draws (sim/batched_env.h). seed < 2^31.
+// range training never draws (sim/env/batched_env.h). seed < 2^31.
 uint64_t eval_episode_seed(uint64_t seed, int64_t k);
 
 // Greedy (argmax) actions unless `sample`; every episode runs to its end (a

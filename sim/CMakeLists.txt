@@ -1,39 +1,23 @@
-# Worlds, tasks, rendering, batched stepping, and the files they write.
-add_library(relnav_sim
-  scene_2d.cpp
-  raster_2d.cpp
-  render_2d.cpp
-  env_2d.cpp
-  thread_pool.cpp
-  batched_env.cpp
-  file_io.cpp
-  episode_io_2d.cpp
-  nav_grid.cpp
-  mesh.cpp
-  asset_catalog.cpp
-  render_gl.cpp
-  gl_functions.cpp
-  world_3d.cpp
-  scene_3d.cpp
-  episode_io_3d.cpp
-  env_3d.cpp)
-target_include_directories(relnav_sim PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(relnav_sim
-  PUBLIC relnav_graph Threads::Threads
-  PRIVATE opencv_core opencv_imgproc opencv_imgcodecs relnav_warnings)
+# The simulator, one room per concern (README, "Layout"). Each room is its own
+# library, so a third-party engine stays private to the room that uses it:
+# assimp to asset/, Bullet to physics/, OSMesa to render/. relnav_sim is all
+# of them.
+function(relnav_room name)
+  add_library(${name} ${ARGN})
+  target_include_directories(${name} PUBLIC ${PROJECT_SOURCE_DIR})
+  target_link_libraries(${name} PRIVATE relnav_warnings)
+endfunction()
 
-# Off-screen OpenGL (render_gl.cpp); GL entry points come from OSMesaGetProcAddress.
-pkg_check_modules(OSMESA REQUIRED IMPORTED_TARGET osmesa)
-target_link_libraries(relnav_sim PRIVATE PkgConfig::OSMESA)
+add_subdirectory(env)
+add_subdirectory(task2d)
+add_subdirectory(asset)
+add_subdirectory(physics)
+add_subdirectory(render)
+add_subdirectory(nav)
+add_subdirectory(task3d)
+add_subdirectory(task)
+add_subdirectory(io)
 
-# Asset meshes (asset_catalog.cpp) load through assimp; RELNAV_ASSETS_DIR is the
-# source tree's assets/ folder, the default when $RELNAV_ASSETS is unset.
-find_package(assimp REQUIRED)
-target_link_libraries(relnav_sim PRIVATE assimp::assimp)
-target_compile_definitions(relnav_sim PRIVATE RELNAV_ASSETS_DIR="${PROJECT_SOURCE_DIR}/assets")
-
-# The 3D world's physics (world_3d.cpp). Debian's BulletConfig.cmake gives its
-# include folder relative to BULLET_ROOT_DIR and no imported targets.
-find_package(Bullet REQUIRED)
-target_include_directories(relnav_sim SYSTEM PRIVATE ${BULLET_ROOT_DIR}/${BULLET_INCLUDE_DIR})
-target_link_libraries(relnav_sim PRIVATE BulletDynamics BulletCollision LinearMath)
+add_library(relnav_sim INTERFACE)
+target_link_libraries(relnav_sim INTERFACE relnav_env relnav_task2d relnav_asset relnav_physics relnav_render
+  relnav_nav relnav_task3d relnav_task relnav_io)

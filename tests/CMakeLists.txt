@@ -1,21 +1,22 @@
 include(GoogleTest)
 
-# Tests mirror the source folders: tests/graph for graph/, tests/sim for sim/...
+# Tests mirror the source folders: tests/graph for graph/, tests/sim/<room> for sim/<room>/...
 add_executable(relnav_core_tests
   graph/test_scene_graph.cpp
   graph/test_relations_2d.cpp
   graph/test_relations_3d.cpp
-  graph/test_graph_json.cpp
-  graph/test_graph_picture.cpp
-  sim/test_rng.cpp
-  sim/test_mesh.cpp
-  sim/test_asset_catalog.cpp
-  sim/test_thread_pool.cpp
-  sim/test_raster_2d.cpp
-  sim/test_env_2d.cpp
-  sim/test_batched_env.cpp
-  sim/test_file_io.cpp
-  sim/test_nav_grid.cpp)
+  sim/io/test_graph_json.cpp
+  sim/io/test_graph_picture.cpp
+  sim/env/test_rng.cpp
+  sim/asset/test_mesh.cpp
+  sim/asset/test_asset_catalog.cpp
+  sim/env/test_thread_pool.cpp
+  sim/task2d/test_raster_2d.cpp
+  sim/task2d/test_env_2d.cpp
+  sim/env/test_batched_env.cpp
+  sim/io/test_file_io.cpp
+  sim/nav/test_nav_grid.cpp
+  sim/task/test_task_config.cpp)
 target_include_directories(relnav_core_tests PRIVATE ${PROJECT_SOURCE_DIR})
 target_link_libraries(relnav_core_tests PRIVATE relnav_sim opencv_core opencv_imgcodecs
   GTest::gtest_main relnav_exe_defaults relnav_warnings)
@@ -27,19 +28,19 @@ target_compile_definitions(relnav_core_tests PRIVATE
 add_dependencies(relnav_core_tests relnav_make_assets)
 
 # The OSMesa renderer: its own executable, so the core suite needs no GL context.
-add_executable(relnav_gl_tests sim/test_render_gl.cpp)
+add_executable(relnav_gl_tests sim/render/test_render_gl.cpp)
 target_include_directories(relnav_gl_tests PRIVATE ${PROJECT_SOURCE_DIR})
 target_link_libraries(relnav_gl_tests PRIVATE relnav_sim GTest::gtest_main relnav_exe_defaults relnav_warnings)
 # Mesa's one leaked framebuffer per context is suppressed in cmake/sanitizer_defaults.cpp.
 gtest_discover_tests(relnav_gl_tests DISCOVERY_TIMEOUT 60)
 
 # The Bullet world and the 3D scene generator (renders through OSMesa, like relnav_gl_tests).
-add_executable(relnav_world_tests sim/test_world_3d.cpp sim/test_scene_3d.cpp sim/test_env_3d.cpp)
+add_executable(relnav_world_tests sim/physics/test_world_3d.cpp sim/task3d/test_scene_3d.cpp sim/task3d/test_env_3d.cpp)
 target_include_directories(relnav_world_tests PRIVATE ${PROJECT_SOURCE_DIR})
 target_link_libraries(relnav_world_tests PRIVATE relnav_sim opencv_core opencv_imgproc opencv_imgcodecs
   GTest::gtest_main relnav_exe_defaults relnav_warnings)
 # Golden images and other fixtures live beside the tests that read them.
-target_compile_definitions(relnav_world_tests PRIVATE RELNAV_FIXTURES_DIR="${CMAKE_CURRENT_SOURCE_DIR}/sim/fixtures")
+target_compile_definitions(relnav_world_tests PRIVATE RELNAV_FIXTURES_DIR="${CMAKE_CURRENT_SOURCE_DIR}/sim/task3d/fixtures")
 gtest_discover_tests(relnav_world_tests DISCOVERY_TIMEOUT 60)
 
 add_executable(relnav_cli_tests cli/test_cli.cpp cli/test_cli_sweep.cpp cli/test_cli_record.cpp cli/test_cli_3d.cpp)

@@ -8,7 +8,7 @@
 #include <cstdlib>
 #include <string>
 
-#include "sim/file_io.h"
+#include "sim/io/file_io.h"
 #include "tests/temp_dir_test.h"
 
 namespace relnav {

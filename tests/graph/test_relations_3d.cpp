@@ -34,7 +34,7 @@ Furniture3 shelf() {
   return f;
 }
 
-Vec3 tilted_normal(float nz) { return {std::sqrt(1.f - nz * nz), 0.f, nz}; }
+Vec3f tilted_normal(float nz) { return {std::sqrt(1.f - nz * nz), 0.f, nz}; }
 
 TEST(FootprintOverlap, FullHalfNoneAndPoint) {
   const Box3 s = box(0, 0, 0, 1, 1, 0);

@@ -5,7 +5,7 @@
 #include <random>
 
 #include "policy/model.h"
-#include "sim/env_2d.h"
+#include "sim/task2d/env_2d.h"
 #include "tests/policy/policy_test_util.h"
 
 namespace relnav {

@@ -6,9 +6,9 @@
 #include <filesystem>
 #include <fstream>
 
-#include "sim/batched_env.h"
-#include "sim/env_2d.h"
-#include "sim/file_io.h"
+#include "sim/env/batched_env.h"
+#include "sim/task2d/env_2d.h"
+#include "sim/io/file_io.h"
 #include "tests/temp_dir_test.h"
 
 namespace relnav {
@@ -31,8 +31,8 @@ TEST(TrainConfig, KeysParseAndRoundTripThroughJson) {
   apply_override(&c, "lr=0.005");
   apply_override(&c, "anneal_lr=false");
   apply_override(&c, "cnn_widths=8,16");
-  EXPECT_EQ(c.env2d.min_distractors, 3);
-  EXPECT_EQ(c.env2d.max_distractors, 9);
+  EXPECT_EQ(c.task.env_2d().min_distractors, 3);
+  EXPECT_EQ(c.task.env_2d().max_distractors, 9);
   EXPECT_DOUBLE_EQ(c.lr, 0.005);
   EXPECT_FALSE(c.anneal_lr);
   EXPECT_EQ(c.net.resnet.widths, (std::vector<int>{8, 16}));
@@ -60,8 +60,7 @@ TEST(TrainConfig, BadKeysAndValuesAreRefusedByName) {
   big_minibatches.num_minibatches = 1000;
   EXPECT_THROW(big_minibatches.validate(), std::invalid_argument);
   TrainConfig no_task;
-  no_task.task = "4d";
-  EXPECT_THROW(no_task.validate(), std::invalid_argument);
+  EXPECT_THROW(apply_override(&no_task, "task=4d"), std::invalid_argument);
   TrainConfig depth_in_2d;
   depth_in_2d.model = "rgbd_sg";
   EXPECT_THROW(depth_in_2d.validate(), std::invalid_argument);
@@ -87,26 +86,26 @@ TEST(TrainConfig, ThreeDKeysReachTheEnvAndRoundTrip) {
                          "timeout_penalty=3", "curriculum_start_prob=0.25", "curriculum_start_distance=0.75"})
     apply_override(&c, kv);
   c.validate();
-  EXPECT_EQ(c.env3d.scene.num_distractors, 3);
-  EXPECT_EQ(c.env3d.scene.furniture, "table");
-  EXPECT_EQ(c.env3d.scene.width, 64);
-  EXPECT_EQ(c.env3d.scene.height, 48);
-  EXPECT_FLOAT_EQ(c.env3d.scene.hfov_deg, 90.f);
-  EXPECT_EQ(c.env3d.max_episode_steps, 40);
-  EXPECT_FLOAT_EQ(c.env3d.success_reward, 5.f);
-  EXPECT_FLOAT_EQ(c.env3d.timeout_penalty, 3.f);
-  EXPECT_FLOAT_EQ(c.env3d.curriculum_start_prob, 0.25f);
-  EXPECT_FLOAT_EQ(c.env3d.curriculum_start_distance, 0.75f);
-  const EnvSpec spec = task_spec(c);
+  EXPECT_EQ(c.task.env_3d().scene.num_distractors, 3);
+  EXPECT_EQ(c.task.env_3d().scene.furniture, "table");
+  EXPECT_EQ(c.task.env_3d().scene.width, 64);
+  EXPECT_EQ(c.task.env_3d().scene.height, 48);
+  EXPECT_FLOAT_EQ(c.task.env_3d().scene.hfov_deg, 90.f);
+  EXPECT_EQ(c.task.env_3d().max_episode_steps, 40);
+  EXPECT_FLOAT_EQ(c.task.env_3d().success_reward, 5.f);
+  EXPECT_FLOAT_EQ(c.task.env_3d().timeout_penalty, 3.f);
+  EXPECT_FLOAT_EQ(c.task.env_3d().curriculum_start_prob, 0.25f);
+  EXPECT_FLOAT_EQ(c.task.env_3d().curriculum_start_distance, 0.75f);
+  const EnvSpec spec = c.task.spec();
   EXPECT_EQ(spec.task, "3d");
   EXPECT_TRUE(spec.has_depth);
   EXPECT_EQ(spec.max_episode_steps, 40);
   TrainConfig d;
   apply_json(&d, nlohmann::json::parse(config_to_json(c).dump()));
   EXPECT_EQ(config_to_json(d), config_to_json(c));
-  EXPECT_EQ(d.env3d.scene.num_distractors, 3);
+  EXPECT_EQ(d.task.env_3d().scene.num_distractors, 3);
   const TrainConfig defaults;
-  EXPECT_EQ(task_spec(defaults).task, "2d");
+  EXPECT_EQ(defaults.task.spec().task, "2d");
 }
 
 TEST_F(TrainerTest, CheckpointRoundTripIsBitwise) {
@@ -117,7 +116,7 @@ TEST_F(TrainerTest, CheckpointRoundTripIsBitwise) {
   PolicyModel m = build_model(cfg);
   torch::optim::Adam opt(m->parameters(), torch::optim::AdamOptions(1e-3));
   // One step so that the optimiser has state worth saving.
-  Env2D env(cfg.env2d);
+  Env2D env(cfg.task.env_2d());
   const Observation obs = env.reset(3);
   const PolicyInput in = m->make_input({&obs});
   m->forward(in).logits.sum().backward();
@@ -250,7 +249,7 @@ TEST_F(TrainerTest, ThreeDTaskTrainsChecksAndEvaluates) {
   // 2 envs x 12 steps with episodes of at most 6 steps: each env ended at least two.
   EXPECT_GE(r.counters.episodes, 4);
   LoadedCheckpoint ck = load_checkpoint(dir_ / "checkpoint.pt");
-  EXPECT_EQ(ck.meta.config.task, "3d");
+  EXPECT_EQ(task_name(ck.meta.config.task.kind), std::string("3d"));
   EXPECT_TRUE(ck.model->spec().depth);
   const EvalResult e = evaluate(ck.model, ck.meta.config, 3, 0);
   EXPECT_EQ(e.episodes, 3);
@@ -264,7 +263,7 @@ TEST_F(TrainerTest, ThreeDTaskTrainsChecksAndEvaluates) {
   EXPECT_EQ(again.success_rate, e.success_rate);
   // The curriculum start is for training only: evaluation starts at the origin.
   TrainConfig with_curriculum = ck.meta.config;
-  with_curriculum.env3d.curriculum_start_prob = 1;
+  with_curriculum.task.nav3d.curriculum_start_prob = 1;
   const EvalResult standard = evaluate(ck.model, with_curriculum, 3, 0);
   EXPECT_EQ(standard.episode_length, e.episode_length);
   EXPECT_EQ(standard.success_rate, e.success_rate);

@@ -1,0 +1,387 @@
+#include "experiments/report.h"
+
+#include <sys/wait.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <map>
+#include <set>
+#include <sstream>
+#include <stdexcept>
+#include <tuple>
+
+#include <nlohmann/json.hpp>
+
+#include "sim/io/file_io.h"
+
+namespace relnav::experiments {
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+namespace {
+
+template <typename Json = json>
+Json read_json(const fs::path& p) {
+  try {
+    return Json::parse(read_file(p));
+  } catch (const nlohmann::json::exception& e) {
+    throw std::runtime_error(p.string() + ": not valid JSON (" + e.what() + ")");
+  }
+}
+
+// Columns of metrics.csv by name, so added columns do not break old runs.
+void read_metrics(const fs::path& p, RunRecord* r) {
+  std::ifstream in(p);
+  if (!in) throw std::runtime_error("cannot read " + p.string());
+  std::string line;
+  std::getline(in, line);
+  std::vector<std::string> head;
+  {
+    std::stringstream ss(line);
+    std::string c;
+    while (std::getline(ss, c, ',')) head.push_back(c);
+  }
+  auto col = [&](const char* name) {
+    const auto it = std::find(head.begin(), head.end(), name);
+    if (it == head.end()) throw std::runtime_error(p.string() + ": no column '" + name + "'");
+    return static_cast<size_t>(it - head.begin());
+  };
+  const size_t c_steps = col("env_steps"), c_sr = col("success_rate"), c_wall = col("wall_s");
+  int row = 1;
+  while (std::getline(in, line)) {
+    ++row;
+    if (line.empty()) continue;
+    std::vector<std::string> cells;
+    std::stringstream ss(line);
+    std::string c;
+    while (std::getline(ss, c, ',')) cells.push_back(c);
+    if (cells.size() != head.size()) {
+      if (in.peek() == EOF) break;  // a row cut short by a run that was stopped
+      throw std::runtime_error(p.string() + ": row " + std::to_string(row) + " has " + std::to_string(cells.size()) +
+                               " cells, the header " + std::to_string(head.size()));
+    }
+    try {
+      r->env_steps = std::stoll(cells[c_steps]);
+      r->wall_s = std::stod(cells[c_wall]);
+      r->curve.emplace_back(r->env_steps, std::stod(cells[c_sr]));
+    } catch (const std::exception&) {
+      throw std::runtime_error(p.string() + ": row " + std::to_string(row) + " is not numeric");
+    }
+  }
+}
+
+std::string fmt(const char* f, double v) {
+  char buf[64];
+  std::snprintf(buf, sizeof buf, f, v);
+  return buf;
+}
+
+std::string steps_text(double s) {
+  if (s >= 1e6) return fmt("%.2fM", s / 1e6);
+  if (s >= 1e3) return fmt("%.1fk", s / 1e3);
+  return fmt("%.0f", s);
+}
+
+// Draws the curves of one setting with gnuplot into `png` (atomically).
+void plot_setting(const std::string& title, const std::vector<std::pair<std::string, BandCurve>>& curves,
+                  const fs::path& png) {
+  const fs::path dat = png.parent_path() / (png.stem().string() + ".dat");
+  std::string data;
+  for (const auto& [model, c] : curves) {
+    data += "# " + model + "\n";
+    for (size_t i = 0; i < c.steps.size(); ++i)
+      data += std::to_string(c.steps[i]) + " " + fmt("%.5f", c.mean[i]) + " " + fmt("%.5f", c.lo[i]) + " " +
+              fmt("%.5f", c.hi[i]) + "\n";
+    data += "\n\n";  // gnuplot: a new index
+  }
+  write_file_atomic(dat, data);
+  const fs::path tmp = png.parent_path() / ("." + png.filename().string() + ".tmp");
+  std::string script = "set terminal pngcairo size 900,540 font 'DejaVu Sans,11' noenhanced\n";
+  script += "set output '" + tmp.string() + "'\n";
+  script += "set title \"" + title + "\"\n";
+  script +=
+      "set xlabel 'environment steps'\nset ylabel 'success rate (last 500 training episodes)'\n"
+      "set yrange [0:1.02]\nset grid\nset key bottom right\nset format x '%.0s%c'\n";
+  std::string plot = "plot ";
+  for (size_t i = 0; i < curves.size(); ++i) {
+    const std::string lc = " lc " + std::to_string(i + 1);
+    plot += (i ? ", " : "") + std::string("'") + dat.string() + "' index " + std::to_string(i) +
+            " using 1:3:4 with filledcurves fs transparent solid 0.2 noborder" + lc + " notitle, '' index " +
+            std::to_string(i) + " using 1:2 with lines lw 2" + lc + " title '" + curves[i].first + "'";
+  }
+  script += plot + "\n";
+  FILE* gp = ::popen("gnuplot 2>&1", "w");
+  if (!gp) throw std::runtime_error("cannot start gnuplot (install gnuplot-nox)");
+  std::fwrite(script.data(), 1, script.size(), gp);
+  const int rc = ::pclose(gp);
+  if (rc != 0 || !fs::exists(tmp)) {
+    fs::remove(tmp);
+    if (WIFEXITED(rc) && WEXITSTATUS(rc) == 127) throw std::runtime_error("gnuplot not found (install gnuplot-nox)");
+    throw std::runtime_error("gnuplot failed drawing " + png.string());
+  }
+  fs::rename(tmp, png);
+}
+
+std::string base64(const std::string& bytes) {
+  static const char* k = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
+  std::string out;
+  out.reserve((bytes.size() + 2) / 3 * 4);
+  size_t i = 0;
+  for (; i + 2 < bytes.size(); i += 3) {
+    const uint32_t v = (uint8_t(bytes[i]) << 16) | (uint8_t(bytes[i + 1]) << 8) | uint8_t(bytes[i + 2]);
+    out += {k[v >> 18], k[(v >> 12) & 63], k[(v >> 6) & 63], k[v & 63]};
+  }
+  if (i + 1 == bytes.size()) {
+    const uint32_t v = uint8_t(bytes[i]) << 16;
+    out += {k[v >> 18], k[(v >> 12) & 63], '=', '='};
+  } else if (i + 2 == bytes.size()) {
+    const uint32_t v = (uint8_t(bytes[i]) << 16) | (uint8_t(bytes[i + 1]) << 8);
+    out += {k[v >> 18], k[(v >> 12) & 63], k[(v >> 6) & 63], '='};
+  }
+  return out;
+}
+
+std::string html_escape(const std::string& s) {
+  std::string out;
+  for (char c : s) {
+    switch (c) {
+      case '&': out += "&amp;"; break;
+      case '<': out += "&lt;"; break;
+      case '>': out += "&gt;"; break;
+      case '"': out += "&quot;"; break;
+      default: out += c;
+    }
+  }
+  return out;
+}
+
+// Videos the page embeds: every .mp4 under the sweep, up to this many bytes in all.
+constexpr uintmax_t kMaxEmbeddedVideoBytes = 64u << 20;
+
+}  // namespace
+
+std::vector<RunRecord> collect_runs(const fs::path& dir) {
+  if (!fs::is_directory(dir)) throw std::runtime_error("no such folder: " + dir.string());
+  std::vector<RunRecord> runs;
+  for (const auto& e : fs::recursive_directory_iterator(dir)) {
+    if (!e.is_regular_file() || e.path().filename() != "config.json") continue;
+    const fs::path run_dir = e.path().parent_path();
+    if (!fs::exists(run_dir / "metrics.csv")) continue;
+    RunRecord r;
+    r.dir = run_dir;
+    const json cfg = read_json(e.path());
+    try {
+      r.model = cfg.at("model").get<std::string>();
+      r.seed = cfg.at("seed").get<uint64_t>();
+    } catch (const json::exception&) {
+      throw std::runtime_error(e.path().string() + ": no model or seed");
+    }
+    // <setting>/<model>/seed<k> as relnav sweep lays runs out; else the folder above.
+    const fs::path rel = fs::relative(run_dir, dir);
+    const std::vector<fs::path> parts(rel.begin(), rel.end());
+    r.setting = parts.size() >= 3 ? parts[parts.size() - 3].string() : "runs";
+    read_metrics(run_dir / "metrics.csv", &r);
+    if (fs::exists(run_dir / "eval.json")) {
+      const json ev = read_json(run_dir / "eval.json");
+      try {
+        r.eval_sr = ev.at("success_rate").get<double>();
+        r.eval_se = ev.at("std_error").get<double>();
+        r.eval_episodes = ev.at("episodes").get<int64_t>();
+        r.evaluated = true;
+      } catch (const json::exception&) {
+        throw std::runtime_error((run_dir / "eval.json").string() + ": no success_rate/std_error/episodes");
+      }
+    }
+    runs.push_back(std::move(r));
+  }
+  std::sort(runs.begin(), runs.end(), [](const RunRecord& a, const RunRecord& b) {
+    return std::tie(a.setting, a.model, a.seed) < std::tie(b.setting, b.model, b.seed);
+  });
+  return runs;
+}
+
+Stats stats_of(const std::vector<double>& xs) {
+  Stats s;
+  s.n = static_cast<int>(xs.size());
+  if (xs.empty()) return s;
+  s.min = *std::min_element(xs.begin(), xs.end());
+  s.max = *std::max_element(xs.begin(), xs.end());
+  for (double x : xs) s.mean += x;
+  s.mean /= s.n;
+  if (s.n > 1) {
+    double ss = 0;
+    for (double x : xs) ss += (x - s.mean) * (x - s.mean);
+    s.std = std::sqrt(ss / (s.n - 1));
+  }
+  return s;
+}
+
+BandCurve band_curve(const std::vector<const RunRecord*>& runs, int points) {
+  BandCurve c;
+  int64_t end = -1;
+  for (const RunRecord* r : runs)
+    if (!r->curve.empty()) end = end < 0 ? r->curve.back().first : std::min(end, r->curve.back().first);
+  if (end <= 0 || points < 1) return c;
+  for (int k = 1; k <= points; ++k) {
+    const int64_t mark = end * k / points;
+    std::vector<double> v;
+    for (const RunRecord* r : runs) {
+      double last = std::nan("");
+      for (const auto& [s, sr] : r->curve) {
+        if (s > mark) break;
+        last = sr;
+      }
+      if (!std::isnan(last)) v.push_back(last);
+    }
+    if (v.empty()) continue;
+    const Stats st = stats_of(v);
+    c.steps.push_back(mark);
+    c.mean.push_back(st.mean);
+    c.lo.push_back(std::max(0.0, st.mean - st.std));
+    c.hi.push_back(std::min(1.0, st.mean + st.std));
+  }
+  return c;
+}
+
+ReportFiles write_report(const std::vector<RunRecord>& runs, const ReportOptions& opts) {
+  if (runs.empty()) throw std::runtime_error("no runs to report (no folder with config.json and metrics.csv)");
+  // Ordered: the reference's order of settings and models is the tables' order.
+  using ordered = nlohmann::ordered_json;
+  ordered ref = ordered::object();
+  if (!opts.reference.empty()) ref = read_json<ordered>(opts.reference);
+  ensure_writable_dir(opts.out);
+  ReportFiles files;
+
+  std::string csv = "setting,model,seed,env_steps,wall_s,final_window_sr,eval_sr,eval_std_error,eval_episodes,dir\n";
+  for (const RunRecord& r : runs) {
+    csv += r.setting + "," + r.model + "," + std::to_string(r.seed) + "," + std::to_string(r.env_steps) + "," +
+           fmt("%.1f", r.wall_s) + "," + (r.curve.empty() ? "" : fmt("%.4f", r.curve.back().second)) + "," +
+           (r.evaluated ? fmt("%.4f", r.eval_sr) + "," + fmt("%.4f", r.eval_se) + "," + std::to_string(r.eval_episodes)
+                        : ",,") +
+           "," + r.dir.string() + "\n";
+  }
+  files.csv = opts.out / "summary.csv";
+  write_file_atomic(files.csv, csv);
+
+  // Settings and models in first-seen order of the reference, then the rest.
+  std::vector<std::string> settings, models;
+  auto add_unique = [](std::vector<std::string>* v, const std::string& s) {
+    if (std::find(v->begin(), v->end(), s) == v->end()) v->push_back(s);
+  };
+  const ordered ref_settings = ref.value("settings", ordered::object());
+  for (auto it = ref_settings.begin(); it != ref_settings.end(); ++it)
+    for (const RunRecord& r : runs)
+      if (r.setting == it.key()) add_unique(&settings, it.key());
+  for (const RunRecord& r : runs) add_unique(&settings, r.setting);
+  const ordered model_titles = ref.value("model_titles", ordered::object());
+  for (auto it = model_titles.begin(); it != model_titles.end(); ++it)
+    for (const RunRecord& r : runs)
+      if (r.model == it.key()) add_unique(&models, it.key());
+  for (const RunRecord& r : runs) add_unique(&models, r.model);
+  auto model_title = [&](const std::string& m) { return model_titles.value(m, m); };
+
+  const std::string title = ref.value("title", std::string("Sweep report"));
+  std::string md = "# " + title + "\n\n";
+  std::string html = "<!doctype html>\n<html><head><meta charset=\"utf-8\"><title>" + html_escape(title) +
+                     "</title>\n<style>body{font-family:sans-serif;max-width:1000px;margin:2em auto}"
+                     "table{border-collapse:collapse}td,th{border:1px solid #bbb;padding:4px 10px}"
+                     "img,video{max-width:100%}</style></head><body>\n<h1>" + html_escape(title) + "</h1>\n";
+  if (ref.contains("note")) html += "<p>" + html_escape(ref.at("note").get<std::string>()) + "</p>\n";
+  if (ref.contains("note")) md += ref.at("note").get<std::string>() + "\n\n";
+  md +=
+      "SR: greedy success rate on held-out evaluation episodes, mean ± sample std over seeds (each seed's "
+      "standard error in `summary.csv`). Written by `relnav report`.\n";
+  for (const std::string& s : settings) {
+    const ordered rs = ref_settings.value(s, ordered::object());
+    const ordered ref_models = rs.value("models", ordered::object());
+    md += "\n## " + rs.value("title", s) + "\n\n";
+    html += "<h2>" + html_escape(rs.value("title", s)) + "</h2>\n<table>\n";
+    const bool has_ref = !ref_models.empty();
+    html += std::string("<tr><th>model</th><th>SR (ours)</th><th>seeds</th>") +
+            (has_ref ? "<th>SR (report)</th>" : "") + "<th>env steps per run</th><th>train time per run</th></tr>\n";
+    md += std::string("| model | SR (ours) | seeds |") + (has_ref ? " SR (report) |" : "") +
+          " env steps per run | train time per run |\n";
+    md += std::string("| --- | --- | --- |") + (has_ref ? " --- |" : "") + " --- | --- |\n";
+    std::vector<std::pair<std::string, BandCurve>> curves;
+    for (const std::string& m : models) {
+      std::vector<const RunRecord*> group;
+      std::vector<double> srs, steps, walls;
+      for (const RunRecord& r : runs) {
+        if (r.setting != s || r.model != m) continue;
+        group.push_back(&r);
+        if (r.evaluated) srs.push_back(r.eval_sr);
+        steps.push_back(static_cast<double>(r.env_steps));
+        walls.push_back(r.wall_s);
+      }
+      if (group.empty()) continue;
+      const Stats sr = stats_of(srs);
+      const std::string ours = sr.n ? fmt("%.3f", sr.mean) + " ± " + fmt("%.3f", sr.std) : "not evaluated";
+      const std::vector<std::string> cells = {
+          model_title(m), ours, std::to_string(sr.n) + "/" + std::to_string(group.size()),
+          has_ref ? ref_models.value(m, std::string("—")) : std::string(), steps_text(stats_of(steps).mean),
+          fmt("%.0f s", stats_of(walls).mean)};
+      md += "|";
+      html += "<tr>";
+      for (size_t c = 0; c < cells.size(); ++c) {
+        if (c == 3 && !has_ref) continue;
+        md += " " + cells[c] + " |";
+        html += "<td>" + html_escape(cells[c]) + "</td>";
+      }
+      md += "\n";
+      html += "</tr>\n";
+      curves.emplace_back(model_title(m), band_curve(group, 100));
+    }
+    if (opts.plots) {
+      const fs::path png = opts.out / ("sr_" + s + ".png");
+      plot_setting(rs.value("title", s) + ": SR vs environment steps (mean, band ±1 std over seeds)", curves, png);
+      files.plots.push_back(png);
+      md += "\n![SR vs environment steps, " + s + "](" + png.filename().string() + ")\n";
+    }
+    html += "</table>\n";
+    if (opts.plots)
+      html += "<p><img alt=\"SR vs environment steps, " + html_escape(s) + "\" src=\"data:image/png;base64," +
+              base64(read_file(files.plots.back())) + "\"></p>\n";
+    if (rs.contains("note")) {
+      md += "\n" + rs.at("note").get<std::string>() + "\n";
+      html += "<p>" + html_escape(rs.at("note").get<std::string>()) + "</p>\n";
+    }
+  }
+  // Pictures and episode videos found in the sweep folder, embedded so the page stands alone.
+  std::set<fs::path> video_set, picture_set;
+  for (const fs::path& root : {opts.out, opts.videos_from}) {
+    if (root.empty()) continue;
+    for (const auto& e : fs::recursive_directory_iterator(root)) {
+      if (!e.is_regular_file() || e.path().filename().string()[0] == '.') continue;
+      const fs::path p = fs::weakly_canonical(e.path());
+      if (p.extension() == ".mp4") video_set.insert(p);
+      if (p.filename() == "attention_evolution.png") picture_set.insert(p);
+    }
+  }
+  const std::vector<fs::path> videos(video_set.begin(), video_set.end()), pictures(picture_set.begin(), picture_set.end());
+  for (const fs::path& p : pictures)
+    html += "<h2>Learned attention over training</h2>\n<p><img src=\"data:image/png;base64," + base64(read_file(p)) +
+            "\"></p>\n";
+  uintmax_t embedded = 0;
+  if (!videos.empty()) html += "<h2>Episode videos</h2>\n";
+  for (const fs::path& v : videos) {
+    const uintmax_t size = fs::file_size(v);
+    html += "<h3>" + html_escape(v.filename().string()) + "</h3>\n";
+    if (embedded + size > kMaxEmbeddedVideoBytes) {
+      html += "<p>(not embedded: over the page's size limit) " + html_escape(v.string()) + "</p>\n";
+      continue;
+    }
+    embedded += size;
+    html += "<video controls muted loop src=\"data:video/mp4;base64," + base64(read_file(v)) + "\"></video>\n";
+  }
+  html += "</body></html>\n";
+  files.html = opts.out / (opts.name + ".html");
+  write_file_atomic(files.html, html);
+  files.markdown = opts.out / (opts.name + ".md");
+  write_file_atomic(files.markdown, md);
+  return files;
+}
+
+}  // namespace relnav::experiments

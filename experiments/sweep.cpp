@@ -1,0 +1,428 @@
+#include "experiments/sweep.h"
+
+#include <fcntl.h>
+#include <signal.h>
+#include <spawn.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cctype>
+#include <chrono>
+#include <csignal>
+#include <cstdio>
+#include <cstring>
+#include <fstream>
+#include <map>
+#include <sstream>
+#include <stdexcept>
+#include <thread>
+
+#include "policy/train_config.h"
+#include "sim/io/file_io.h"
+#include "sim/env/thread_pool.h"
+
+extern char** environ;
+
+namespace relnav::experiments {
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+namespace {
+
+[[noreturn]] void bad(const fs::path& file, const std::string& what) {
+  throw std::invalid_argument("sweep " + file.string() + ": " + what);
+}
+
+// Merges the keys of `layer` over `base`; both must be objects of config keys.
+void merge_into(json* base, const json& layer, const fs::path& file, const std::string& where) {
+  if (layer.is_null()) return;
+  if (!layer.is_object()) bad(file, where + " must be an object of config keys");
+  for (auto it = layer.begin(); it != layer.end(); ++it) (*base)[it.key()] = it.value();
+}
+
+// Setting names become folder names. Returns what is wrong, or "".
+std::string setting_name_problem(const std::string& s) {
+  if (s.empty() || s == "." || s == "..") return "setting name '" + s + "' is not a folder name";
+  for (char c : s)
+    if (!(std::isalnum(static_cast<unsigned char>(c)) || c == '_' || c == '-' || c == '.'))
+      return "setting name '" + s + "' may hold only letters, digits, '_', '-' and '.'";
+  return "";
+}
+
+}  // namespace
+
+SweepSpec load_sweep(const fs::path& file, const fs::path& out_override) {
+  json j;
+  try {
+    j = json::parse(read_file(file));
+  } catch (const json::exception& e) {
+    bad(file, std::string("not valid JSON (") + e.what() + ")");
+  } catch (const std::runtime_error& e) {
+    throw std::invalid_argument(e.what());
+  }
+  if (!j.is_object()) bad(file, "must be a JSON object");
+  static const char* known[] = {"name", "out", "jobs", "threads_per_run", "eval", "common",
+                                "settings", "models", "seeds", "per_model"};
+  for (auto it = j.begin(); it != j.end(); ++it) {
+    bool ok = false;
+    for (const char* k : known) ok |= it.key() == k;
+    if (!ok) bad(file, "unknown field '" + it.key() + "'");
+  }
+  SweepSpec spec;
+  const fs::path base = file.parent_path();
+  try {
+    spec.name = j.value("name", file.stem().string());
+    if (!out_override.empty())
+      spec.out = out_override;
+    else if (j.contains("out"))
+      spec.out = base / j.at("out").get<std::string>();
+    else
+      bad(file, "no \"out\" folder (give one in the file or with --out)");
+    spec.jobs = j.value("jobs", 0);
+    spec.threads_per_run = j.value("threads_per_run", 1);
+    if (spec.jobs < 0) bad(file, "jobs must be >= 0");
+    if (spec.threads_per_run < 0) bad(file, "threads_per_run must be >= 0 (0 = all cores)");
+    if (j.contains("eval")) {
+      const json& e = j.at("eval");
+      if (!e.is_object()) bad(file, "eval must be an object {\"episodes\": N, \"seed\": S}");
+      spec.eval_episodes = e.value("episodes", spec.eval_episodes);
+      spec.eval_seed = e.value("seed", spec.eval_seed);
+      if (spec.eval_episodes < 1) bad(file, "eval.episodes must be >= 1");
+      if (spec.eval_seed < 0 || spec.eval_seed >= (1ll << 31)) bad(file, "eval.seed must be in 0..2^31-1");
+    }
+    if (!j.contains("models") || !j.at("models").is_array() || j.at("models").empty())
+      bad(file, "models must be a non-empty list of model names");
+    if (!j.contains("seeds") || !j.at("seeds").is_array() || j.at("seeds").empty())
+      bad(file, "seeds must be a non-empty list of run seeds");
+    json settings = j.value("settings", json::object({{"default", json::object()}}));
+    if (!settings.is_object() || settings.empty()) bad(file, "settings must be an object of named setting objects");
+    const json per_model = j.value("per_model", json::object());
+    if (!per_model.is_object()) bad(file, "per_model must be an object keyed by model name");
+    for (auto s = settings.begin(); s != settings.end(); ++s) {
+      if (const std::string why = setting_name_problem(s.key()); !why.empty()) bad(file, why);
+      for (const json& m : j.at("models")) {
+        if (!m.is_string()) bad(file, "models must be strings");
+        for (const json& sd : j.at("seeds")) {
+          if (!sd.is_number_unsigned()) bad(file, "seeds must be non-negative integers");
+          SweepRun r;
+          r.setting = s.key();
+          r.model = m.get<std::string>();
+          r.seed = sd.get<uint64_t>();
+          r.id = r.setting + "/" + r.model + "/seed" + std::to_string(r.seed);
+          r.dir = spec.out / r.setting / r.model / ("seed" + std::to_string(r.seed));
+          json cfg = json::object();
+          merge_into(&cfg, j.value("common", json::object()), file, "common");
+          merge_into(&cfg, s.value(), file, "settings." + s.key());
+          if (per_model.contains(r.model)) merge_into(&cfg, per_model.at(r.model), file, "per_model." + r.model);
+          cfg["model"] = r.model;
+          cfg["seed"] = r.seed;
+          cfg["threads"] = spec.threads_per_run;
+          TrainConfig tc;
+          try {
+            apply_json(&tc, cfg);
+            tc.validate();
+          } catch (const std::invalid_argument& e) {
+            bad(file, "run " + r.id + ": " + e.what());
+          }
+          r.config = config_to_json(tc);
+          r.steps = tc.steps;
+          spec.runs.push_back(std::move(r));
+        }
+      }
+    }
+  } catch (const json::exception& e) {
+    bad(file, std::string("wrong type of field (") + e.what() + ")");
+  }
+  return spec;
+}
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+volatile std::sig_atomic_t g_stop_signal = 0;
+void on_stop_signal(int sig) { g_stop_signal = sig; }
+
+enum class Phase { kPending, kTrain, kEval, kDone, kSkipped, kFailed };
+
+struct RunState {
+  const SweepRun* run = nullptr;
+  Phase phase = Phase::kPending;
+  pid_t pid = -1;
+  bool resume = false;  // unchanged config and a checkpoint.pt to go on from
+  std::string note;     // SR when done, reason when failed
+};
+
+// Starts `argv` with stdout and stderr appended to `log` (stdout to `out_file`
+// instead, when given). Returns the child's pid.
+pid_t spawn(const std::vector<std::string>& argv, const fs::path& log, const fs::path& out_file) {
+  posix_spawn_file_actions_t fa;
+  posix_spawn_file_actions_init(&fa);
+  posix_spawn_file_actions_addopen(&fa, STDIN_FILENO, "/dev/null", O_RDONLY, 0);
+  posix_spawn_file_actions_addopen(&fa, STDERR_FILENO, log.c_str(), O_WRONLY | O_CREAT | O_APPEND, 0644);
+  if (out_file.empty())
+    posix_spawn_file_actions_adddup2(&fa, STDERR_FILENO, STDOUT_FILENO);
+  else
+    posix_spawn_file_actions_addopen(&fa, STDOUT_FILENO, out_file.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+  std::vector<char*> args;
+  for (const std::string& a : argv) args.push_back(const_cast<char*>(a.c_str()));
+  args.push_back(nullptr);
+  pid_t pid = -1;
+  const int rc = posix_spawn(&pid, argv[0].c_str(), &fa, nullptr, args.data(), environ);
+  posix_spawn_file_actions_destroy(&fa);
+  if (rc != 0) throw std::runtime_error("cannot start " + argv[0] + ": " + std::strerror(rc));
+  return pid;
+}
+
+std::string last_lines(const fs::path& file, int n) {
+  std::ifstream in(file);
+  std::vector<std::string> lines;
+  std::string line;
+  while (std::getline(in, line)) {
+    // Progress lines redrawn with '\r' keep only their last state.
+    const size_t cr = line.find_last_of('\r');
+    if (cr != std::string::npos) line = line.substr(cr + 1);
+    if (!line.empty()) lines.push_back(line);
+  }
+  std::string out;
+  for (size_t i = lines.size() > static_cast<size_t>(n) ? lines.size() - n : 0; i < lines.size(); ++i)
+    out += "    " + lines[i] + "\n";
+  return out;
+}
+
+// Env steps the run has logged so far (the last metrics.csv row).
+int64_t logged_steps(const fs::path& dir) {
+  std::ifstream in(dir / "metrics.csv");
+  std::string line, last;
+  while (std::getline(in, line))
+    if (!line.empty()) last = line;
+  const size_t a = last.find(',');
+  if (a == std::string::npos) return 0;
+  const size_t b = last.find(',', a + 1);
+  try {
+    return std::stoll(last.substr(a + 1, b - a - 1));
+  } catch (const std::exception&) {
+    return 0;  // the header, or a row being written
+  }
+}
+
+std::string clock_text(double s) {
+  char buf[32];
+  const long t = static_cast<long>(s + 0.5);
+  std::snprintf(buf, sizeof buf, t >= 3600 ? "%ldh%02ldm" : "%ldm%02lds", t >= 3600 ? t / 3600 : t / 60,
+                t >= 3600 ? (t / 60) % 60 : t % 60);
+  return buf;
+}
+
+}  // namespace
+
+SweepOutcome run_sweep(const SweepSpec& spec, const fs::path& relnav_exe) {
+  ensure_writable_dir(spec.out);
+  const int jobs = spec.jobs > 0 ? spec.jobs : num_cores();
+  std::vector<RunState> states(spec.runs.size());
+  SweepOutcome outcome;
+  int64_t total_steps = 0, skipped_steps = 0;
+  for (size_t i = 0; i < spec.runs.size(); ++i) {
+    const SweepRun& r = spec.runs[i];
+    states[i].run = &r;
+    total_steps += r.steps;
+    const std::string want = r.config.dump(2) + "\n";
+    std::string have;
+    try {
+      have = read_file(r.dir / "run.json");
+    } catch (const std::runtime_error&) {
+    }
+    if (have == want && fs::exists(r.dir / "eval.json")) {
+      states[i].phase = Phase::kSkipped;
+      ++outcome.skipped;
+      skipped_steps += r.steps;
+    } else if (!have.empty()) {
+      states[i].resume = have == want && fs::exists(r.dir / "checkpoint.pt");
+      std::fprintf(stderr, "[sweep] %s: %s\n", r.id.c_str(),
+                   have != want ? "config changed, starting it again"
+                                : states[i].resume ? "unfinished, resuming from its checkpoint"
+                                                   : "unfinished, starting it again");
+    }
+  }
+  std::fprintf(stderr, "[sweep] %s: %zu runs (%d finished before), %d at a time, into %s\n", spec.name.c_str(),
+               spec.runs.size(), outcome.skipped, jobs, spec.out.c_str());
+
+  g_stop_signal = 0;
+  struct sigaction sa {}, old_int{}, old_term{};
+  sa.sa_handler = on_stop_signal;
+  sigemptyset(&sa.sa_mask);
+  sigaction(SIGINT, &sa, &old_int);
+  sigaction(SIGTERM, &sa, &old_term);
+
+  const bool tty = ::isatty(STDERR_FILENO);
+  const auto t0 = Clock::now();
+  auto last_print = t0;
+  int drawn_lines = 0;
+  size_t next = 0;
+  int running = 0;
+  bool forwarded = false;
+
+  auto start_train = [&](RunState& s) {
+    const SweepRun& r = *s.run;
+    fs::create_directories(r.dir);
+    for (const char* stale : {"eval.json", "eval.json.tmp"}) fs::remove(r.dir / stale);
+    std::vector<std::string> argv = {relnav_exe.string(), "train", "--config", (r.dir / "run.json").string(),
+                                     "--out", r.dir.string()};
+    if (s.resume) {
+      argv.push_back("--resume");
+    } else {
+      fs::remove(r.dir / "log.txt");
+      write_file_atomic(r.dir / "run.json", r.config.dump(2) + "\n");
+    }
+    s.pid = spawn(argv, r.dir / "log.txt", {});
+    s.phase = Phase::kTrain;
+    ++running;
+  };
+  auto start_eval = [&](RunState& s) {
+    const SweepRun& r = *s.run;
+    s.pid = spawn({relnav_exe.string(), "eval", "--checkpoint", (r.dir / "checkpoint.pt").string(), "--episodes",
+                   std::to_string(spec.eval_episodes), "--seed", std::to_string(spec.eval_seed), "--threads",
+                   std::to_string(spec.threads_per_run)},
+                  r.dir / "log.txt", r.dir / "eval.json.tmp");
+    s.phase = Phase::kEval;
+  };
+  auto fail = [&](RunState& s, const std::string& why) {
+    s.phase = Phase::kFailed;
+    s.note = why;
+    ++outcome.failed;
+    --running;
+    std::fprintf(stderr, "%s[sweep] FAILED %s: %s; end of %s:\n%s", tty ? "\n" : "", s.run->id.c_str(), why.c_str(),
+                 (s.run->dir / "log.txt").c_str(), last_lines(s.run->dir / "log.txt", 5).c_str());
+    drawn_lines = 0;
+  };
+  auto status_text = [](const RunState& s) -> std::string {
+    switch (s.phase) {
+      case Phase::kPending: return "pending";
+      case Phase::kTrain: {
+        const int64_t done = logged_steps(s.run->dir);
+        return "training " + std::to_string(s.run->steps ? 100 * done / s.run->steps : 0) + "%";
+      }
+      case Phase::kEval: return "evaluating";
+      case Phase::kDone: return "done, " + s.note;
+      case Phase::kSkipped: return "finished before";
+      case Phase::kFailed: return "FAILED: " + s.note;
+    }
+    return "";
+  };
+  auto print_progress = [&](bool final_print) {
+    int64_t steps_now = 0;
+    for (const RunState& s : states) {
+      if (s.phase == Phase::kDone || s.phase == Phase::kEval) steps_now += s.run->steps;
+      if (s.phase == Phase::kTrain) steps_now += logged_steps(s.run->dir);
+    }
+    const double wall = std::chrono::duration<double>(Clock::now() - t0).count();
+    const int64_t todo = total_steps - skipped_steps;
+    const double rate = steps_now / std::max(wall, 1e-9);
+    const std::string eta = steps_now > 0 ? clock_text((todo - steps_now) / rate) : "?";
+    int finished = outcome.skipped;
+    for (const RunState& s : states) finished += s.phase == Phase::kDone;
+    char head[256];
+    std::snprintf(head, sizeof head, "[sweep] %d/%zu finished, %d running, %d failed; elapsed %s, ETA %s", finished,
+                  states.size(), running, outcome.failed, clock_text(wall).c_str(),
+                  final_print ? "0m00s" : eta.c_str());
+    if (!tty) {
+      std::fprintf(stderr, "%s\n", head);
+      return;
+    }
+    std::string text;
+    for (int k = 0; k < drawn_lines; ++k) text += "\x1b[1A\x1b[2K";  // up one line, clear it
+    text += std::string(head) + "\n";
+    int lines = 1;
+    for (const RunState& s : states) {
+      if (s.phase == Phase::kSkipped) continue;
+      text += "  " + s.run->id + std::string(s.run->id.size() < 36 ? 36 - s.run->id.size() : 1, ' ') +
+              status_text(s) + "\n";
+      ++lines;
+    }
+    std::fputs(text.c_str(), stderr);
+    drawn_lines = lines;
+  };
+
+  while (true) {
+    if (g_stop_signal && !forwarded) {
+      forwarded = true;
+      outcome.interrupted = true;
+      std::fprintf(stderr, "\n[sweep] signal %d: stopping; waiting for %d running runs\n",
+                   static_cast<int>(g_stop_signal), running);
+      for (RunState& s : states)
+        if (s.phase == Phase::kTrain || s.phase == Phase::kEval) ::kill(s.pid, g_stop_signal);
+      drawn_lines = 0;
+    }
+    while (!g_stop_signal && running < jobs && next < states.size()) {
+      RunState& s = states[next++];
+      if (s.phase != Phase::kPending) continue;
+      try {
+        start_train(s);
+      } catch (const std::exception& e) {
+        ++running;
+        fail(s, e.what());
+      }
+    }
+    if (running == 0) break;
+
+    int status = 0;
+    const pid_t pid = ::waitpid(-1, &status, WNOHANG);
+    if (pid > 0) {
+      for (RunState& s : states) {
+        if (s.pid != pid || (s.phase != Phase::kTrain && s.phase != Phase::kEval)) continue;
+        s.pid = -1;
+        const bool ok = WIFEXITED(status) && WEXITSTATUS(status) == 0;
+        const std::string how = WIFEXITED(status) ? "exit code " + std::to_string(WEXITSTATUS(status))
+                                                  : "killed by signal " + std::to_string(WTERMSIG(status));
+        if (g_stop_signal) {  // stopped by us: it resumes next time
+          --running;
+          s.phase = Phase::kPending;
+          s.note = "stopped";
+        } else if (s.phase == Phase::kTrain) {
+          if (!ok) {
+            fail(s, "training ended with " + how);
+          } else {
+            try {
+              start_eval(s);
+            } catch (const std::exception& e) {
+              fail(s, e.what());
+            }
+          }
+        } else {
+          const fs::path tmp = s.run->dir / "eval.json.tmp";
+          if (!ok) {
+            fail(s, "evaluation ended with " + how);
+            continue;
+          }
+          try {
+            const json e = json::parse(read_file(tmp));
+            char buf[64];
+            std::snprintf(buf, sizeof buf, "SR %.3f", e.at("success_rate").get<double>());
+            s.note = buf;
+            fs::rename(tmp, s.run->dir / "eval.json");
+            s.phase = Phase::kDone;
+            ++outcome.done;
+            --running;
+            if (!tty) std::fprintf(stderr, "[sweep] done %s: %s\n", s.run->id.c_str(), buf);
+          } catch (const std::exception& e) {
+            fail(s, std::string("unreadable evaluation output (") + e.what() + ")");
+          }
+        }
+      }
+      continue;  // reap every child that ended before sleeping
+    }
+    const auto now = Clock::now();
+    if (std::chrono::duration<double>(now - last_print).count() >= (tty ? 1.0 : 30.0)) {
+      last_print = now;
+      print_progress(false);
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(100));
+  }
+  print_progress(true);
+  sigaction(SIGINT, &old_int, nullptr);
+  sigaction(SIGTERM, &old_term, nullptr);
+  return outcome;
+}
+
+}  // namespace relnav::experiments

@@ -1,0 +1,107 @@
+#include "sim/env/batched_env.h"
+
+#include <stdexcept>
+#include <string>
+
+namespace relnav {
+
+BatchedEnv::BatchedEnv(int num_envs, const EnvFactory& make, uint64_t seed, int num_threads,
+                       BatchedEnvOptions options)
+    : options_(options), pool_(num_threads) {
+  if (num_envs <= 0) throw std::invalid_argument("BatchedEnv: num_envs must be positive");
+  for (int i = 0; i < num_envs; ++i) {
+    envs_.push_back(make(i));
+    if (!envs_.back()) throw std::invalid_argument("BatchedEnv: factory returned no env");
+    rngs_.emplace_back(derive_seed(seed, static_cast<uint64_t>(i)));
+  }
+  results_.resize(static_cast<size_t>(num_envs));
+  episode_seeds_.resize(static_cast<size_t>(num_envs));
+}
+
+void BatchedEnv::start_episode(size_t i) {
+  episode_seeds_[i] = rngs_[i].next_u64() >> 1;  // below kEvalSeedBase
+  envs_[i]->reset(episode_seeds_[i]);
+}
+
+void BatchedEnv::reset() {
+  pool_.parallel_for(size(), [this](int b, int e) {
+    for (int i = b; i < e; ++i) start_episode(static_cast<size_t>(i));
+  });
+}
+
+void BatchedEnv::check_ids(const char* what, const std::vector<int>& env_ids, size_t n) const {
+  if (env_ids.size() != n)
+    throw std::invalid_argument(std::string("BatchedEnv::") + what + ": " + std::to_string(n) + " values for " +
+                                std::to_string(env_ids.size()) + " env ids");
+  std::vector<uint8_t> used(envs_.size(), 0);
+  for (int id : env_ids) {
+    if (id < 0 || id >= size())
+      throw std::invalid_argument(std::string("BatchedEnv::") + what + ": env id " + std::to_string(id) +
+                                  " outside 0.." + std::to_string(size() - 1));
+    if (used[static_cast<size_t>(id)]++)
+      throw std::invalid_argument(std::string("BatchedEnv::") + what + ": env id " + std::to_string(id) + " twice");
+  }
+}
+
+void BatchedEnv::reset(const std::vector<int>& env_ids, const std::vector<uint64_t>& seeds) {
+  check_ids("reset", env_ids, seeds.size());
+  pool_.parallel_for(static_cast<int>(env_ids.size()), [&](int b, int e) {
+    for (int k = b; k < e; ++k) {
+      const size_t i = static_cast<size_t>(env_ids[static_cast<size_t>(k)]);
+      episode_seeds_[i] = seeds[static_cast<size_t>(k)];
+      envs_[i]->reset(episode_seeds_[i]);
+    }
+  });
+}
+
+void BatchedEnv::step(const std::vector<int>& env_ids, const std::vector<int>& actions) {
+  check_ids("step", env_ids, actions.size());
+  pool_.parallel_for(static_cast<int>(env_ids.size()), [&](int b, int e) {
+    for (int k = b; k < e; ++k) {
+      const size_t i = static_cast<size_t>(env_ids[static_cast<size_t>(k)]);
+      results_[i] = envs_[i]->step(actions[static_cast<size_t>(k)]);
+      if (results_[i].done && options_.autoreset) start_episode(i);
+    }
+  });
+}
+
+std::vector<const Observation*> BatchedEnv::observations() const {
+  std::vector<const Observation*> out;
+  out.reserve(envs_.size());
+  for (const auto& e : envs_) out.push_back(&e->observation());
+  return out;
+}
+
+BatchedEnvState BatchedEnv::state() const {
+  BatchedEnvState st;
+  for (const Rng& r : rngs_) st.rng.push_back(r.state());
+  st.episode_seed = episode_seeds_;
+  return st;
+}
+
+void BatchedEnv::restore(const BatchedEnvState& st) {
+  if (st.rng.size() != envs_.size() || st.episode_seed.size() != envs_.size())
+    throw std::invalid_argument("BatchedEnv::restore: state for " + std::to_string(st.rng.size()) +
+                                " envs, batch has " + std::to_string(envs_.size()));
+  for (size_t i = 0; i < envs_.size(); ++i) rngs_[i].set_state(st.rng[i]);
+  episode_seeds_ = st.episode_seed;
+  pool_.parallel_for(size(), [this](int b, int e) {
+    for (int i = b; i < e; ++i) envs_[static_cast<size_t>(i)]->reset(episode_seeds_[static_cast<size_t>(i)]);
+  });
+}
+
+const std::vector<StepOutput>& BatchedEnv::step(const std::vector<int>& actions) {
+  if (static_cast<int>(actions.size()) != size())
+    throw std::invalid_argument("BatchedEnv::step: " + std::to_string(actions.size()) +
+                                " actions for " + std::to_string(size()) + " envs");
+  pool_.parallel_for(size(), [&](int b, int e) {
+    for (int i = b; i < e; ++i) {
+      const size_t k = static_cast<size_t>(i);
+      results_[k] = envs_[k]->step(actions[k]);
+      if (results_[k].done && options_.autoreset) start_episode(k);
+    }
+  });
+  return results_;
+}
+
+}  // namespace relnav

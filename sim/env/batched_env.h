@@ -1,0 +1,85 @@
+// N environments stepped together across a thread pool (EnvPool style). Env i
+// owns an RNG seeded from (seed, i) that draws its episode seeds, so every
+// observation is the same whatever the thread count. Episode seeds drawn here
+// are below 2^63: seeds from kEvalSeedBase up are left to evaluation, so that
+// held-out episodes never occur in training.
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <functional>
+#include <memory>
+#include <vector>
+
+#include "sim/env/env.h"
+#include "sim/env/rng.h"
+#include "sim/env/thread_pool.h"
+
+namespace relnav {
+
+using EnvFactory = std::function<std::unique_ptr<Env>(int index)>;
+
+inline constexpr uint64_t kEvalSeedBase = 1ull << 63;
+
+// Where a batch stands, for checkpoints: each env's RNG and current episode.
+struct BatchedEnvState {
+  std::vector<std::array<uint64_t, 4>> rng;
+  std::vector<uint64_t> episode_seed;
+};
+
+struct BatchedEnvOptions {
+  // An env whose episode ends starts its next one in the same step call. Off:
+  // it waits, done, for an explicit reset (evaluation, recording).
+  bool autoreset = true;
+};
+inline constexpr BatchedEnvOptions kManualReset{false};
+
+class BatchedEnv {
+ public:
+  BatchedEnv(int num_envs, const EnvFactory& make, uint64_t seed, int num_threads,
+             BatchedEnvOptions options = {});
+
+  int size() const { return static_cast<int>(envs_.size()); }
+  const EnvSpec& spec() const { return envs_.front()->spec(); }
+  int num_threads() const { return pool_.num_threads(); }
+
+  // Starts a fresh episode in every env, its seed drawn from the env's RNG.
+  void reset();
+  // Starts episode seeds[k] in env env_ids[k] (explicit seeds: held-out
+  // episodes); the envs' RNGs are left alone.
+  void reset(const std::vector<int>& env_ids, const std::vector<uint64_t>& seeds);
+  // Steps env i with actions[i]. With autoreset, an env whose episode ends
+  // starts its next one in the same call: reward/done/info describe the
+  // finished episode, and observation(i) is already the new episode's first
+  // observation.
+  const std::vector<StepOutput>& step(const std::vector<int>& actions);
+  // Steps only env env_ids[k], with actions[k]; output(id) is its result
+  // (the others' outputs are left as they were).
+  void step(const std::vector<int>& env_ids, const std::vector<int>& actions);
+  const StepOutput& output(int i) const { return results_[static_cast<size_t>(i)]; }
+
+  const Observation& observation(int i) const { return envs_[static_cast<size_t>(i)]->observation(); }
+  std::vector<const Observation*> observations() const;
+  Env& env(int i) { return *envs_[static_cast<size_t>(i)]; }
+  uint64_t episode_seed(int i) const { return episode_seeds_[static_cast<size_t>(i)]; }
+
+  BatchedEnvState state() const;
+  // Restores the RNGs and restarts each env's current episode from its seed
+  // (an episode in flight starts over). Throws std::invalid_argument on a size
+  // mismatch.
+  void restore(const BatchedEnvState& st);
+
+ private:
+  void start_episode(size_t i);
+  void check_ids(const char* what, const std::vector<int>& env_ids, size_t n) const;
+
+  BatchedEnvOptions options_;
+
+  std::vector<std::unique_ptr<Env>> envs_;
+  std::vector<Rng> rngs_;
+  std::vector<uint64_t> episode_seeds_;
+  std::vector<StepOutput> results_;
+  ThreadPool pool_;
+};
+
+}  // namespace relnav

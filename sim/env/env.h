@@ -1,0 +1,72 @@
+// The common environment API. The 2D choice task and the 3D navigate-and-choose
+// task both implement Env; BatchedEnv steps many of them on a thread pool.
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "graph/scene_graph.h"
+#include "sim/env/image.h"
+
+namespace relnav {
+
+struct Goal {
+  EdgeType relation = EdgeType::kAbove;
+  int target_category = 0;     // e.g. circle, bowl
+  int reference_category = 0;  // e.g. rectangle, shelf
+  std::string text;            // "circle above rectangle"
+};
+
+struct Observation {
+  ImageU8 rgb;      // H x W x 3
+  ImageF32 depth;   // H x W, metres; empty where the task has no depth
+  SceneGraph graph; // what the agent knows (partial in 3D)
+  Goal goal;
+};
+
+// Fixed facts about a task: what the policy is built for.
+struct EnvSpec {
+  std::string task;                       // "2d", "3d"
+  int width = 0, height = 0;
+  bool has_depth = false;
+  std::vector<std::string> action_names;  // index = action id
+  Vocabulary vocabulary;                  // node categories
+  int max_episode_steps = 1;
+  int num_actions() const { return static_cast<int>(action_names.size()); }
+};
+
+struct EpisodeInfo {
+  bool success = false;     // meaningful once done
+  int correct_action = -1;  // for single-choice tasks; -1 where not defined
+  int episode_steps = 0;
+  int num_distractors = 0;
+  uint64_t episode_seed = 0;
+  // Navigation tasks (3D); 0 elsewhere. SPL (Anderson et al. 2018), the
+  // geodesic start-to-goal distance and the distance actually moved, metres.
+  double spl = 0;
+  double shortest_path = 0;
+  double path_length = 0;
+};
+
+struct StepOutput {
+  const Observation* observation = nullptr;  // owned by the env, valid until its next call
+  float reward = 0.f;
+  bool done = false;
+  bool truncated = false;  // done because of the step limit
+  EpisodeInfo info;
+};
+
+class Env {
+ public:
+  virtual ~Env() = default;
+  virtual const EnvSpec& spec() const = 0;
+  // Starts an episode fully determined by `seed`.
+  virtual const Observation& reset(uint64_t seed) = 0;
+  // Throws std::invalid_argument for an action outside the spec, std::logic_error
+  // when called before reset or after the episode ended.
+  virtual StepOutput step(int action) = 0;
+  virtual const Observation& observation() const = 0;
+};
+
+}  // namespace relnav

@@ -1,0 +1,118 @@
+#include "sim/io/file_io.h"
+
+#include <fcntl.h>
+#include <unistd.h>
+
+#include <atomic>
+#include <cerrno>
+#include <cstring>
+#include <fstream>
+#include <sstream>
+#include <stdexcept>
+
+namespace relnav {
+
+namespace fs = std::filesystem;
+
+namespace {
+std::string unique_suffix() {
+  static std::atomic<unsigned> counter{0};
+  return ".tmp-" + std::to_string(::getpid()) + "-" + std::to_string(counter++);
+}
+[[noreturn]] void fail(const std::string& what, const fs::path& p, int err) {
+  throw std::runtime_error("cannot " + what + " " + p.string() + ": " + std::strerror(err));
+}
+}  // namespace
+
+void write_file_atomic(const fs::path& path, const void* data, size_t size) {
+  const fs::path tmp = path.string() + unique_suffix();
+  const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+  if (fd < 0) fail("write", path, errno);
+  const char* p = static_cast<const char*>(data);
+  size_t left = size;
+  while (left > 0) {
+    const ssize_t n = ::write(fd, p, left);
+    if (n < 0) {
+      if (errno == EINTR) continue;
+      const int err = errno;
+      ::close(fd);
+      ::unlink(tmp.c_str());
+      fail("write", path, err);
+    }
+    p += n;
+    left -= static_cast<size_t>(n);
+  }
+  if (::close(fd) != 0) {
+    const int err = errno;
+    ::unlink(tmp.c_str());
+    fail("write", path, err);
+  }
+  if (::rename(tmp.c_str(), path.c_str()) != 0) {
+    const int err = errno;
+    ::unlink(tmp.c_str());
+    fail("write", path, err);
+  }
+}
+
+void write_file_atomic(const fs::path& path, const std::string& text) {
+  write_file_atomic(path, text.data(), text.size());
+}
+
+void write_file_atomic(const fs::path& path, const std::vector<uint8_t>& bytes) {
+  write_file_atomic(path, bytes.data(), bytes.size());
+}
+
+std::string read_file(const fs::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) fail("read", path, errno ? errno : ENOENT);
+  std::ostringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+void ensure_writable_dir(const fs::path& dir) {
+  std::error_code ec;
+  if (fs::exists(dir, ec) && !fs::is_directory(dir, ec))
+    throw std::runtime_error("cannot write to " + dir.string() + ": not a directory");
+  fs::create_directories(dir, ec);
+  if (ec) throw std::runtime_error("cannot create directory " + dir.string() + ": " + ec.message());
+  const fs::path probe = dir / (".relnav-probe" + unique_suffix());
+  const int fd = ::open(probe.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0644);
+  if (fd < 0) fail("write to directory", dir, errno);
+  ::close(fd);
+  ::unlink(probe.c_str());
+}
+
+StagedDir::StagedDir(fs::path final_path) : final_(std::move(final_path)) {
+  staging_ = final_.parent_path() / ("." + final_.filename().string() + unique_suffix());
+  std::error_code ec;
+  fs::create_directories(staging_, ec);
+  if (ec) throw std::runtime_error("cannot create directory " + staging_.string() + ": " + ec.message());
+}
+
+StagedDir::~StagedDir() {
+  if (committed_) return;
+  std::error_code ec;
+  fs::remove_all(staging_, ec);
+}
+
+void StagedDir::commit() {
+  std::error_code ec;
+  fs::path old;
+  if (fs::exists(final_, ec)) {
+    old = final_.parent_path() / ("." + final_.filename().string() + ".old" + unique_suffix());
+    fs::rename(final_, old, ec);
+    if (ec) throw std::runtime_error("cannot replace " + final_.string() + ": " + ec.message());
+  }
+  fs::rename(staging_, final_, ec);
+  if (ec) {
+    std::error_code ignore;
+    if (!old.empty()) fs::rename(old, final_, ignore);
+    throw std::runtime_error("cannot move " + staging_.string() + " to " + final_.string() + ": " +
+                             ec.message());
+  }
+  committed_ = true;
+  if (!old.empty()) fs::remove_all(old, ec);
+}
+
+}  // namespace relnav

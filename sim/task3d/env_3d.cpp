@@ -1,0 +1,318 @@
+#include "sim/task3d/env_3d.h"
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <limits>
+#include <stdexcept>
+#include <string>
+#include <utility>
+
+namespace relnav {
+
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+constexpr float kInf = std::numeric_limits<float>::infinity();
+constexpr uint64_t kCurriculumStream = 0xC1A551C;  // derive_seed stream of the curriculum start
+
+// One renderer per thread and image size: an OSMesa context is current on one
+// thread only, and BatchedEnv may step an env from any of its pool threads.
+// Created on first use; destroyed when its thread exits.
+WorldRenderer& thread_renderer(int width, int height) {
+  thread_local std::vector<std::pair<std::array<int, 2>, std::unique_ptr<WorldRenderer>>> renderers;
+  for (auto& [size, r] : renderers)
+    if (size[0] == width && size[1] == height) return *r;
+  renderers.emplace_back(std::array<int, 2>{width, height}, std::make_unique<WorldRenderer>(width, height));
+  return *renderers.back().second;
+}
+
+// Distance in x-y from (x, y) to a rectangle (0 inside it).
+float rect_distance(float x, float y, float x0, float y0, float x1, float y1) {
+  const float dx = std::max({x0 - x, 0.f, x - x1}), dy = std::max({y0 - y, 0.f, y - y1});
+  return std::sqrt(dx * dx + dy * dy);
+}
+
+}  // namespace
+
+// Whole-degree turns stay exact in double.
+double wrap_deg(double d) {
+  d = std::fmod(d, 360.0);
+  if (d > 180.0) d -= 360.0;
+  if (d <= -180.0) d += 360.0;
+  return d;
+}
+
+double lattice_heading(double deg, double turn) { return wrap_deg(std::round(deg / turn) * turn); }
+
+double heading_to(const Vec3f& from, const Vec3f& to) {
+  return std::atan2(double(to[1]) - from[1], double(to[0]) - from[0]) * 180.0 / kPi;
+}
+
+int Env3DConfig::visible_pixel_threshold() const {
+  const double area = double(scene.width) * scene.height / (128.0 * 128.0);
+  return std::max(1, static_cast<int>(std::lround(min_visible_pixels * area)));
+}
+
+void Env3DConfig::validate() const {
+  auto need = [](bool ok, const std::string& what) {
+    if (!ok) throw std::invalid_argument("Env3DConfig: " + what);
+  };
+  auto num = [](double v) { return std::to_string(v); };
+  scene.validate();
+  need(max_episode_steps >= 1, "max_episode_steps must be >= 1, got " + std::to_string(max_episode_steps));
+  need(move_step > 0 && move_step <= 2, "move_step must be in (0, 2] metres, got " + num(move_step));
+  need(turn_deg > 0 && turn_deg <= 180, "turn_deg must be in (0, 180], got " + num(turn_deg));
+  need(agent_radius > 0 && agent_radius <= 1, "agent_radius must be in (0, 1] metres, got " + num(agent_radius));
+  need(choose_radius > 0 && choose_radius <= 10,
+       "choose_radius must be in (0, 10] metres, got " + num(choose_radius));
+  need(min_visible_pixels >= 1, "min_visible_pixels must be >= 1, got " + std::to_string(min_visible_pixels));
+  for (auto [name, v] : {std::pair<const char*, float>{"success_reward", success_reward},
+                         {"failure_penalty", failure_penalty},
+                         {"timeout_penalty", timeout_penalty},
+                         {"time_penalty", time_penalty},
+                         {"shaping_scale", shaping_scale}})
+    need(std::isfinite(v) && v >= 0, std::string(name) + " must be finite and >= 0, got " + num(v));
+  need(curriculum_start_prob >= 0 && curriculum_start_prob <= 1,
+       "curriculum_start_prob must be in [0, 1], got " + num(curriculum_start_prob));
+  need(curriculum_start_distance >= 0 && curriculum_start_distance <= 10,
+       "curriculum_start_distance must be in [0, 10] metres, got " + num(curriculum_start_distance));
+  need(nav_cell > 0 && nav_cell <= 0.5f, "nav_cell must be in (0, 0.5] metres, got " + num(nav_cell));
+  need(collision_substep > 0 && collision_substep <= 0.5f,
+       "collision_substep must be in (0, 0.5] metres, got " + num(collision_substep));
+}
+
+EnvSpec env_3d_spec(const Env3DConfig& cfg) {
+  EnvSpec s;
+  s.task = "3d";
+  s.width = cfg.scene.width;
+  s.height = cfg.scene.height;
+  s.has_depth = true;
+  s.action_names = {"move_forward", "turn_left", "turn_right", "choose"};
+  s.vocabulary = vocabulary_3d();
+  s.max_episode_steps = cfg.max_episode_steps;
+  return s;
+}
+
+Env3D::Env3D(const Env3DConfig& cfg) : cfg_(cfg) {
+  cfg_.validate();
+  spec_ = env_3d_spec(cfg_);
+}
+
+bool Env3D::collision_free(const Vec3f& p) const {
+  const float r = cfg_.agent_radius;
+  if (p[0] - r < bounds_.x0 || p[0] + r > bounds_.x1 || p[1] - r < bounds_.y0 || p[1] + r > bounds_.y1)
+    return false;
+  for (const Rect2& o : obstacles_)
+    if (rect_distance(p[0], p[1], o.x0, o.y0, o.x1, o.y1) < r) return false;
+  return true;
+}
+
+Vec3f Env3D::move_end(const Vec3f& from, double heading_deg) const {
+  const double yaw = heading_deg * kPi / 180.0, cx = std::cos(yaw), sy = std::sin(yaw);
+  const int n = std::max(1, static_cast<int>(std::ceil(cfg_.move_step / cfg_.collision_substep)));
+  Vec3f reached = from;
+  for (int k = 1; k <= n; ++k) {
+    const double t = double(cfg_.move_step) * k / n;
+    const Vec3f c{static_cast<float>(from[0] + t * cx), static_cast<float>(from[1] + t * sy), 0.f};
+    if (!collision_free(c)) break;
+    reached = c;
+  }
+  return reached;
+}
+
+bool Env3D::seen(int body_id) const {
+  return body_id >= 0 && static_cast<size_t>(body_id) < seen_.size() && seen_[static_cast<size_t>(body_id)];
+}
+
+float Env3D::goal_distance() const { return grid_->distance_at(field_, agent().position[0], agent().position[1]); }
+
+SceneGraph Env3D::full_graph() const {
+  SceneGraph g;
+  build_graph_3d(bodies_, contacts_, agent(), &g);
+  return g;
+}
+
+const Observation& Env3D::reset(uint64_t seed) {
+  active_ = false;  // stays so if anything below throws
+  episode_seed_ = seed;
+  scene_ = generate_scene_3d(cfg_.scene, shared_default_catalog(), seed);
+  const World3D& w = *scene_.world;
+  // Nothing moves after settling (physics is not stepped), so bodies and
+  // contacts are read once per episode.
+  bodies_ = w.graph_bodies();
+  contacts_ = w.contacts();
+  obstacles_.clear();
+  for (const BodyState& b : w.bodies())
+    if (b.kind == AssetKind::kFurniture)
+      obstacles_.push_back({b.aabb.min[0], b.aabb.min[1], b.aabb.max[0], b.aabb.max[1]});
+  const Box3& room = w.spec().room;
+  bounds_ = {room.min[0], room.min[1], room.max[0], room.max[1]};
+  grid_ = std::make_unique<NavGrid>(bounds_, obstacles_, NavGridConfig{cfg_.nav_cell, cfg_.agent_radius});
+  const Vec3f tc = w.body(scene_.target_id).aabb.centre();
+  field_ = grid_->distance_field(tc[0], tc[1], cfg_.choose_radius);
+
+  const Vec3f start{scene_.agent.position[0], scene_.agent.position[1], 0.f};
+  if (!collision_free(start))
+    throw std::runtime_error("Env3D: seed " + std::to_string(seed) + ": the agent's start collides (agent_radius " +
+                             std::to_string(cfg_.agent_radius) + ")");
+  set_pose(start, double(scene_.agent.yaw) * 180.0 / kPi);
+  if (cfg_.curriculum_start_prob > 0) {
+    Rng rng(derive_seed(seed, kCurriculumStream));
+    if (rng.uniform() < cfg_.curriculum_start_prob) start_near_target(&rng, tc);
+  }
+  shortest_path_ = goal_distance();
+  if (!std::isfinite(shortest_path_))
+    throw std::runtime_error("Env3D: seed " + std::to_string(seed) + ": the target's choose region is unreachable");
+  path_length_ = 0;
+  steps_ = 0;
+  chosen_id_ = 0;
+  seen_.assign(static_cast<size_t>(w.num_bodies()) + 1, 0);
+  seen_bodies_.clear();
+  seen_bodies_.push_back(bodies_.front());  // the room, known from the start
+  obs_.goal = scene_.goal;
+  render_and_observe();
+  active_ = true;
+  return obs_;
+}
+
+void Env3D::start_near_target(Rng* rng, const Vec3f& target_centre) {
+  std::vector<Vec3f> starts;
+  for (int cy = 0; cy < grid_->height(); ++cy)
+    for (int cx = 0; cx < grid_->width(); ++cx) {
+      const auto [x, y] = grid_->cell_centre(cx, cy);
+      const Vec3f p{x, y, 0.f};
+      if (grid_->free_cell(cx, cy) && grid_->distance_at(field_, x, y) <= cfg_.curriculum_start_distance &&
+          collision_free(p))
+        starts.push_back(p);
+    }
+  if (starts.empty()) return;  // keep the standard start
+  const Vec3f p = starts[static_cast<size_t>(rng->uniform_int(0, static_cast<int64_t>(starts.size()) - 1))];
+  set_pose(p, lattice_heading(heading_to(p, target_centre), cfg_.turn_deg));
+}
+
+void Env3D::set_pose(const Vec3f& position, double yaw_deg) {
+  yaw_deg_ = wrap_deg(yaw_deg);
+  scene_.agent.position = {position[0], position[1], 0.f};
+  scene_.agent.yaw = static_cast<float>(yaw_deg_ * kPi / 180.0);
+  scene_.camera = agent_camera(scene_.agent, cfg_.scene);
+}
+
+void Env3D::render_and_observe() {
+  const World3D& w = *scene_.world;
+  thread_renderer(cfg_.scene.width, cfg_.scene.height).render(w, scene_.camera, &view_);
+  obs_.rgb = view_.rgb;
+  // The renderer writes 0 where nothing was drawn; +inf says "far" to the
+  // policy input (make_policy_input), which 0 would not.
+  obs_.depth.resize(view_.depth.height, view_.depth.width, 1);
+  for (size_t i = 0; i < view_.depth.data.size(); ++i) {
+    const float d = view_.depth.data[i];
+    obs_.depth.data[i] = d > 0 ? d : kInf;
+  }
+  const int n = w.num_bodies();
+  pixels_.assign(static_cast<size_t>(n) + 1, 0);
+  for (uint16_t id : view_.seg.data)
+    if (id <= n) ++pixels_[id];
+  // Seen once, known for the rest of the episode (the agent's memory).
+  const int thr = cfg_.visible_pixel_threshold();
+  bool grew = false;
+  for (int id = 1; id <= n; ++id)
+    if (!seen_[static_cast<size_t>(id)] && pixels_[static_cast<size_t>(id)] >= thr &&
+        w.body(id).kind != AssetKind::kStructure) {
+      seen_[static_cast<size_t>(id)] = 1;
+      grew = true;
+    }
+  if (grew) {
+    seen_bodies_.clear();
+    for (const Body3& b : bodies_)
+      if (b.kind == BodyKind3::kRoom || seen(b.body_id)) seen_bodies_.push_back(b);
+  }
+  // Positions are in the agent frame, so the graph is rebuilt at every pose.
+  build_graph_3d(seen_bodies_, contacts_, scene_.agent, &obs_.graph);
+}
+
+int Env3D::choose_target() const {
+  const World3D& w = *scene_.world;
+  const int thr = cfg_.visible_pixel_threshold();
+  const float x = agent().position[0], y = agent().position[1];
+  int best = 0;
+  float best_d = kInf;
+  for (const BodyState& b : w.bodies()) {
+    if (b.kind != AssetKind::kObject || b.category_id != scene_.goal.target_category) continue;
+    if (pixels_[static_cast<size_t>(b.id)] < thr) continue;
+    const float d = rect_distance(x, y, b.aabb.min[0], b.aabb.min[1], b.aabb.max[0], b.aabb.max[1]);
+    if (d <= cfg_.choose_radius && d < best_d) {  // strict: the lower id wins a tie
+      best = b.id;
+      best_d = d;
+    }
+  }
+  return best;
+}
+
+void Env3D::set_agent_pose(const AgentPose3& pose) {
+  if (!active_) throw std::logic_error("Env3D::set_agent_pose: no episode running");
+  const Vec3f p{pose.position[0], pose.position[1], 0.f};
+  if (!collision_free(p))
+    throw std::invalid_argument("Env3D::set_agent_pose: (" + std::to_string(p[0]) + ", " + std::to_string(p[1]) +
+                                ") collides with furniture or a wall");
+  set_pose(p, double(pose.yaw) * 180.0 / kPi);
+  render_and_observe();
+}
+
+StepOutput Env3D::step(int action) {
+  if (!active_) throw std::logic_error("Env3D::step: call reset() first (the episode has ended)");
+  if (action < 0 || action >= spec_.num_actions())
+    throw std::invalid_argument("Env3D::step: action " + std::to_string(action) +
+                                " outside 0..3 (move_forward, turn_left, turn_right, choose)");
+  ++steps_;
+  StepOutput out;
+  out.observation = &obs_;
+  float reward = -cfg_.time_penalty;
+  bool success = false;
+  const Vec3f pos = agent().position;
+  if (action == kActForward) {
+    const Vec3f reached = move_end(pos, yaw_deg_);
+    if (reached != pos) {
+      const float before = goal_distance();
+      path_length_ += std::hypot(double(reached[0]) - pos[0], double(reached[1]) - pos[1]);
+      set_pose(reached, yaw_deg_);
+      const float after = goal_distance();
+      if (std::isfinite(before) && std::isfinite(after)) reward += cfg_.shaping_scale * (before - after);
+      render_and_observe();
+    }
+  } else if (action == kActTurnLeft || action == kActTurnRight) {
+    set_pose(pos, yaw_deg_ + (action == kActTurnLeft ? cfg_.turn_deg : -cfg_.turn_deg));
+    render_and_observe();
+  } else {
+    chosen_id_ = choose_target();
+    success = chosen_id_ != 0 && chosen_id_ == scene_.target_id;
+    reward += success ? cfg_.success_reward : -cfg_.failure_penalty;
+    out.done = true;
+  }
+  if (!out.done && steps_ >= cfg_.max_episode_steps) {
+    out.done = out.truncated = true;
+    reward -= cfg_.timeout_penalty;
+  }
+  if (out.done) active_ = false;
+  out.reward = reward;
+  out.info.success = success;
+  out.info.episode_steps = steps_;
+  out.info.num_distractors = static_cast<int>(scene_.distractor_ids.size());
+  out.info.episode_seed = episode_seed_;
+  out.info.shortest_path = shortest_path_;
+  out.info.path_length = path_length_;
+  out.info.spl = out.done ? spl(success, shortest_path_, path_length_) : 0.0;
+  return out;
+}
+
+int Env3D::pixels_from(const AgentPose3& pose, int body_id) const {
+  AgentPose3 p = pose;
+  p.position[2] = 0.f;
+  thread_local RenderOutput view;  // reused: oracles call this many times
+  thread_renderer(cfg_.scene.width, cfg_.scene.height).render(world(), agent_camera(p, cfg_.scene), &view);
+  int n = 0;
+  for (uint16_t id : view.seg.data) n += id == body_id;
+  return n;
+}
+
+}  // namespace relnav

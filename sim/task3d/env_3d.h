@@ -1,0 +1,179 @@
+// The 3D navigate-and-choose task (README, "3D world" / "The 3D task"): the
+// agent walks the room of a standard relational scene (sim/task3d/scene_3d.h), sees
+// RGB-D and a partial scene graph, and ends the episode with `choose` next to
+// the object it believes is the goal's target.
+//
+//   Env3D env(Env3DConfig{});
+//   const Observation& obs = env.reset(7);   // rgb, depth, partial graph, goal
+//   StepOutput out = env.step(kActForward);  // move_forward, turn_left, turn_right, choose
+//
+// Actions: 0 move_forward (move_step metres along the heading, stopped short of
+// furniture and walls), 1 turn_left / 2 turn_right (turn_deg about +z), 3 choose.
+//
+// The agent is a kinematic disc of agent_radius on the floor. It collides with
+// furniture footprints (world AABBs, x-y) and the room's walls, never with
+// objects: floor objects do not block it and are not pushed. Physics is not
+// stepped per action (nothing the agent touches moves), so the world stays as
+// it settled at reset and contacts are read once.
+//
+// Choose rule: the candidates are the objects of the goal's target category
+// (the target and its twin) with at least visible_pixel_threshold() pixels in
+// the current segmentation whose world AABB lies within choose_radius of the
+// agent centre in x-y (distance from the centre to the AABB's footprint). The
+// nearest candidate (lowest body id on a tie) is chosen; success iff it is the
+// target. No candidate: failure.
+//
+// Rewards per step: -time_penalty, plus shaping_scale * (geodesic distance to
+// the choose region before the step - after it) for moves, plus success_reward
+// on a successful choose or -failure_penalty on a failed one. Reaching the step
+// limit ends the episode (done + truncated, a failure) with -timeout_penalty.
+//
+// The choose region is the set of NavGrid cells (obstacles: furniture
+// footprints grown by agent_radius; the room's walls) whose centres lie within
+// choose_radius of the target's footprint centre. Geodesic distances to it come
+// from NavGrid::distance_field; shortest_path is its value at the start, and
+// SPL = spl(success, shortest_path, path_length) with path_length the x-y
+// distance the agent actually moved.
+//
+// Threads: rendering uses one WorldRenderer per thread and image size
+// (thread_local, created on the thread's first render, meshes uploaded on first
+// use), because an OSMesa context belongs to one thread. So an Env3D may be
+// stepped from any thread (BatchedEnv's pool), one call at a time.
+#pragma once
+
+#include <cstdint>
+#include <memory>
+#include <vector>
+
+#include "sim/env/env.h"
+#include "sim/nav/nav_grid.h"
+#include "sim/env/rng.h"
+#include "sim/task3d/scene_3d.h"
+
+namespace relnav {
+
+enum Action3D : int { kActForward = 0, kActTurnLeft = 1, kActTurnRight = 2, kActChoose = 3 };
+
+struct Env3DConfig {
+  Scene3DConfig scene;
+  int max_episode_steps = 100;
+  float move_step = 0.25f;        // metres per move_forward
+  float turn_deg = 15.f;          // degrees per turn
+  float agent_radius = 0.2f;      // metres; collision disc and NavGrid inflation
+  float choose_radius = 1.0f;     // metres, agent centre to the chosen object's AABB (x-y)
+  // Pixels a body needs in the segmentation to count as seen (partial graph,
+  // choose), at 128 x 128; visible_pixel_threshold() scales it with the image area.
+  int min_visible_pixels = 10;
+  float success_reward = 10.f;
+  float failure_penalty = 5.f;    // choosing the twin or nothing valid
+  float timeout_penalty = 0.f;    // reaching the step limit
+  float time_penalty = 0.01f;     // every step
+  float shaping_scale = 1.f;      // times the decrease of the geodesic distance
+  // Training curriculum (a reverse curriculum: success first, then the walk).
+  // With this probability an episode starts at a random free cell within
+  // curriculum_start_distance metres (geodesic) of the choose region, facing
+  // the target (nearest reachable heading), instead of the standard start.
+  // The draw comes from the episode seed. evaluate() always uses 0.
+  float curriculum_start_prob = 0.f;
+  float curriculum_start_distance = 0.5f;
+  float nav_cell = 0.05f;         // NavGrid cell, metres
+  float collision_substep = 0.01f;  // a move advances in steps of at most this many metres
+
+  int visible_pixel_threshold() const;
+  void validate() const;  // std::invalid_argument naming the bad field
+};
+
+EnvSpec env_3d_spec(const Env3DConfig& cfg);
+
+// Headings in degrees about +z, as the agent keeps them.
+double wrap_deg(double deg);  // into (-180, 180]
+// The reachable heading (a multiple of `turn` from the start's) nearest `deg`.
+double lattice_heading(double deg, double turn);
+double heading_to(const Vec3f& from, const Vec3f& to);  // x-y direction from `from` to `to`
+
+class Env3D final : public Env {
+ public:
+  explicit Env3D(const Env3DConfig& cfg);  // validates cfg
+
+  const EnvSpec& spec() const override { return spec_; }
+  // Generates and settles the scene of `seed` (sim/task3d/scene_3d.h), puts the agent
+  // at the origin facing +x and renders the first observation.
+  const Observation& reset(uint64_t seed) override;
+  StepOutput step(int action) override;
+  const Observation& observation() const override { return obs_; }
+
+  const Env3DConfig& config() const { return cfg_; }
+  // The scene; its agent and camera follow the agent's current pose.
+  const Scene3D& scene() const { return scene_; }
+  const World3D& world() const { return *scene_.world; }
+  const AgentPose3& agent() const { return scene_.agent; }
+  double yaw_deg() const { return yaw_deg_; }  // heading in degrees, (-180, 180]
+  // The full ground-truth scene graph seen from the current pose.
+  SceneGraph full_graph() const;
+  // The last render's segmentation (body ids, 0 = nothing) and pixels per body
+  // id in it (index = id).
+  const ImageU16& segmentation() const { return view_.seg; }
+  const std::vector<int>& pixel_counts() const { return pixels_; }
+  // Bodies that have entered the partial graph this episode (index = id).
+  bool seen(int body_id) const;
+
+  const NavGrid& nav_grid() const { return *grid_; }
+  // Geodesic distance field to the choose region (NavGrid layout) and its value
+  // at the agent now.
+  const std::vector<float>& goal_field() const { return field_; }
+  float goal_distance() const;
+  // Whether `position` (x-y, z ignored) keeps the agent's disc clear of
+  // furniture footprints and walls.
+  bool collision_free(const Vec3f& position) const;
+  // Where move_forward from `from` along `heading_deg` ends: sub-steps of at
+  // most collision_substep, stopping at the last collision-free one. The
+  // step's own move model, for planners.
+  Vec3f move_end(const Vec3f& from, double heading_deg) const;
+
+  // Pixels body `body_id` would cover seen from `pose` (a render; no state
+  // changes). For oracles and tools.
+  int pixels_from(const AgentPose3& pose, int body_id) const;
+
+  uint64_t episode_seed() const { return episode_seed_; }
+  int episode_steps() const { return steps_; }
+  double path_length() const { return path_length_; }
+  double shortest_path() const { return shortest_path_; }
+  bool done() const { return !active_; }
+  // The body the last choose picked, 0 when none qualified or not chosen yet.
+  int chosen_id() const { return chosen_id_; }
+
+  // Teleports the agent (tools and tests): no step, no path length, no reward.
+  // The view, seen set and partial graph update as after a step. Throws
+  // std::invalid_argument where the disc would collide, std::logic_error when
+  // no episode is running.
+  void set_agent_pose(const AgentPose3& pose);
+
+ private:
+  void set_pose(const Vec3f& position, double yaw_deg);
+  void start_near_target(Rng* rng, const Vec3f& target_centre);
+  void render_and_observe();
+  int choose_target() const;
+
+  Env3DConfig cfg_;
+  EnvSpec spec_;
+  Scene3D scene_;
+  Observation obs_;
+  RenderOutput view_;
+  std::vector<int> pixels_;
+  std::vector<uint8_t> seen_;       // index = body id
+  std::vector<Body3> bodies_;       // World3D::graph_bodies(), read once per episode
+  std::vector<Body3> seen_bodies_;  // the room and the seen ones, in graph_bodies order
+  std::vector<Contact3> contacts_;
+  std::vector<Rect2> obstacles_;    // furniture footprints
+  Rect2 bounds_;                    // the room's interior
+  std::unique_ptr<NavGrid> grid_;
+  std::vector<float> field_;
+  double yaw_deg_ = 0;
+  uint64_t episode_seed_ = 0;
+  int steps_ = 0;
+  double path_length_ = 0, shortest_path_ = 0;
+  int chosen_id_ = 0;
+  bool active_ = false;
+};
+
+}  // namespace relnav

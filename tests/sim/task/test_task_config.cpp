@@ -1,0 +1,54 @@
+#include "sim/task/task_config.h"
+
+#include <gtest/gtest.h>
+
+#include <string>
+
+namespace relnav {
+namespace {
+
+void set(TaskConfig* c, const std::string& key, const std::string& value) {
+  for (const auto& k : task_config_keys())
+    if (key == k.key) return k.set(*c, key, value);
+  FAIL() << "no key " << key;
+}
+
+TEST(TaskConfig, SharedKeysReachEitherTasksEnvFromOnePlace) {
+  TaskConfig c;
+  set(&c, "distractors", "3");
+  set(&c, "width", "64");
+  set(&c, "height", "48");
+  set(&c, "dummy_types", "2");
+  EXPECT_EQ(c.env_2d().width, 64);
+  EXPECT_EQ(c.env_2d().min_distractors, 3);
+  EXPECT_EQ(c.env_2d().dummy_types.size(), 2u);
+  set(&c, "task", "3d");
+  set(&c, "furniture", "table");
+  EXPECT_EQ(c.env_3d().scene.width, 64);
+  EXPECT_EQ(c.env_3d().scene.height, 48);
+  EXPECT_EQ(c.env_3d().scene.num_distractors, 3);
+  EXPECT_EQ(c.env_3d().scene.furniture, "table");
+  c.validate();
+  EXPECT_EQ(c.spec().task, "3d");
+  EXPECT_EQ(c.make_env()->spec().width, 64);
+  EXPECT_EQ(task_name(c.kind), std::string("3d"));
+}
+
+TEST(TaskConfig, BadTaskNamesAndRangesAreRefusedByKey) {
+  TaskConfig c;
+  try {
+    set(&c, "task", "4d");
+    FAIL();
+  } catch (const std::invalid_argument& e) {
+    EXPECT_EQ(std::string(e.what()), "config key 'task': unknown task '4d' (known: 2d, 3d)");
+  }
+  EXPECT_THROW(set(&c, "distractors", "9:1"), std::invalid_argument);
+  EXPECT_THROW(set(&c, "dummy_types", "sofa"), std::invalid_argument);
+  EXPECT_EQ(c.distractors, "0:0");  // a refused value leaves the config as it was
+  set(&c, "task", "3d");
+  set(&c, "distractors", "2:6");
+  EXPECT_THROW(c.validate(), std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace relnav

@@ -1,0 +1,476 @@
+#include "sim/task3d/env_3d.h"
+#include "sim/task3d/oracle_3d.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstring>
+#include <map>
+#include <set>
+#include <stdexcept>
+#include <vector>
+
+#include "sim/env/batched_env.h"
+
+namespace relnav {
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+
+Env3DConfig config(const std::string& furniture = "random", int distractors = 4) {
+  Env3DConfig c;
+  c.scene.furniture = furniture;
+  c.scene.num_distractors = distractors;
+  return c;
+}
+
+float footprint_distance(const Vec3f& p, const Box3& b) {
+  const float dx = std::max({b.min[0] - p[0], 0.f, p[0] - b.max[0]});
+  const float dy = std::max({b.min[1] - p[1], 0.f, p[1] - b.max[1]});
+  return std::sqrt(dx * dx + dy * dy);
+}
+
+std::set<int> graph_bodies(const SceneGraph& g) {
+  std::set<int> ids;
+  for (const Node& n : g.nodes)
+    if (n.type != NodeType::kRoom) ids.insert(n.body_id);
+  return ids;
+}
+
+bool same_bits(const Observation& a, const Observation& b) {
+  return a.rgb == b.rgb && a.depth.data.size() == b.depth.data.size() &&
+         std::memcmp(a.depth.data.data(), b.depth.data.data(), a.depth.data.size() * sizeof(float)) == 0 &&
+         a.graph == b.graph && a.goal.text == b.goal.text;
+}
+
+// Puts the agent, facing object `id`, at the pose within choose range (a
+// 10 cm lattice) that shows the most of it; false when it is never visible enough.
+bool stand_facing(Env3D* env, int id) {
+  const Box3& b = env->world().body(id).aabb;
+  const Vec3f c = b.centre();
+  const float reach = env->config().choose_radius - 0.05f;
+  int best = -1;
+  AgentPose3 best_pose;
+  for (float dx = -reach; dx <= reach; dx += 0.1f)
+    for (float dy = -reach; dy <= reach; dy += 0.1f) {
+      AgentPose3 pose;
+      pose.position = {c[0] + dx, c[1] + dy, 0.f};
+      if (!env->collision_free(pose.position) || footprint_distance(pose.position, b) > reach) continue;
+      pose.yaw = static_cast<float>(std::atan2(-dy, -dx));
+      const int px = env->pixels_from(pose, id);
+      if (px > best) best = px, best_pose = pose;
+    }
+  if (best < env->config().visible_pixel_threshold()) return false;
+  env->set_agent_pose(best_pose);
+  return env->pixel_counts()[static_cast<size_t>(id)] == best;
+}
+
+TEST(Env3D, SpecNamesTheFourActions) {
+  Env3D env(config());
+  const EnvSpec& s = env.spec();
+  EXPECT_EQ(s.task, "3d");
+  EXPECT_TRUE(s.has_depth);
+  EXPECT_EQ(s.action_names, (std::vector<std::string>{"move_forward", "turn_left", "turn_right", "choose"}));
+  EXPECT_EQ(s.max_episode_steps, 100);
+  EXPECT_EQ(s.vocabulary.categories, vocabulary_3d().categories);
+}
+
+TEST(Env3D, BadConfigNamesTheField) {
+  auto expect_bad = [](void (*edit)(Env3DConfig&), const std::string& field) {
+    Env3DConfig c;
+    edit(c);
+    try {
+      Env3D env(c);
+      ADD_FAILURE() << field << " accepted";
+    } catch (const std::invalid_argument& e) {
+      EXPECT_NE(std::string(e.what()).find(field), std::string::npos) << e.what();
+    }
+  };
+  expect_bad([](Env3DConfig& c) { c.max_episode_steps = 0; }, "max_episode_steps");
+  expect_bad([](Env3DConfig& c) { c.move_step = 0; }, "move_step");
+  expect_bad([](Env3DConfig& c) { c.turn_deg = -15; }, "turn_deg");
+  expect_bad([](Env3DConfig& c) { c.agent_radius = 0; }, "agent_radius");
+  expect_bad([](Env3DConfig& c) { c.choose_radius = -1; }, "choose_radius");
+  expect_bad([](Env3DConfig& c) { c.min_visible_pixels = 0; }, "min_visible_pixels");
+  expect_bad([](Env3DConfig& c) { c.failure_penalty = NAN; }, "failure_penalty");
+  expect_bad([](Env3DConfig& c) { c.scene.num_distractors = 99; }, "num_distractors");
+  expect_bad([](Env3DConfig& c) { c.curriculum_start_prob = 1.5f; }, "curriculum_start_prob");
+  expect_bad([](Env3DConfig& c) { c.curriculum_start_distance = -1; }, "curriculum_start_distance");
+}
+
+TEST(Env3D, VisibleThresholdScalesWithImageArea) {
+  Env3DConfig c;
+  EXPECT_EQ(c.visible_pixel_threshold(), 10);
+  c.scene.width = c.scene.height = 256;
+  EXPECT_EQ(c.visible_pixel_threshold(), 40);
+  c.scene.width = c.scene.height = 16;
+  EXPECT_EQ(c.visible_pixel_threshold(), 1);
+}
+
+TEST(Env3D, FirstObservationHasDepthGraphAndGoal) {
+  Env3D env(config());
+  const Observation& obs = env.reset(3);
+  EXPECT_EQ(obs.rgb.height, 128);
+  EXPECT_EQ(obs.rgb.channels, 3);
+  ASSERT_EQ(obs.depth.data.size(), 128u * 128u);
+  // Nothing drawn (above the walls) reads +inf; everything drawn is finite and positive.
+  const ImageU16& seg = env.segmentation();
+  int nothing = 0;
+  for (size_t i = 0; i < seg.data.size(); ++i) {
+    const float d = obs.depth.data[i];
+    if (seg.data[i] == 0) {
+      EXPECT_TRUE(std::isinf(d) && d > 0) << i;
+      ++nothing;
+    } else {
+      EXPECT_TRUE(std::isfinite(d) && d > 0) << i;
+    }
+  }
+  EXPECT_GT(nothing, 0);
+  EXPECT_EQ(obs.goal.text, env.scene().goal.text);
+  ASSERT_GE(obs.graph.num_nodes(), 1);
+  EXPECT_EQ(obs.graph.nodes[0].type, NodeType::kRoom);
+  EXPECT_FALSE(env.done());
+  EXPECT_GT(env.shortest_path(), 0.5);
+  EXPECT_EQ(env.path_length(), 0.0);
+}
+
+TEST(Env3D, AgentCannotWalkThroughAShelf) {
+  Env3D env(config("shelf"));
+  env.reset(1);
+  // Heading 45 degrees from the origin hits the left shelf's front face (x = 1.325).
+  for (int k = 0; k < 3; ++k) env.step(kActTurnLeft);
+  ASSERT_DOUBLE_EQ(env.yaw_deg(), 45.0);
+  const BodyState& shelf = env.world().body(env.scene().left_furniture_id);
+  Vec3f last{};
+  for (int k = 0; k < 12; ++k) {
+    env.step(kActForward);
+    last = env.agent().position;
+    EXPECT_GE(footprint_distance(last, shelf.aabb), env.config().agent_radius - 1e-6f) << "step " << k;
+  }
+  // It got to the shelf and stayed there: pressed against it within one sub-step.
+  EXPECT_LT(footprint_distance(last, shelf.aabb), env.config().agent_radius + 0.02f);
+  env.step(kActForward);
+  EXPECT_EQ(env.agent().position, last);
+  EXPECT_LT(env.path_length(), 12 * 0.25);
+}
+
+TEST(Env3D, AgentStopsAtTheWall) {
+  Env3D env(config("table"));
+  env.reset(2);
+  for (int k = 0; k < 12; ++k) env.step(kActTurnLeft);  // facing -x, open floor to the back wall
+  ASSERT_DOUBLE_EQ(env.yaw_deg(), 180.0);
+  for (int k = 0; k < 20; ++k) env.step(kActForward);
+  const Box3& room = env.world().spec().room;
+  EXPECT_NEAR(env.agent().position[0], room.min[0] + env.config().agent_radius, 0.011);
+  EXPECT_GE(env.agent().position[0], room.min[0] + env.config().agent_radius);
+}
+
+TEST(Env3D, TurningChangesYawByExactlyTurnDeg) {
+  Env3D env(config());
+  env.reset(4);
+  const float y0 = env.agent().yaw;
+  env.step(kActTurnLeft);
+  EXPECT_DOUBLE_EQ(env.yaw_deg(), 15.0);
+  EXPECT_NEAR(env.agent().yaw - y0, 15.0 * kPi / 180, 1e-6);
+  env.step(kActTurnRight);
+  env.step(kActTurnRight);
+  EXPECT_DOUBLE_EQ(env.yaw_deg(), -15.0);
+  for (int k = 0; k < 24; ++k) env.step(kActTurnLeft);  // a full turn comes back exactly
+  EXPECT_DOUBLE_EQ(env.yaw_deg(), -15.0);
+  EXPECT_EQ(env.agent().position, (Vec3f{0, 0, 0}));
+  EXPECT_EQ(env.path_length(), 0.0);
+}
+
+TEST(Env3D, PartialGraphGrowsAndHoldsEverythingInView) {
+  Env3D env(config("random", 8));
+  env.reset(5);
+  const int thr = env.config().visible_pixel_threshold();
+  std::set<int> before = graph_bodies(env.observation().graph);
+  const int actions[] = {kActTurnLeft, kActTurnLeft, kActTurnLeft, kActTurnLeft, kActTurnLeft, kActTurnLeft,
+                         kActForward,  kActForward,  kActTurnRight, kActTurnRight, kActTurnRight, kActTurnRight,
+                         kActTurnRight, kActTurnRight, kActTurnRight, kActTurnRight, kActTurnRight, kActForward,
+                         kActForward, kActTurnLeft, kActTurnLeft, kActTurnLeft};
+  for (int a : actions) {
+    env.step(a);
+    const SceneGraph& g = env.observation().graph;
+    ASSERT_GE(g.num_nodes(), 1);
+    EXPECT_EQ(g.nodes[0].type, NodeType::kRoom);
+    const std::set<int> now = graph_bodies(g);
+    for (int id : before) EXPECT_TRUE(now.count(id)) << "body " << id << " left the graph";
+    for (int id = 1; id <= env.world().num_bodies(); ++id) {
+      const bool structure = env.world().body(id).kind == AssetKind::kStructure;
+      if (env.pixel_counts()[static_cast<size_t>(id)] >= thr && !structure) {
+        EXPECT_TRUE(now.count(id)) << "body " << id << " in view but not in the graph";
+      }
+      EXPECT_EQ(now.count(id) == 1, env.seen(id));
+    }
+    before = now;
+  }
+  // Turning round the room showed more than the start did, and never a structure.
+  EXPECT_GT(before.size(), 2u);
+  for (int id : before) EXPECT_NE(env.world().body(id).kind, AssetKind::kStructure);
+  EXPECT_LE(static_cast<int>(before.size()), env.full_graph().num_nodes() - 1);
+}
+
+TEST(Env3D, PartialGraphIsInTheAgentFrame) {
+  Env3D env(config());
+  env.reset(6);
+  const SceneGraph g0 = env.observation().graph;
+  ASSERT_GT(g0.num_nodes(), 1);
+  env.step(kActTurnLeft);
+  const SceneGraph& g1 = env.observation().graph;
+  std::map<int, Node> after;
+  for (const Node& n : g1.nodes) after[n.body_id] = n;
+  const double c = std::cos(15 * kPi / 180), s = std::sin(15 * kPi / 180);
+  for (const Node& n : g0.nodes) {
+    ASSERT_TRUE(after.count(n.body_id));
+    const Node& m = after[n.body_id];
+    // A left turn by 15 degrees rotates every agent-frame position by -15 degrees.
+    EXPECT_NEAR(m.position[0], c * n.position[0] + s * n.position[1], 1e-4) << n.body_id;
+    EXPECT_NEAR(m.position[1], -s * n.position[0] + c * n.position[1], 1e-4) << n.body_id;
+    EXPECT_FLOAT_EQ(m.position[2], n.position[2]);
+  }
+  // And it agrees with the full ground-truth graph for the nodes it holds.
+  const SceneGraph full = env.full_graph();
+  for (const Node& n : full.nodes)
+    if (after.count(n.body_id)) {
+      EXPECT_EQ(after[n.body_id].position, n.position);
+      EXPECT_EQ(after[n.body_id].category, n.category);
+    }
+}
+
+TEST(Env3D, ChooseNextToTheTargetSucceeds) {
+  for (uint64_t seed : {7u, 8u, 9u}) {
+    Env3D env(config());
+    env.reset(seed);
+    SCOPED_TRACE("seed " + std::to_string(seed) + ": " + env.scene().goal.text);
+    ASSERT_TRUE(stand_facing(&env, env.scene().target_id));
+    const StepOutput out = env.step(kActChoose);
+    EXPECT_TRUE(out.done);
+    EXPECT_FALSE(out.truncated);
+    EXPECT_TRUE(out.info.success);
+    EXPECT_EQ(env.chosen_id(), env.scene().target_id);
+    EXPECT_FLOAT_EQ(out.reward, 10.f - 0.01f);
+    EXPECT_EQ(out.info.episode_steps, 1);
+    EXPECT_EQ(out.info.spl, 1.0);  // a teleport moves no path
+  }
+}
+
+// (Seed 8's twin sits deep in a cabinet, never 10 px within reach: no trap.)
+TEST(Env3D, ChooseNextToTheTwinFailsWithThePenalty) {
+  for (uint64_t seed : {7u, 9u, 11u}) {
+    Env3D env(config());
+    env.reset(seed);
+    SCOPED_TRACE("seed " + std::to_string(seed) + ": " + env.scene().goal.text);
+    ASSERT_TRUE(stand_facing(&env, env.scene().twin_id));
+    const StepOutput out = env.step(kActChoose);
+    EXPECT_TRUE(out.done);
+    EXPECT_FALSE(out.info.success);
+    EXPECT_EQ(env.chosen_id(), env.scene().twin_id);
+    EXPECT_FLOAT_EQ(out.reward, -5.f - 0.01f);
+    EXPECT_EQ(out.info.spl, 0.0);
+  }
+}
+
+TEST(Env3D, ChooseAtTheStartFindsNothingAndFails) {
+  Env3D env(config());
+  env.reset(10);
+  const StepOutput out = env.step(kActChoose);  // both copies are > 1 m away
+  EXPECT_TRUE(out.done);
+  EXPECT_FALSE(out.info.success);
+  EXPECT_EQ(env.chosen_id(), 0);
+  EXPECT_FLOAT_EQ(out.reward, -5.01f);
+}
+
+TEST(Env3D, MovesAreRewardedByTheGeodesicDecrease) {
+  Env3D env(config());
+  env.reset(11);
+  float d0 = env.goal_distance();
+  for (int k = 0; k < 3; ++k) {
+    const StepOutput out = env.step(kActForward);
+    const float d1 = env.goal_distance();
+    EXPECT_FLOAT_EQ(out.reward, -0.01f + (d0 - d1));
+    d0 = d1;
+  }
+  EXPECT_FLOAT_EQ(env.step(kActTurnLeft).reward, -0.01f);
+  EXPECT_NEAR(env.path_length(), 0.75, 1e-5);
+}
+
+TEST(Env3D, StepLimitTruncatesAsAFailure) {
+  Env3DConfig c = config();
+  c.max_episode_steps = 5;
+  Env3D env(c);
+  env.reset(12);
+  for (int k = 0; k < 4; ++k) EXPECT_FALSE(env.step(kActTurnLeft).done);
+  const StepOutput out = env.step(kActTurnLeft);
+  EXPECT_TRUE(out.done);
+  EXPECT_TRUE(out.truncated);
+  EXPECT_FALSE(out.info.success);
+  EXPECT_EQ(out.info.episode_steps, 5);
+  EXPECT_FLOAT_EQ(out.reward, -0.01f);
+}
+
+TEST(Env3D, OracleSolvesTheTaskWithGoodSpl) {
+  Env3D env(config());
+  Oracle3D oracle;
+  int successes = 0, episodes = 0;
+  double spl_sum = 0;
+  for (uint64_t seed = 100; seed < 120; ++seed) {
+    env.reset(seed);
+    StepOutput out;
+    float total = 0;
+    do {
+      out = env.step(oracle.act(env));
+      total += out.reward;
+    } while (!out.done);
+    ++episodes;
+    successes += out.info.success;
+    spl_sum += out.info.spl;
+    EXPECT_GE(out.info.path_length, 0.9 * out.info.shortest_path) << "seed " << seed;
+    if (out.info.success) {
+      // Shaping telescopes: the rewards add up to the start's geodesic distance.
+      EXPECT_NEAR(total, 10.f - 0.01f * out.info.episode_steps + out.info.shortest_path, 1e-3) << "seed " << seed;
+    } else {
+      ADD_FAILURE() << "oracle failed seed " << seed << " (" << env.scene().goal.text << ", chose "
+                    << env.chosen_id() << ") steps " << out.info.episode_steps << " target px "
+                    << env.pixel_counts()[static_cast<size_t>(env.scene().target_id)] << " pos "
+                    << env.agent().position[0] << "," << env.agent().position[1] << " yaw " << env.yaw_deg()
+                    << " target " << env.world().body(env.scene().target_id).aabb.centre()[0] << ","
+                    << env.world().body(env.scene().target_id).aabb.centre()[1] << ","
+                    << env.world().body(env.scene().target_id).aabb.centre()[2];
+    }
+  }
+  const double sr = double(successes) / episodes, mean_spl = spl_sum / episodes;
+  std::printf("oracle: SR %.2f, SPL %.3f over %d episodes\n", sr, mean_spl, episodes);
+  EXPECT_GE(sr, 0.9);
+  EXPECT_GT(mean_spl, 0.5);
+}
+
+TEST(Env3D, SameSeedGivesBitwiseIdenticalObservations) {
+  Env3D a(config()), b(config());
+  a.reset(13);
+  b.reset(13);
+  EXPECT_TRUE(same_bits(a.observation(), b.observation()));
+  for (int act : {kActForward, kActTurnLeft, kActForward, kActTurnRight, kActTurnRight, kActForward}) {
+    const StepOutput oa = a.step(act), ob = b.step(act);
+    EXPECT_EQ(oa.reward, ob.reward);
+    EXPECT_TRUE(same_bits(a.observation(), b.observation()));
+  }
+  // A reset to the same seed repeats the first observation exactly.
+  Env3D c(config());
+  const Observation first = c.reset(13);
+  c.step(kActForward);
+  c.reset(13);
+  EXPECT_TRUE(same_bits(first, c.observation()));
+}
+
+// Every observation and output of a batch stepped with a fixed action pattern.
+struct BatchTrace {
+  std::vector<Observation> obs;
+  std::vector<float> rewards;
+  std::vector<int> done;
+};
+
+BatchTrace run_batch(int threads) {
+  const EnvFactory make = [](int) { return std::make_unique<Env3D>(config()); };
+  BatchedEnv batch(3, make, 77, threads);
+  batch.reset();
+  BatchTrace t;
+  for (int step = 0; step < 12; ++step) {
+    std::vector<int> actions(3);
+    for (int i = 0; i < 3; ++i) actions[static_cast<size_t>(i)] = (step + i) % 5 == 4 ? kActChoose : (step + i) % 3;
+    const auto& out = batch.step(actions);
+    for (int i = 0; i < 3; ++i) {
+      t.obs.push_back(batch.observation(i));
+      t.rewards.push_back(out[static_cast<size_t>(i)].reward);
+      t.done.push_back(out[static_cast<size_t>(i)].done);
+    }
+  }
+  return t;
+}
+
+TEST(Env3D, BatchedEnvIsBitwiseIdenticalOnOneAndTwoThreads) {
+  const BatchTrace one = run_batch(1), two = run_batch(2);
+  ASSERT_EQ(one.obs.size(), two.obs.size());
+  int dones = 0;
+  for (size_t k = 0; k < one.obs.size(); ++k) {
+    EXPECT_TRUE(same_bits(one.obs[k], two.obs[k])) << "observation " << k;
+    EXPECT_EQ(one.rewards[k], two.rewards[k]) << k;
+    EXPECT_EQ(one.done[k], two.done[k]) << k;
+    dones += one.done[k];
+  }
+  EXPECT_GT(dones, 0);  // the auto-reset path ran too
+}
+
+TEST(Env3D, CurriculumStartsNearTheTargetFacingIt) {
+  Env3DConfig cfg = config();
+  cfg.curriculum_start_prob = 0.5f;
+  cfg.curriculum_start_distance = 0.4f;
+  Env3D env(cfg), same(cfg), plain(config());
+  int near = 0, standard = 0, in_reach = 0, chose_right = 0;
+  for (uint64_t seed = 0; seed < 24; ++seed) {
+    SCOPED_TRACE("seed " + std::to_string(seed));
+    const Observation& o = env.reset(seed);
+    same.reset(seed);
+    EXPECT_TRUE(same_bits(o, same.observation())) << "the draw comes from the seed";
+    plain.reset(seed);
+    const Vec3f p = env.agent().position;
+    if (p[0] == 0.f && p[1] == 0.f && env.yaw_deg() == 0.0) {
+      ++standard;
+      EXPECT_TRUE(same_bits(o, plain.observation())) << "a standard start is the plain env's";
+      continue;
+    }
+    ++near;
+    EXPECT_LE(env.goal_distance(), 0.4f + 1e-4f);
+    EXPECT_TRUE(env.collision_free(p));
+    EXPECT_DOUBLE_EQ(env.shortest_path(), env.goal_distance()) << "SPL counts from the actual start";
+    // Facing the target: the nearest heading on the 15-degree lattice.
+    const Vec3f tc = env.world().body(env.scene().target_id).aabb.centre();
+    const double to_target = std::atan2(tc[1] - p[1], tc[0] - p[0]) * 180.0 / kPi;
+    double off = std::fmod(to_target - env.yaw_deg() + 540.0, 360.0) - 180.0;
+    EXPECT_LE(std::abs(off), 7.5 + 1e-9);
+    EXPECT_DOUBLE_EQ(std::fmod(env.yaw_deg() + 360.0, 15.0), 0.0);
+    const bool in_region = env.goal_distance() == 0.f;
+    in_reach += in_region;
+    const bool success = env.step(kActChoose).info.success;
+    chose_right += success;
+    if (success) {
+      EXPECT_TRUE(in_region);
+    }
+  }
+  EXPECT_GE(near, 6);
+  EXPECT_GE(standard, 6);
+  std::printf("[ starts   ] %d near (%d in the choose region, %d chose the target at once), %d standard\n", near,
+              in_reach, chose_right, standard);
+  EXPECT_GE(chose_right, in_reach / 2) << "most starts in the choose region see the target";
+  cfg.curriculum_start_prob = 1.5f;
+  EXPECT_THROW(Env3D{cfg}, std::invalid_argument);
+  cfg.curriculum_start_prob = 1;
+  cfg.curriculum_start_distance = -1;
+  EXPECT_THROW(Env3D{cfg}, std::invalid_argument);
+}
+
+TEST(Env3D, StepAfterDoneOrBeforeResetThrowsLogicError) {
+  Env3D env(config());
+  EXPECT_THROW(env.step(kActForward), std::logic_error);
+  env.reset(14);
+  EXPECT_TRUE(env.step(kActChoose).done);
+  EXPECT_TRUE(env.done());
+  EXPECT_THROW(env.step(kActForward), std::logic_error);
+  EXPECT_THROW(env.set_agent_pose(AgentPose3{}), std::logic_error);
+}
+
+TEST(Env3D, BadActionsThrowInvalidArgument) {
+  Env3D env(config());
+  env.reset(15);
+  EXPECT_THROW(env.step(-1), std::invalid_argument);
+  EXPECT_THROW(env.step(4), std::invalid_argument);
+  EXPECT_FALSE(env.done());  // a rejected action changes nothing
+  EXPECT_EQ(env.episode_steps(), 0);
+  AgentPose3 inside_shelf;
+  inside_shelf.position = env.world().body(env.scene().left_furniture_id).aabb.centre();
+  EXPECT_THROW(env.set_agent_pose(inside_shelf), std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace relnav
