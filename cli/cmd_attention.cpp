@@ -1,31 +1,16 @@
 // relnav attention: one fixed episode drawn with each shape coloured by the
 // policy's node attention, once per checkpoint kept over a training run (the
 // seed report's Figure 8).
-#include <algorithm>
-#include <cstdio>
-#include <filesystem>
 #include <memory>
-#include <regex>
+#include <stdexcept>
 #include <string>
-#include <vector>
-
-#include <opencv2/imgcodecs.hpp>
-#include <opencv2/imgproc.hpp>
 
 #include "cli/commands.h"
-#include "sim/io/graph_picture.h"
-#include "policy/checkpoint.h"
-#include "policy/trainer.h"
-#include "sim/env/batched_env.h"
-#include "sim/task2d/env_2d.h"
-#include "sim/io/file_io.h"
-#include "sim/task2d/render_2d.h"
+#include "experiments/attention.h"
 
 namespace relnav::cli {
 
 namespace {
-
-namespace fs = std::filesystem;
 
 struct AttentionArgs {
   std::string run, out;
@@ -33,121 +18,18 @@ struct AttentionArgs {
   int panels = 6, scale = 2;
 };
 
-struct Panel {
-  int64_t step = 0;
-  cv::Mat image;  // BGR
-  double task_share = 0;  // attention on the circles and rectangles
-  double p_correct = 0;
-};
-
-// snapshots/step_<N>.pt by N, then checkpoint.pt.
-std::vector<std::pair<int64_t, fs::path>> run_checkpoints(const fs::path& run) {
-  std::vector<std::pair<int64_t, fs::path>> cks;
-  const std::regex name(R"(step_(\d+)\.pt)");
-  if (fs::is_directory(run / "snapshots"))
-    for (const auto& e : fs::directory_iterator(run / "snapshots")) {
-      std::smatch m;
-      const std::string f = e.path().filename().string();
-      if (std::regex_match(f, m, name)) cks.emplace_back(std::stoll(m[1]), e.path());
-    }
-  std::sort(cks.begin(), cks.end());
-  if (fs::exists(run / "checkpoint.pt")) {
-    const int64_t last = read_checkpoint_meta(run / "checkpoint.pt").counters.env_steps;
-    if (cks.empty() || cks.back().first < last) cks.emplace_back(last, run / "checkpoint.pt");
-  }
-  return cks;
-}
-
-void put_text(cv::Mat& img, const std::string& text, int y, double size = 0.45) {
-  cv::putText(img, text, {6, y}, cv::FONT_HERSHEY_SIMPLEX, size, cv::Scalar(20, 20, 20), 1, cv::LINE_AA);
-}
-
 void run_attention(const AttentionArgs& a) {
   if (a.panels < 2) throw std::invalid_argument("--panels must be at least 2");
   if (a.scale < 1 || a.scale > 8) throw std::invalid_argument("--scale must be in 1..8");
   if (a.seed < 0 || a.seed >= (1ll << 31)) throw std::invalid_argument("--seed must be in 0..2^31-1");
-  const fs::path run = a.run;
-  auto cks = run_checkpoints(run);
-  if (cks.empty())
-    throw std::invalid_argument("run " + a.run + " has no checkpoint.pt and no snapshots/step_*.pt");
-  // Evenly spaced picks, always the first and the last.
-  std::vector<std::pair<int64_t, fs::path>> picked;
-  const int n = std::min<int>(a.panels, static_cast<int>(cks.size()));
-  for (int k = 0; k < n; ++k) {
-    const size_t i = n == 1 ? 0 : static_cast<size_t>(k) * (cks.size() - 1) / (n - 1);
-    if (picked.empty() || picked.back().second != cks[i].second) picked.push_back(cks[i]);
-  }
-
-  std::vector<Panel> panels;
-  std::string goal_text;
-  for (const auto& [step, path] : picked) {
-    LoadedCheckpoint ck = load_checkpoint(path);
-    const TrainConfig& cfg = ck.meta.config;
-    if (cfg.task.kind != TaskKind::k2D)
-      throw std::invalid_argument(path.string() + ": attention pictures are for the 2d task");
-    if (ck.model->spec().pooling != GraphPooling::kLearned && ck.model->spec().pooling != GraphPooling::kTaskDriven)
-      throw std::invalid_argument(path.string() + ": model '" + cfg.model +
-                                  "' has no node attention (use a _td or _ln model)");
-    const Env2DConfig env_cfg = cfg.task.env_2d();
-    BatchedEnv envs(1, [&env_cfg](int) { return std::make_unique<Env2D>(env_cfg); }, 0, 1, kManualReset);
-    envs.reset({0}, {eval_episode_seed(static_cast<uint64_t>(a.seed), a.episode)});
-    const Env2D& env = static_cast<const Env2D&>(envs.env(0));
-    const Observation& obs = env.observation();
-    goal_text = obs.goal.text;
-    torch::NoGradGuard ng;
-    ck.model->eval();
-    const PolicyOutput out = ck.model->forward(ck.model->make_input({&obs}));
-    const torch::Tensor w = out.node_weights.contiguous();
-    const Scene2D& scene = env.scene();
-    if (w.size(0) != static_cast<int64_t>(scene.shapes.size()) + 1)
-      throw std::runtime_error(path.string() + ": attention over " + std::to_string(w.size(0)) +
-                               " nodes for a graph of " + std::to_string(scene.shapes.size() + 1));
-    const float* wp = w.data_ptr<float>();
-    // Node 0 is the room; node i + 1 is shape i (sim/task2d/scene_2d.h).
-    const float lo = *std::min_element(wp + 1, wp + w.size(0)), hi = *std::max_element(wp + 1, wp + w.size(0));
-    std::vector<std::array<uint8_t, 3>> colours(scene.shapes.size());
-    Panel p;
-    p.step = step;
-    double total = 0;
-    for (size_t i = 0; i < scene.shapes.size(); ++i) {
-      const float v = wp[i + 1];
-      colours[i] = attention_colour(hi > lo ? (v - lo) / (hi - lo) : 0.5f);
-      total += v;
-      if (scene.shapes[i].category == kCatCircle || scene.shapes[i].category == kCatRectangle) p.task_share += v;
-    }
-    p.task_share = total > 0 ? p.task_share / total : 0;
-    p.p_correct = torch::softmax(out.logits, -1)[0][scene.correct_action()].item<double>();
-    ImageU8 img;
-    render_scene_2d(scene, &colours, {70, 70, 70}, &img);
-    cv::Mat rgb(img.height, img.width, CV_8UC3, img.data.data());
-    cv::Mat big;
-    cv::resize(rgb, big, {}, a.scale, a.scale, cv::INTER_NEAREST);
-    cv::cvtColor(big, p.image, cv::COLOR_RGB2BGR);
-    panels.push_back(std::move(p));
-  }
-
-  const int pw = panels[0].image.cols, ph = panels[0].image.rows, caption = 58, header = 46, gap = 8;
-  cv::Mat fig(header + ph + caption, static_cast<int>(panels.size()) * (pw + gap) + gap, CV_8UC3,
-              cv::Scalar(255, 255, 255));
-  put_text(fig, "goal: " + goal_text + "   (" + a.run + ", episode " + std::to_string(a.episode) + ")", 18, 0.5);
-  put_text(fig, "node attention: dark blue = lowest, dark red = highest within each picture", 38, 0.45);
-  for (size_t k = 0; k < panels.size(); ++k) {
-    const int x = gap + static_cast<int>(k) * (pw + gap);
-    panels[k].image.copyTo(fig(cv::Rect(x, header, pw, ph)));
-    char line1[64], line2[64];
-    std::snprintf(line1, sizeof line1, "step %lld", static_cast<long long>(panels[k].step));
-    std::snprintf(line2, sizeof line2, "task shapes %.0f%%  P(ok) %.2f", 100 * panels[k].task_share,
-                  panels[k].p_correct);
-    cv::Mat cap = fig(cv::Rect(x, header + ph, pw, caption));
-    put_text(cap, line1, 20);
-    put_text(cap, line2, 42, 0.4);
-  }
-  std::vector<uint8_t> png;
-  if (!cv::imencode(".png", fig, png)) throw std::runtime_error("cannot encode the attention figure as PNG");
-  write_file_atomic(a.out, png);
-  std::printf("attention over %zu checkpoints (steps %lld..%lld) -> %s\n", panels.size(),
-              static_cast<long long>(panels.front().step), static_cast<long long>(panels.back().step),
-              a.out.c_str());
+  experiments::AttentionOptions o;
+  o.run = a.run;
+  o.out = a.out;
+  o.episode = a.episode;
+  o.seed = a.seed;
+  o.panels = a.panels;
+  o.scale = a.scale;
+  experiments::write_attention_figure(o);
 }
 
 }  // namespace

@@ -1,36 +1,28 @@
 // relnav env3d: play one episode of the 3D navigate-and-choose task from the
 // terminal (interactive), from a scripted action list, or by the oracle, and
 // write every step's frames and the episode record.
-#include <cmath>
 #include <cstdint>
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
 #include <memory>
-#include <numeric>
 #include <stdexcept>
 #include <string>
 #include <vector>
 
-#include <nlohmann/json.hpp>
-
 #include "cli/commands.h"
 #include "cli/scene3d_flags.h"
-#include "sim/io/graph_json.h"
-#include "sim/io/graph_picture.h"
+#include "experiments/play_3d.h"
 #include "sim/env/episode_loop.h"
+#include "sim/io/file_io.h"
 #include "sim/task3d/env_3d.h"
 #include "sim/task3d/oracle_3d.h"
-#include "sim/io/episode_io_2d.h"
-#include "sim/io/episode_io_3d.h"
-#include "sim/io/file_io.h"
 
 namespace relnav::cli {
 
 namespace {
 
 namespace fs = std::filesystem;
-using json = nlohmann::ordered_json;
 
 struct Env3DArgs {
   uint64_t seed = 0;
@@ -76,40 +68,6 @@ std::vector<int> parse_action_list(const std::string& list) {
   return out;
 }
 
-double r4(double v) { return std::round(v * 1e4) / 1e4; }
-
-// "shelf#6 cup#8": what the agent sees enough of now, by category and body id
-// (names would give the target away).
-std::string visible_text(const Env3D& env, json* ids) {
-  const int thr = env.config().visible_pixel_threshold();
-  std::string s;
-  for (const BodyState& b : env.world().bodies()) {
-    if (b.kind == AssetKind::kStructure || env.pixel_counts()[static_cast<size_t>(b.id)] < thr) continue;
-    s += (s.empty() ? "" : " ") + b.category + "#" + std::to_string(b.id);
-    ids->push_back(b.id);
-  }
-  return s.empty() ? "nothing" : s;
-}
-
-// The frames of the current observation into DIR/step_###/.
-void write_frames(const Env3D& env, const fs::path& dir, int step) {
-  char name[32];
-  std::snprintf(name, sizeof name, "step_%03d", step);
-  const fs::path d = dir / name;
-  fs::create_directory(d);
-  const Observation& obs = env.observation();
-  // The files keep the renderer's convention, 0 = nothing (the env gives +inf).
-  ImageF32 depth = obs.depth;
-  for (float& v : depth.data)
-    if (!std::isfinite(v)) v = 0.f;
-  write_file_atomic(d / "rgb.png", encode_png_rgb(obs.rgb));
-  write_file_atomic(d / "depth.png", encode_png_u16(depth_to_millimetres(depth)));
-  write_file_atomic(d / "seg.png", encode_png_u16(env.segmentation()));
-  write_file_atomic(d / "graph.json", graph_to_json(obs.graph, vocabulary_3d()).dump(1) + "\n");
-  write_file_atomic(d / "graph.png", render_graph_png(obs.graph, vocabulary_3d()));
-  write_file_atomic(d / "topdown.png", encode_png_rgb(render_topdown_3d(env.scene())));
-}
-
 // Refuses to replace a folder that is not an earlier env3d episode: --out names
 // the episode folder itself, and replacing it deletes what was there.
 void check_out_dir(const fs::path& dir) {
@@ -147,28 +105,14 @@ void run_env3d(const Env3DArgs& a) {
     throw std::invalid_argument("--out must name a folder, got '" + a.out + "'");
   check_out_dir(dir);
 
-  BatchedEnv envs(1, [&cfg](int) { return std::make_unique<Env3D>(cfg); }, 0, 1, kManualReset);
-  const Env3D& env = static_cast<const Env3D&>(envs.env(0));
-  std::unique_ptr<StagedDir> staged;  // removed unless committed: no half-written episode
-  json steps = json::array(), actions = json::array(), rewards = json::array();
-  StepOutput last;
-  double total = 0;
+  experiments::PlayOptions3D o;
+  o.env = cfg;
+  o.seed = a.seed;
+  o.dir = dir;
+  o.quit_hint = a.interactive;
   Oracle3D oracle;
   size_t next = 0;
-  EpisodeHooks hooks;
-  hooks.on_start = [&](int, int64_t) {
-    staged = std::make_unique<StagedDir>(dir);
-    const fs::path& p = staged->path();
-    write_file_atomic(p / "state.json", scene_3d_state_json(env.scene()).dump(1) + "\n");
-    write_frames(env, p, 0);
-    json ids0 = json::array();
-    std::printf("seed %llu: %s (%s); actions: w/f forward, a/l left, d/r right, c choose%s\n",
-                static_cast<unsigned long long>(a.seed), env.scene().goal.text.c_str(), env.scene().furniture.c_str(),
-                a.interactive ? ", q quit" : "");
-    std::printf("step 0: at (%.2f, %.2f) yaw %.0f, sees %s\n", env.agent().position[0], env.agent().position[1],
-                env.yaw_deg(), visible_text(env, &ids0).c_str());
-  };
-  hooks.act = [&](const std::vector<int>&, std::vector<int>* out) {
+  o.next_action = [&](const Env3D& env) {
     int action = kStopEpisode;
     if (a.interactive) {
       while (true) {
@@ -189,74 +133,14 @@ void run_env3d(const Env3DArgs& a) {
     } else if (next < script.size()) {
       action = script[next++];
     }
-    (*out)[0] = action;
+    return action;
   };
-  hooks.on_step = [&](int, int64_t, int action, const StepOutput& out) {
-    last = out;
-    total += last.reward;
-    write_frames(env, staged->path(), env.episode_steps());
-    json ids = json::array();
-    const std::string seen = visible_text(env, &ids);
-    const std::string& name = env.spec().action_names[static_cast<size_t>(action)];
-    actions.push_back(name);
-    rewards.push_back(r4(last.reward));
-    steps.push_back({{"step", env.episode_steps()},
-                     {"action", name},
-                     {"reward", r4(last.reward)},
-                     {"position", json::array({r4(env.agent().position[0]), r4(env.agent().position[1])})},
-                     {"yaw_deg", r4(env.yaw_deg())},
-                     {"goal_distance", r4(env.goal_distance())},
-                     {"visible_ids", ids},
-                     {"done", last.done}});
-    std::printf("step %d: %-12s reward %+.4f  at (%.2f, %.2f) yaw %.0f  sees %s\n", env.episode_steps(),
-                name.c_str(), last.reward, env.agent().position[0], env.agent().position[1], env.yaw_deg(),
-                seen.c_str());
-    if (last.done) {
-      const int chosen = env.chosen_id();
-      const std::string what = last.truncated ? "step limit reached"
-                               : chosen ? "chose " + env.world().body(chosen).category + "#" + std::to_string(chosen)
-                                        : "nothing to choose within reach";
-      std::printf("done: %s (%s), SPL %.3f\n", last.info.success ? "SUCCESS" : "FAILURE", what.c_str(),
-                  last.info.spl);
-    }
+  o.before_commit = [&] {
+    if (a.actions_given && next < script.size())
+      throw std::invalid_argument("--actions: the episode ended after action " + std::to_string(next) + " of " +
+                                  std::to_string(script.size()));
   };
-  play_episodes(envs, 1, [&a](int64_t) { return static_cast<uint64_t>(a.seed); }, hooks);
-  if (a.actions_given && next < script.size())
-    throw std::invalid_argument("--actions: the episode ended after action " + std::to_string(next) + " of " +
-                                std::to_string(script.size()));
-
-  const Goal& g = env.scene().goal;
-  const json episode = {
-      {"format", "relnav-env3d-1"},
-      {"seed", a.seed},
-      {"goal",
-       {{"text", g.text},
-        {"relation", edge_type_name(g.relation)},
-        {"relation_id", static_cast<int>(g.relation)},
-        {"target", vocabulary_3d().name(g.target_category)},
-        {"target_id", g.target_category},
-        {"reference", vocabulary_3d().name(g.reference_category)},
-        {"reference_id", g.reference_category}}},
-      {"furniture", env.scene().furniture},
-      {"target_body_id", env.scene().target_id},
-      {"twin_body_id", env.scene().twin_id},
-      {"max_episode_steps", cfg.max_episode_steps},
-      {"actions", actions},
-      {"rewards", rewards},
-      {"return", r4(total)},
-      {"episode_steps", env.episode_steps()},
-      {"done", env.done()},
-      {"truncated", env.done() && last.truncated},
-      {"success", env.done() && last.info.success},
-      {"chosen_body_id", env.chosen_id()},
-      {"spl", env.done() ? r4(last.info.spl) : 0.0},
-      {"shortest_path", r4(env.shortest_path())},
-      {"path_length", r4(env.path_length())},
-      {"steps", steps}};
-  write_file_atomic(staged->path() / "episode.json", episode.dump(1) + "\n");
-  staged->commit();
-  std::printf("wrote %d step%s to %s\n", env.episode_steps() + 1, env.episode_steps() == 0 ? "" : "s",
-              fs::absolute(dir).c_str());
+  experiments::play_episode_3d(o);
 }
 
 }  // namespace

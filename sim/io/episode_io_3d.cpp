@@ -53,16 +53,17 @@ json scene_3d_state_json(const Scene3D& sc) {
   const Vocabulary& vocab = vocabulary_3d();
   const Camera& cam = sc.camera;
   json bodies = json::array();
-  for (const BodyState& b : w.bodies()) {
+  for (const BodyInfo& b : w.infos()) {
+    const BodyState& s = w.body(b.id);
     json jb = {{"id", b.id},
                {"name", b.name},
                {"category", b.category},
                {"category_id", b.category_id},
                {"kind", asset_kind_name(b.kind)},
-               {"position", vec(b.pose.position)},
-               {"orientation", quat(b.pose.orientation)},
-               {"aabb_min", vec(b.aabb.min)},
-               {"aabb_max", vec(b.aabb.max)}};
+               {"position", vec(s.pose.position)},
+               {"orientation", quat(s.pose.orientation)},
+               {"aabb_min", vec(s.aabb.min)},
+               {"aabb_max", vec(s.aabb.max)}};
     if (b.kind == AssetKind::kFurniture) {
       jb["cavities"] = regions(b.cavities);
       jb["supports"] = regions(b.supports);
@@ -155,23 +156,24 @@ ImageU8 render_topdown_3d(const Scene3D& sc, int size, const std::vector<Vec3f>&
 
   const AssetCatalog& cat = w.catalog();
   std::map<std::string, cv::Scalar> legend;  // object categories present
-  for (const BodyState& b : w.bodies()) {
+  for (const BodyInfo& b : w.infos()) {
     if (b.kind != AssetKind::kFurniture) continue;
-    const cv::Rect r = rect(b.aabb);
+    const cv::Rect r = rect(w.body(b.id).aabb);
     cv::rectangle(img, r, asset_bgr(cat.at(b.category)), cv::FILLED);
     cv::rectangle(img, r, cv::Scalar(40, 40, 40), 1);
     cv::putText(img, b.name, cv::Point(r.x, r.y - 4), font, 0.4, cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
   }
   // Objects, drawn low to high so the top of a stack shows.
-  std::vector<const BodyState*> objects;
-  for (const BodyState& b : w.bodies())
+  std::vector<const BodyInfo*> objects;
+  for (const BodyInfo& b : w.infos())
     if (b.kind == AssetKind::kObject) objects.push_back(&b);
-  std::stable_sort(objects.begin(), objects.end(),
-                   [](const BodyState* a, const BodyState* b) { return a->aabb.max[2] < b->aabb.max[2]; });
-  for (const BodyState* b : objects) {
+  std::stable_sort(objects.begin(), objects.end(), [&w](const BodyInfo* a, const BodyInfo* b) {
+    return w.body(a->id).aabb.max[2] < w.body(b->id).aabb.max[2];
+  });
+  for (const BodyInfo* b : objects) {
     const cv::Scalar colour = asset_bgr(cat.at(b->category));
     legend.emplace(b->category, colour);
-    const cv::Rect r = rect(b->aabb);
+    const cv::Rect r = rect(w.body(b->id).aabb);
     cv::rectangle(img, r, colour, cv::FILLED);
     cv::rectangle(img, r, cv::Scalar(0, 0, 0), 1);
   }

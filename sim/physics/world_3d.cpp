@@ -81,7 +81,8 @@ struct World3D::Impl {
     Vec3f com{0, 0, 0};               // dynamic: centre of mass in asset coordinates
     std::vector<Vec3f> vertices;      // dynamic: distinct mesh vertices, for the AABB
   };
-  std::vector<Static> info;  // index = id - 1
+  std::vector<Static> statics;  // index = id - 1
+  std::vector<BodyInfo> infos;
   std::vector<BodyState> states;
   std::vector<int> dynamic_ids;
   int64_t steps = 0;
@@ -196,13 +197,14 @@ struct World3D::Impl {
 
       Static st;
       st.asset = a;
+      BodyInfo body_info;
+      body_info.id = id;
+      body_info.name = bs.name;
+      body_info.category = a->name;
+      body_info.kind = a->kind;
+      body_info.category_id = a->kind == AssetKind::kStructure ? 0 : vocab.id(a->name);
       BodyState state;
-      state.id = id;
-      state.name = bs.name;
-      state.category = a->name;
-      state.kind = a->kind;
-      state.category_id = a->kind == AssetKind::kStructure ? 0 : vocab.id(a->name);
-      if (state.category_id < 0) throw std::invalid_argument(where + "asset '" + a->name + "' has no 3D category");
+      if (body_info.category_id < 0) throw std::invalid_argument(where + "asset '" + a->name + "' has no 3D category");
 
       btTransform t;
       btCollisionShape* shape = nullptr;
@@ -237,9 +239,9 @@ struct World3D::Impl {
         t.setOrigin(bt(bs.pose.position));
         // Regions are fixed: transform them once.
         for (const AssetRegion& r : a->cavities)
-          state.cavities.push_back({r.name, r.relation, quarter_box(scaled_box(r.box, bs.scale), bs.pose.position, *k)});
+          body_info.cavities.push_back({r.name, r.relation, quarter_box(scaled_box(r.box, bs.scale), bs.pose.position, *k)});
         for (const AssetRegion& r : a->supports)
-          state.supports.push_back({r.name, r.relation, quarter_box(scaled_box(r.box, bs.scale), bs.pose.position, *k)});
+          body_info.supports.push_back({r.name, r.relation, quarter_box(scaled_box(r.box, bs.scale), bs.pose.position, *k)});
         state.pose.position = bs.pose.position;
         state.pose.orientation = quat_from_quarter_turns(*k);
         state.model = model_matrix(quarter_rotation(*k), bs.pose.position, bs.scale);
@@ -259,7 +261,8 @@ struct World3D::Impl {
       if (is_dynamic(a->kind)) body->setActivationState(DISABLE_DEACTIVATION);
       world->addRigidBody(body.get());
       rigid.push_back(std::move(body));
-      info.push_back(std::move(st));
+      statics.push_back(std::move(st));
+      infos.push_back(std::move(body_info));
       states.push_back(std::move(state));
     }
     refresh();
@@ -269,7 +272,7 @@ struct World3D::Impl {
   void refresh() {
     for (int id : dynamic_ids) {
       const btRigidBody& b = *rigid[id - 1];
-      const Static& st = info[id - 1];
+      const Static& st = statics[id - 1];
       BodyState& s = states[id - 1];
       const btTransform& t = b.getWorldTransform();
       const Mat3f r = from_basis(t.getBasis());
@@ -321,18 +324,32 @@ const AssetCatalog& World3D::catalog() const { return *impl_->catalog; }
 const PhysicsOptions& World3D::options() const { return impl_->opt; }
 int World3D::num_bodies() const { return static_cast<int>(impl_->states.size()); }
 
+namespace {
+
+void check_id(int id, int n) {
+  if (id < 1 || id > n)
+    throw std::out_of_range("World3D: no body " + std::to_string(id) + " (ids 1.." + std::to_string(n) + ")");
+}
+
+}  // namespace
+
+const BodyInfo& World3D::info(int id) const {
+  check_id(id, num_bodies());
+  return impl_->infos[static_cast<size_t>(id - 1)];
+}
+
+const std::vector<BodyInfo>& World3D::infos() const { return impl_->infos; }
+
 const BodyState& World3D::body(int id) const {
-  if (id < 1 || id > num_bodies())
-    throw std::out_of_range("World3D: no body " + std::to_string(id) + " (ids 1.." +
-                            std::to_string(num_bodies()) + ")");
+  check_id(id, num_bodies());
   return impl_->states[static_cast<size_t>(id - 1)];
 }
 
 const std::vector<BodyState>& World3D::bodies() const { return impl_->states; }
 
 int World3D::find(const std::string& name) const {
-  for (const BodyState& s : impl_->states)
-    if (s.name == name) return s.id;
+  for (const BodyInfo& b : impl_->infos)
+    if (b.name == name) return b.id;
   return 0;
 }
 
@@ -386,13 +403,13 @@ std::vector<Body3> World3D::graph_bodies() const {
   room.body_id = -1;
   room.box = impl_->spec.room;
   out.push_back(room);
-  for (const BodyState& s : impl_->states) {
+  for (const BodyInfo& s : impl_->infos) {
     if (s.kind == AssetKind::kStructure) continue;
     Body3 b;
     b.kind = s.kind == AssetKind::kFurniture ? BodyKind3::kFurniture : BodyKind3::kObject;
     b.category = s.category_id;
     b.body_id = s.id;
-    b.box = s.aabb;
+    b.box = impl_->states[static_cast<size_t>(s.id - 1)].aabb;
     for (const WorldRegion& r : s.supports)
       if (r.relation == EdgeType::kOnTop) b.furniture.top_surfaces.push_back(r.box);
     for (const WorldRegion& r : s.cavities) {
@@ -409,8 +426,8 @@ void World3D::build_graph(const AgentPose3& agent, SceneGraph* g) const {
 }
 
 std::optional<EdgeType> World3D::relation(int object_id, int furniture_id) const {
-  const BodyState& o = body(object_id);
-  const BodyState& f = body(furniture_id);
+  const BodyInfo& o = info(object_id);
+  const BodyInfo& f = info(furniture_id);
   if (o.kind != AssetKind::kObject) throw std::invalid_argument("World3D::relation: body " + std::to_string(object_id) + " is not an object");
   if (f.kind != AssetKind::kFurniture)
     throw std::invalid_argument("World3D::relation: body " + std::to_string(furniture_id) + " is not furniture");
@@ -422,7 +439,7 @@ std::optional<EdgeType> World3D::relation(int object_id, int furniture_id) const
     if (r.relation == EdgeType::kUnder) fur.under_spaces.push_back(r.box);
   }
   const bool rests = contact_from_above(contacts(), object_id, furniture_id);
-  return relation_3d(o.aabb, rests, fur);
+  return relation_3d(body(object_id).aabb, rests, fur);
 }
 
 }  // namespace relnav

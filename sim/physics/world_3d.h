@@ -75,20 +75,26 @@ struct WorldRegion {
   Box3 box;
 };
 
-// What a body is and where it is now.
-struct BodyState {
+// What a body is: fixed by the spec and the catalog for the world's life
+// (MuJoCo's model side).
+struct BodyInfo {
   int id = 0;                 // 1..N
   std::string name;           // BodySpec::name
   std::string category;       // asset name
   int category_id = 0;        // in vocabulary_3d(); structures: 0 (the room)
   AssetKind kind = AssetKind::kObject;
+  // Furniture only, in world coordinates (furniture never moves).
+  std::vector<WorldRegion> cavities;  // kInside / kUnder free volumes
+  std::vector<WorldRegion> supports;  // kOnTop / kInside flat surfaces
+};
+
+// Where a body is now: changes as the simulation steps (MuJoCo's data side).
+struct BodyState {
   Pose3 pose;
   Mat4f model = kIdentity4;   // mesh -> world (rotation, translation, scale), for rendering
   Box3 aabb;                  // world AABB of the mesh vertices (tight; no collision margin)
   Vec3f linear_velocity{0, 0, 0};
   Vec3f angular_velocity{0, 0, 0};
-  std::vector<WorldRegion> cavities;  // furniture only: kInside / kUnder free volumes
-  std::vector<WorldRegion> supports;  // furniture only: kOnTop / kInside flat surfaces
 };
 
 class World3D {
@@ -108,8 +114,11 @@ class World3D {
   const PhysicsOptions& options() const;
 
   int num_bodies() const;
-  const BodyState& body(int id) const;  // std::out_of_range unless 1 <= id <= num_bodies()
-  const std::vector<BodyState>& bodies() const;  // index = id - 1
+  // std::out_of_range unless 1 <= id <= num_bodies(); index = id - 1 in the vectors.
+  const BodyInfo& info(int id) const;
+  const std::vector<BodyInfo>& infos() const;
+  const BodyState& body(int id) const;
+  const std::vector<BodyState>& bodies() const;
   int find(const std::string& name) const;       // body id, 0 when absent
 
   // Advances `n` fixed time steps.

@@ -25,12 +25,12 @@ void WorldRenderer::render(const World3D& world, const Camera& camera, RenderOut
   Impl& m = *impl_;
   m.items.clear();
   const std::string prefix = world.catalog().file.string() + '\n';
-  for (const BodyState& s : world.bodies()) {
-    const std::string key = prefix + s.category;
+  for (const BodyInfo& b : world.infos()) {
+    const std::string key = prefix + b.category;
     auto it = m.meshes.find(key);
     if (it == m.meshes.end())
-      it = m.meshes.emplace(key, m.gl.upload_mesh(world.catalog().at(s.category).mesh)).first;
-    m.items.push_back({it->second, s.model, static_cast<uint16_t>(s.id)});
+      it = m.meshes.emplace(key, m.gl.upload_mesh(world.catalog().at(b.category).mesh)).first;
+    m.items.push_back({it->second, world.body(b.id).model, static_cast<uint16_t>(b.id)});
   }
   m.gl.render(camera, m.items, out);
 }

@@ -143,9 +143,11 @@ const Observation& Env3D::reset(uint64_t seed) {
   bodies_ = w.graph_bodies();
   contacts_ = w.contacts();
   obstacles_.clear();
-  for (const BodyState& b : w.bodies())
-    if (b.kind == AssetKind::kFurniture)
-      obstacles_.push_back({b.aabb.min[0], b.aabb.min[1], b.aabb.max[0], b.aabb.max[1]});
+  for (const BodyInfo& b : w.infos())
+    if (b.kind == AssetKind::kFurniture) {
+      const Box3& box = w.body(b.id).aabb;
+      obstacles_.push_back({box.min[0], box.min[1], box.max[0], box.max[1]});
+    }
   const Box3& room = w.spec().room;
   bounds_ = {room.min[0], room.min[1], room.max[0], room.max[1]};
   grid_ = std::make_unique<NavGrid>(bounds_, obstacles_, NavGridConfig{cfg_.nav_cell, cfg_.agent_radius});
@@ -218,7 +220,7 @@ void Env3D::render_and_observe() {
   bool grew = false;
   for (int id = 1; id <= n; ++id)
     if (!seen_[static_cast<size_t>(id)] && pixels_[static_cast<size_t>(id)] >= thr &&
-        w.body(id).kind != AssetKind::kStructure) {
+        w.info(id).kind != AssetKind::kStructure) {
       seen_[static_cast<size_t>(id)] = 1;
       grew = true;
     }
@@ -237,10 +239,11 @@ int Env3D::choose_target() const {
   const float x = agent().position[0], y = agent().position[1];
   int best = 0;
   float best_d = kInf;
-  for (const BodyState& b : w.bodies()) {
+  for (const BodyInfo& b : w.infos()) {
     if (b.kind != AssetKind::kObject || b.category_id != scene_.goal.target_category) continue;
     if (pixels_[static_cast<size_t>(b.id)] < thr) continue;
-    const float d = rect_distance(x, y, b.aabb.min[0], b.aabb.min[1], b.aabb.max[0], b.aabb.max[1]);
+    const Box3& box = w.body(b.id).aabb;
+    const float d = rect_distance(x, y, box.min[0], box.min[1], box.max[0], box.max[1]);
     if (d <= cfg_.choose_radius && d < best_d) {  // strict: the lower id wins a tie
       best = b.id;
       best_d = d;

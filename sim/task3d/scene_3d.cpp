@@ -265,9 +265,9 @@ std::string verify_scene_3d(const Scene3D& sc) {
     return "target reads " + name(t) + ", wanted " + edge_type_name(sc.goal.relation);
   const auto tw = w.relation(sc.twin_id, sc.twin_furniture_id);
   if (tw != sc.twin_relation) return "twin reads " + name(tw) + ", wanted " + edge_type_name(sc.twin_relation);
-  for (const BodyState& b : w.bodies()) {
-    if (b.kind == AssetKind::kObject &&
-        (!is_in_room_3d(b.aabb, w.spec().room) || b.aabb.min[2] < -0.05f))
+  for (const BodyInfo& b : w.infos()) {
+    const Box3& box = w.body(b.id).aabb;
+    if (b.kind == AssetKind::kObject && (!is_in_room_3d(box, w.spec().room) || box.min[2] < -0.05f))
       return b.name + " left the room";
     if (b.kind == AssetKind::kFurniture && w.relation(sc.twin_id, b.id) == sc.goal.relation)
       return "twin is " + name(sc.goal.relation) + " " + b.name;

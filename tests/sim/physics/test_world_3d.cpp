@@ -22,9 +22,9 @@ WorldSpec room_with(const std::string& furniture) {
 
 // The world-space flat support or cavity of `furniture` named `region`.
 Box3 region_of(const World3D& w, int furniture, const std::string& region) {
-  for (const WorldRegion& r : w.body(furniture).supports)
+  for (const WorldRegion& r : w.info(furniture).supports)
     if (r.name == region) return r.box;
-  for (const WorldRegion& r : w.body(furniture).cavities)
+  for (const WorldRegion& r : w.info(furniture).cavities)
     if (r.name == region) return r.box;
   throw std::runtime_error("no region " + region);
 }
@@ -54,15 +54,15 @@ TEST(World3D, RoomBodiesHaveStableIdsInCreationOrder) {
   ASSERT_EQ(w.num_bodies(), 6);
   const char* names[] = {"floor", "wall_front", "wall_back", "wall_left", "wall_right", "shelf"};
   for (int id = 1; id <= 6; ++id) {
-    EXPECT_EQ(w.body(id).id, id);
-    EXPECT_EQ(w.body(id).name, names[id - 1]);
+    EXPECT_EQ(w.info(id).id, id);
+    EXPECT_EQ(w.info(id).name, names[id - 1]);
     EXPECT_EQ(w.find(names[id - 1]), id);
   }
   EXPECT_EQ(w.find("nope"), 0);
   EXPECT_THROW(w.body(0), std::out_of_range);
   EXPECT_THROW(w.body(7), std::out_of_range);
-  EXPECT_EQ(w.body(6).category_id, vocabulary_3d().id("shelf"));
-  EXPECT_EQ(w.body(1).category_id, 0);  // structures belong to the room
+  EXPECT_EQ(w.info(6).category_id, vocabulary_3d().id("shelf"));
+  EXPECT_EQ(w.info(1).category_id, 0);  // structures belong to the room
   // The floor's top is z = 0 and the front wall's inner face x = 3.
   EXPECT_FLOAT_EQ(w.body(1).aabb.max[2], 0.f);
   EXPECT_FLOAT_EQ(w.body(2).aabb.min[0], 3.f);
@@ -171,8 +171,8 @@ TEST(World3D, SameSpecGivesBitwiseIdenticalPosesAndImages) {
   bool moved = false;
   for (int id = 7; id <= a.num_bodies(); ++id) {
     const BodyState &x = a.body(id), &y = b.body(id);
-    EXPECT_EQ(std::memcmp(&x.pose, &y.pose, sizeof(Pose3)), 0) << x.name;
-    EXPECT_EQ(std::memcmp(&x.aabb, &y.aabb, sizeof(Box3)), 0) << x.name;
+    EXPECT_EQ(std::memcmp(&x.pose, &y.pose, sizeof(Pose3)), 0) << a.info(id).name;
+    EXPECT_EQ(std::memcmp(&x.aabb, &y.aabb, sizeof(Box3)), 0) << a.info(id).name;
     moved |= x.pose.position[2] != pile().bodies[static_cast<size_t>(id - 1)].pose.position[2];
   }
   EXPECT_TRUE(moved);

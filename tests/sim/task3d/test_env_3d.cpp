@@ -198,7 +198,7 @@ TEST(Env3D, PartialGraphGrowsAndHoldsEverythingInView) {
     const std::set<int> now = graph_bodies(g);
     for (int id : before) EXPECT_TRUE(now.count(id)) << "body " << id << " left the graph";
     for (int id = 1; id <= env.world().num_bodies(); ++id) {
-      const bool structure = env.world().body(id).kind == AssetKind::kStructure;
+      const bool structure = env.world().info(id).kind == AssetKind::kStructure;
       if (env.pixel_counts()[static_cast<size_t>(id)] >= thr && !structure) {
         EXPECT_TRUE(now.count(id)) << "body " << id << " in view but not in the graph";
       }
@@ -208,7 +208,7 @@ TEST(Env3D, PartialGraphGrowsAndHoldsEverythingInView) {
   }
   // Turning round the room showed more than the start did, and never a structure.
   EXPECT_GT(before.size(), 2u);
-  for (int id : before) EXPECT_NE(env.world().body(id).kind, AssetKind::kStructure);
+  for (int id : before) EXPECT_NE(env.world().info(id).kind, AssetKind::kStructure);
   EXPECT_LE(static_cast<int>(before.size()), env.full_graph().num_nodes() - 1);
 }
 

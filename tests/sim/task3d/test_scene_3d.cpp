@@ -24,8 +24,8 @@ std::shared_ptr<const AssetCatalog> catalog() { return shared_default_catalog();
 void expect_same_world(const World3D& a, const World3D& b) {
   ASSERT_EQ(a.num_bodies(), b.num_bodies());
   for (int id = 1; id <= a.num_bodies(); ++id) {
-    EXPECT_EQ(a.body(id).name, b.body(id).name);
-    EXPECT_EQ(std::memcmp(&a.body(id).pose, &b.body(id).pose, sizeof(Pose3)), 0) << a.body(id).name;
+    EXPECT_EQ(a.info(id).name, b.info(id).name);
+    EXPECT_EQ(std::memcmp(&a.body(id).pose, &b.body(id).pose, sizeof(Pose3)), 0) << a.info(id).name;
   }
 }
 
@@ -80,10 +80,10 @@ TEST(Scene3D, ScenesOverManySeedsReadAsIntended) {
     EXPECT_EQ(w.relation(sc.twin_id, sc.twin_furniture_id), sc.twin_relation);
     EXPECT_NE(sc.twin_relation, sc.goal.relation);
     EXPECT_NE(w.relation(sc.twin_id, sc.target_furniture_id), sc.goal.relation);
-    EXPECT_EQ(w.body(sc.target_id).category, w.body(sc.twin_id).category);
-    EXPECT_EQ(sc.goal.target_category, w.body(sc.target_id).category_id);
+    EXPECT_EQ(w.info(sc.target_id).category, w.info(sc.twin_id).category);
+    EXPECT_EQ(sc.goal.target_category, w.info(sc.target_id).category_id);
     EXPECT_EQ(sc.goal.reference_category, vocabulary_3d().id(sc.furniture));
-    EXPECT_EQ(sc.goal.text, goal_text_3d(w.body(sc.target_id).category, sc.goal.relation, sc.furniture));
+    EXPECT_EQ(sc.goal.text, goal_text_3d(w.info(sc.target_id).category, sc.goal.relation, sc.furniture));
     if (sc.furniture == "table") {
       EXPECT_TRUE(sc.goal.relation == EdgeType::kOnTop || sc.goal.relation == EdgeType::kUnder);
     } else {
@@ -94,14 +94,15 @@ TEST(Scene3D, ScenesOverManySeedsReadAsIntended) {
     EXPECT_LT(w.body(sc.right_furniture_id).pose.position[1], -1.f);
     EXPECT_EQ(sc.target_furniture_id, sc.target_left ? sc.left_furniture_id : sc.right_furniture_id);
     EXPECT_EQ(sc.distractor_ids.size(), static_cast<size_t>(cfg.num_distractors));
-    for (int d : sc.distractor_ids) EXPECT_NE(w.body(d).category, w.body(sc.target_id).category);
+    for (int d : sc.distractor_ids) EXPECT_NE(w.info(d).category, w.info(sc.target_id).category);
     // Every body lies in the room.
-    for (const BodyState& b : w.bodies()) {
+    for (const BodyInfo& b : w.infos()) {
       if (b.kind == AssetKind::kStructure) continue;
-      EXPECT_TRUE(is_in_room_3d(b.aabb, w.spec().room)) << b.name;
+      const Box3& box = w.body(b.id).aabb;
+      EXPECT_TRUE(is_in_room_3d(box, w.spec().room)) << b.name;
       for (int k = 0; k < 3; ++k) {
-        EXPECT_GE(b.aabb.min[k], w.spec().room.min[k] - 0.01f) << b.name;
-        EXPECT_LE(b.aabb.max[k], w.spec().room.max[k] + 0.01f) << b.name;
+        EXPECT_GE(box.min[k], w.spec().room.min[k] - 0.01f) << b.name;
+        EXPECT_LE(box.max[k], w.spec().room.max[k] + 0.01f) << b.name;
       }
     }
   }
@@ -148,7 +149,7 @@ TEST(Scene3D, BackFaceCullingAndDrawOrderLeaveImagesUnchanged) {
   for (uint64_t seed : {1, 2, 3, 4}) {
     const Scene3D sc = generate_scene_3d(cfg, catalog(), seed);
     std::vector<DrawItem> culled, unculled;
-    for (const BodyState& b : sc.world->bodies()) {
+    for (const BodyInfo& b : sc.world->infos()) {
       auto it = handles.find(b.category);
       if (it == handles.end()) {
         Mesh mesh = catalog()->at(b.category).mesh;
@@ -157,8 +158,8 @@ TEST(Scene3D, BackFaceCullingAndDrawOrderLeaveImagesUnchanged) {
         mesh.closed = false;
         it = handles.emplace(b.category, std::make_pair(closed, gl.upload_mesh(mesh))).first;
       }
-      culled.push_back({it->second.first, b.model, static_cast<uint16_t>(b.id)});
-      unculled.push_back({it->second.second, b.model, static_cast<uint16_t>(b.id)});
+      culled.push_back({it->second.first, sc.world->body(b.id).model, static_cast<uint16_t>(b.id)});
+      unculled.push_back({it->second.second, sc.world->body(b.id).model, static_cast<uint16_t>(b.id)});
     }
     std::reverse(unculled.begin(), unculled.end());  // the far walls first
     for (float yaw_deg : {0.f, 35.f, -60.f, 180.f}) {
@@ -250,7 +251,7 @@ TEST(Scene3D, SegmentationIdsAreBodiesWhoseBoxesCoverThePixel) {
       }
     // The task's bodies are all in view.
     for (int id : {sc.left_furniture_id, sc.right_furniture_id, sc.target_id, sc.twin_id})
-      EXPECT_GT(pixels[id], 0) << "seed " << seed << ": " << sc.world->body(id).name << " not visible";
+      EXPECT_GT(pixels[id], 0) << "seed " << seed << ": " << sc.world->info(id).name << " not visible";
     EXPECT_GT(pixels[sc.world->find("floor")], 0);
   }
 }
@@ -324,7 +325,7 @@ TEST(Scene3D, StateJsonNamesEveryBody) {
   EXPECT_EQ(j["goal"]["text"], sc.goal.text);
   EXPECT_EQ(j["quaternion_order"], "xyzw");
   EXPECT_EQ(j["bodies"][static_cast<size_t>(sc.left_furniture_id - 1)]["cavities"].size(),
-            sc.world->body(sc.left_furniture_id).cavities.size());
+            sc.world->info(sc.left_furniture_id).cavities.size());
   const ImageU8 td = render_topdown_3d(sc);
   EXPECT_EQ(td.width, 512);
   EXPECT_GT(td.height, 512);

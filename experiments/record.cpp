@@ -1,0 +1,283 @@
+#include "experiments/record.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include <opencv2/imgproc.hpp>
+
+#include "experiments/video.h"
+#include "policy/trainer.h"
+#include "sim/env/episode_loop.h"
+#include "sim/env/rng.h"
+#include "sim/io/episode_io_3d.h"
+#include "sim/task3d/oracle_3d.h"
+
+namespace relnav::experiments {
+
+namespace {
+
+namespace fs = std::filesystem;
+
+// 2D frame layout: a title bar, the agent's view, the graph panel, a status bar.
+constexpr int kView = 256, kGraphW = 480, kGraphH = 256, kPad = 8, kTop = 30, kBottom = 44;
+constexpr int kFrameW = kPad + kView + kPad + kGraphW + kPad;  // 760: even, as H.264's 4:2:0 needs
+constexpr int kFrameH = kTop + kView + kBottom;                // 330
+
+// 3D frame layout: RGB over depth on the left, then the top-down map (its
+// legend below it: 96 px) and the graph, all kCol3 high, two status lines.
+constexpr int kView3 = 256, kTopdown3 = 424, kGraph3W = 480, kBottom3 = 52;
+constexpr int kCol3 = 2 * kView3 + kPad;  // 520 = kTopdown3 + its 96 px legend
+constexpr int kFrame3W = kPad + kView3 + kPad + kTopdown3 + kPad + kGraph3W + kPad;  // 1192
+constexpr int kFrame3H = kTop + kCol3 + kBottom3;                                    // 602
+
+struct Decision {
+  int action = 0;
+  std::vector<float> probs;         // per action
+  std::vector<float> node_weights;  // empty when the policy has none
+};
+
+// The policy's choice on one observation: greedy (as `eval`), with its
+// softmax probabilities and node weights.
+Decision model_decision(PolicyModel& model, const Observation& obs) {
+  torch::NoGradGuard ng;
+  const PolicyOutput po = model->forward(model->make_input({&obs}));
+  const torch::Tensor p = torch::softmax(po.logits, -1)[0].contiguous();
+  Decision d;
+  d.probs.assign(p.data_ptr<float>(), p.data_ptr<float>() + p.numel());
+  d.action = static_cast<int>(po.logits.argmax(-1).item<int64_t>());
+  if (po.node_weights.defined()) {
+    const torch::Tensor w = po.node_weights.contiguous();
+    d.node_weights.assign(w.data_ptr<float>(), w.data_ptr<float>() + w.numel());
+  }
+  return d;
+}
+
+std::string who_of(const LoadedCheckpoint& ck, const std::string& policy) {
+  if (!ck.model) return policy;
+  return ck.meta.config.model + " (" + std::to_string(ck.meta.counters.env_steps) + " steps)";
+}
+
+// What ended a 3D episode, for the last frame and the summary line.
+std::string outcome_3d(const Env3D& env, const StepOutput& so) {
+  if (so.truncated) return "step limit reached";
+  const int id = env.chosen_id();
+  if (id == 0) return "nothing to choose within reach";
+  const std::string what = env.world().info(id).category + "#" + std::to_string(id);
+  return "chose " + what + (id == env.scene().target_id ? ", the target" : ", the twin");
+}
+
+void record_2d(RecordPlan& p) {
+  const RecordPlan& a = p;
+  LoadedCheckpoint& ck = p.checkpoint;
+  const Env2DConfig& env_cfg = p.env2d;
+  const std::string who = who_of(ck, a.policy);
+  BatchedEnv envs(1, [&env_cfg](int) { return std::make_unique<Env2D>(env_cfg); }, 0, 1, kManualReset);
+  const Env2D& env = static_cast<const Env2D&>(envs.env(0));
+  const EnvSpec& spec = env.spec();
+
+  const fs::path out(a.out);
+  VideoSink sink(out, a.frames_dir, a.fps, {kFrameW, kFrameH});
+  const int hold_frames = std::max(1, static_cast<int>(a.fps * a.hold + 0.5));
+  int wins = 0;
+  auto compose = [&](const cv::Mat& view, const cv::Mat& graph, const std::string& title, const std::string& status,
+                     cv::Scalar border) {
+    cv::Mat f(kFrameH, kFrameW, CV_8UC3, cv::Scalar(255, 255, 255));
+    view.copyTo(f(cv::Rect(kPad, kTop, kView, kView)));
+    graph.copyTo(f(cv::Rect(kPad + kView + kPad, kTop, kGraphW, kGraphH)));
+    cv::rectangle(f, cv::Rect(kPad - 3, kTop - 3, kView + 6, kView + 6), border, 3);
+    text(f, title, {kPad, 20}, 0.55);
+    text(f, status, {kPad, kTop + kView + 28}, 0.5);
+    return f;
+  };
+
+  Decision d;
+  cv::Mat view, graph;
+  std::string title;
+  int64_t episode = 0;
+  EpisodeHooks hooks;
+  hooks.act = [&](const std::vector<int>&, std::vector<int>* actions) {
+    const int k = static_cast<int>(episode);
+    const Observation& obs = env.observation();
+    const int correct = env.scene().correct_action();
+    d = Decision{};
+    d.probs.assign(static_cast<size_t>(spec.num_actions()), 1.f / spec.num_actions());
+    if (ck.model) {
+      d = model_decision(ck.model, obs);
+    } else if (a.policy == "oracle") {
+      d.action = correct;
+      std::fill(d.probs.begin(), d.probs.end(), 0.f);
+      d.probs[static_cast<size_t>(correct)] = 1.f;
+    } else {
+      d.action = static_cast<int>(derive_seed(static_cast<uint64_t>(a.seed), static_cast<uint64_t>(k)) % 2);
+    }
+    cv::resize(to_bgr(obs.rgb), view, {kView, kView}, 0, 0, cv::INTER_NEAREST);
+    graph = graph_panel(obs.graph, spec.vocabulary, d.node_weights, kGraphW, kGraphH);
+    title = "goal: " + obs.goal.text + "    policy: " + who;
+    char status[160];
+    std::snprintf(status, sizeof status, "episode %d/%d  step 0  P(left) %.2f  P(right) %.2f", k + 1, a.episodes,
+                  d.probs[0], d.probs[1]);
+    sink.emit(compose(view, graph, title, status, {200, 200, 200}), hold_frames);
+    (*actions)[0] = d.action;
+  };
+  // The choice: an arrow over the chosen half, the outcome in the border.
+  hooks.on_step = [&](int, int64_t k, int, const StepOutput& so) {
+    wins += so.info.success;
+    cv::Mat chosen = view.clone();
+    const int cx = d.action == 0 ? kView / 4 : 3 * kView / 4;
+    const cv::Scalar col = so.info.success ? cv::Scalar(40, 160, 40) : cv::Scalar(40, 40, 200);
+    cv::arrowedLine(chosen, {cx, kView - 12}, {cx, kView - 60}, col, 4, cv::LINE_AA, 0, 0.35);
+    char status[160];
+    std::snprintf(status, sizeof status, "episode %d/%d  step 1  action %s (p %.2f)  reward %.0f  %s",
+                  static_cast<int>(k) + 1, a.episodes, spec.action_names[static_cast<size_t>(d.action)].c_str(),
+                  d.probs[static_cast<size_t>(d.action)], so.reward, so.info.success ? "SUCCESS" : "FAILURE");
+    sink.emit(compose(chosen, graph, title, status, col), hold_frames);
+  };
+  hooks.on_start = [&](int, int64_t k) { episode = k; };
+  play_episodes(envs, a.episodes, [&a](int64_t k) { return eval_episode_seed(static_cast<uint64_t>(a.seed), k); },
+                hooks);
+  sink.commit();
+  std::printf("recorded %d episodes (%d successes), %d frames of %dx%d at %g fps -> %s\n", a.episodes, wins,
+              sink.frames(), kFrameW, kFrameH, a.fps, fs::absolute(out).c_str());
+}
+
+void record_3d(RecordPlan& p) {
+  const RecordPlan& a = p;
+  LoadedCheckpoint& ck = p.checkpoint;
+  const Env3DConfig& env_cfg = p.env3d;
+  const std::string who = who_of(ck, a.policy);
+  BatchedEnv envs(1, [&env_cfg](int) { return std::make_unique<Env3D>(env_cfg); }, 0, 1, kManualReset);
+  const Env3D& env = static_cast<const Env3D&>(envs.env(0));
+  const EnvSpec& spec = env.spec();
+  // One fixed scale for the whole video (per-frame scaling would flicker):
+  // the room's longer side, so most of the room spans the colours; farther is red.
+  const float max_depth = std::max(env_cfg.scene.room_size[0], env_cfg.scene.room_size[1]);
+  char depth_label[48];
+  std::snprintf(depth_label, sizeof depth_label, "depth: blue 0 m .. red %.1f m", max_depth);
+
+  const fs::path out(a.out);
+  VideoSink sink(out, a.frames_dir, a.fps, {kFrame3W, kFrame3H});
+  const int hold_frames = std::max(1, static_cast<int>(a.fps * a.hold + 0.5));
+  int wins = 0;
+  double spl_sum = 0;
+  std::vector<int> lengths;
+
+  // The panels of the current observation; the text is added by the caller.
+  std::vector<Vec3f> path;
+  auto panels = [&](const Observation& obs, const std::vector<float>& weights, cv::Scalar border) {
+    cv::Mat f(kFrame3H, kFrame3W, CV_8UC3, cv::Scalar(255, 255, 255));
+    cv::Mat rgb = fit(to_bgr(obs.rgb), kView3, kView3, {0, 0, 0});
+    caption(rgb, "RGB " + std::to_string(obs.rgb.width) + "x" + std::to_string(obs.rgb.height));
+    cv::Mat depth = fit(depth_colour(obs.depth, max_depth), kView3, kView3, {0, 0, 0});
+    caption(depth, depth_label);
+    const cv::Mat map = to_bgr(render_topdown_3d(env.scene(), kTopdown3, path));
+    // The partial graph is small at first: a larger dpi keeps its labels readable.
+    cv::Mat graph = graph_panel(obs.graph, spec.vocabulary, weights, kGraph3W, kCol3, 108);
+    caption(graph, weights.empty() ? "partial scene graph" : "partial scene graph: attention blue low .. red high");
+    const int x1 = kPad + kView3 + kPad, x2 = x1 + kTopdown3 + kPad;
+    rgb.copyTo(f(cv::Rect(kPad, kTop, kView3, kView3)));
+    depth.copyTo(f(cv::Rect(kPad, kTop + kView3 + kPad, kView3, kView3)));
+    map.copyTo(f(cv::Rect(x1, kTop, map.cols, map.rows)));
+    graph.copyTo(f(cv::Rect(x2, kTop, kGraph3W, kCol3)));
+    cv::rectangle(f, cv::Rect(kPad - 3, kTop - 3, kView3 + 6, kView3 + 6), border, 3);
+    return f;
+  };
+
+  uint64_t seed = 0;
+  Oracle3D oracle;
+  Rng rng;
+  char title[256];
+  double ret = 0;
+  Decision d;
+  cv::Mat frame;
+  int step = 0;
+  EpisodeHooks hooks;
+  hooks.on_start = [&](int, int64_t k) {
+    seed = eval_episode_seed(static_cast<uint64_t>(a.seed), k);
+    path.assign(1, env.agent().position);
+    oracle = Oracle3D();
+    rng.reseed(derive_seed(static_cast<uint64_t>(a.seed), static_cast<uint64_t>(k)));
+    std::snprintf(title, sizeof title, "episode %d/%d   goal: %s   policy: %s", static_cast<int>(k) + 1,
+                  a.episodes, env.observation().goal.text.c_str(), who.c_str());
+    ret = 0;
+  };
+  hooks.act = [&](const std::vector<int>&, std::vector<int>* actions) {
+    const Observation& obs = env.observation();
+    d = Decision{};
+    if (ck.model) {
+      d = model_decision(ck.model, obs);
+    } else if (a.policy == "oracle") {
+      d.action = oracle.act(env);
+      d.probs.assign(static_cast<size_t>(spec.num_actions()), 0.f);
+      d.probs[static_cast<size_t>(d.action)] = 1.f;
+    } else {
+      d.action = static_cast<int>(rng.uniform_int(0, spec.num_actions() - 1));
+      d.probs.assign(static_cast<size_t>(spec.num_actions()), 1.f / spec.num_actions());
+    }
+    // The frame shows what the agent saw, what it did there and what that earned.
+    frame = panels(obs, d.node_weights, {200, 200, 200});
+    step = env.episode_steps();
+    (*actions)[0] = d.action;
+  };
+  hooks.on_step = [&](int, int64_t k, int, const StepOutput& so) {
+    ret += so.reward;
+    path.push_back(env.agent().position);
+    char line[256];
+    std::snprintf(line, sizeof line, "step %d/%d   action %s (p %.2f)   reward %+.3f   return %+.3f", step + 1,
+                  env_cfg.max_episode_steps, spec.action_names[static_cast<size_t>(d.action)].c_str(),
+                  d.probs[static_cast<size_t>(d.action)], so.reward, ret);
+    std::string probs = "P:";
+    for (int i = 0; i < spec.num_actions(); ++i) {
+      char one[48];
+      std::snprintf(one, sizeof one, "  %s %.2f", spec.action_names[static_cast<size_t>(i)].c_str(),
+                    d.probs[static_cast<size_t>(i)]);
+      probs += one;
+    }
+    text(frame, title, {kPad, 20}, 0.55);
+    text(frame, line, {kPad, kTop + kCol3 + 20}, 0.5);
+    text(frame, probs, {kPad, kTop + kCol3 + 42}, 0.45, {90, 90, 90});
+    sink.emit(frame, step == 0 ? hold_frames : 1);  // the first view held: time to read the goal
+    if (!so.done) return;
+
+    // The end: where it stopped, the outcome in the border, held.
+    const Observation& obs = env.observation();
+    const bool won = so.info.success;
+    wins += won;
+    spl_sum += so.info.spl;
+    lengths.push_back(env.episode_steps());
+    const std::vector<float> weights = ck.model ? model_decision(ck.model, obs).node_weights : std::vector<float>{};
+    const cv::Scalar col = won ? cv::Scalar(40, 160, 40) : cv::Scalar(40, 40, 200);
+    cv::Mat f = panels(obs, weights, col);
+    const std::string why = outcome_3d(env, so);
+    std::snprintf(line, sizeof line, "after step %d   %s: %s   SPL %.2f   return %+.3f", env.episode_steps(),
+                  won ? "SUCCESS" : "FAILURE", why.c_str(), so.info.spl, ret);
+    text(f, title, {kPad, 20}, 0.55);
+    cv::putText(f, line, {kPad, kTop + kCol3 + 26}, cv::FONT_HERSHEY_SIMPLEX, 0.6, col, 2, cv::LINE_AA);
+    sink.emit(f, hold_frames);
+    std::printf("episode %d: seed %llu, %d steps, %s (%s), SPL %.3f, return %.3f\n", static_cast<int>(k) + 1,
+                static_cast<unsigned long long>(seed), env.episode_steps(), won ? "SUCCESS" : "FAILURE",
+                why.c_str(), so.info.spl, ret);
+  };
+  play_episodes(envs, a.episodes, [&a](int64_t k) { return eval_episode_seed(static_cast<uint64_t>(a.seed), k); },
+                hooks);
+  sink.commit();
+  std::string lens;
+  for (int l : lengths) lens += (lens.empty() ? "" : ",") + std::to_string(l);
+  std::printf("recorded %d episodes (%d successes, mean SPL %.3f, steps %s), %d frames of %dx%d at %g fps -> %s\n",
+              a.episodes, wins, spl_sum / a.episodes, lens.c_str(), sink.frames(), kFrame3W, kFrame3H, a.fps,
+              fs::absolute(out).c_str());
+}
+
+}  // namespace
+
+void record_video(RecordPlan plan) {
+  if (plan.checkpoint.model) plan.checkpoint.model->eval();
+  if (plan.task == TaskKind::k3D) record_3d(plan);
+  else record_2d(plan);
+}
+
+}  // namespace relnav::experiments
