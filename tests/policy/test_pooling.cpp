@@ -101,10 +101,25 @@ TEST_F(LearnedPoolTest, WeightsDependOnTheGoal) {
 TEST_F(LearnedPoolTest, ScorerIsTrainable) {
   const PoolResult r = pool_(x0_, h_, hgt_graph(batch_), batch_.batch, 3, goal_);
   r.pooled.pow(2).sum().backward();
-  int with_grad = 0;
-  for (const torch::Tensor& p : pool_->parameters())
-    if (p.grad().defined() && p.grad().abs().sum().item<float>() > 0) ++with_grad;
-  EXPECT_EQ(with_grad, static_cast<int>(pool_->parameters().size()));
+  // The weights are a softmax of the scores per graph, which a shift of every
+  // score leaves alone: the score layer's bias gets no gradient but rounding
+  // noise, whose sign and size depend on summation order. Every other
+  // parameter must learn.
+  int with_grad = 0, others = 0;
+  for (const auto& item : pool_->named_parameters()) {
+    const torch::Tensor& p = item.value();
+    ASSERT_TRUE(p.grad().defined()) << item.key();
+    const float g = p.grad().abs().sum().item<float>();
+    if (item.key() == "score.bias") {
+      EXPECT_LT(g, 1e-5f);
+      continue;
+    }
+    ++others;
+    if (g > 0) ++with_grad;
+    else ADD_FAILURE() << item.key() << " has no gradient";
+  }
+  EXPECT_EQ(with_grad, others);
+  EXPECT_EQ(others + 1, static_cast<int>(pool_->parameters().size()));
 }
 
 }  // namespace
