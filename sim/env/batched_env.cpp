@@ -1,5 +1,6 @@
 #include "sim/env/batched_env.h"
 
+#include <numeric>
 #include <stdexcept>
 #include <string>
 
@@ -84,10 +85,9 @@ void BatchedEnv::restore(const BatchedEnvState& st) {
     throw std::invalid_argument("BatchedEnv::restore: state for " + std::to_string(st.rng.size()) +
                                 " envs, batch has " + std::to_string(envs_.size()));
   for (size_t i = 0; i < envs_.size(); ++i) rngs_[i].set_state(st.rng[i]);
-  episode_seeds_ = st.episode_seed;
-  pool_.parallel_for(size(), [this](int b, int e) {
-    for (int i = b; i < e; ++i) envs_[static_cast<size_t>(i)]->reset(episode_seeds_[static_cast<size_t>(i)]);
-  });
+  std::vector<int> all(envs_.size());
+  std::iota(all.begin(), all.end(), 0);
+  reset(all, st.episode_seed);
 }
 
 const std::vector<StepOutput>& BatchedEnv::step(const std::vector<int>& actions) {
