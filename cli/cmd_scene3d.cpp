@@ -1,5 +1,5 @@
-// relnav scene3d: generate, settle and render standard 3D scenes, with their
-// pictures and state files.
+// relnav scene3d: generate, settle and render the standard 3D scenes of
+// episode seeds, with their pictures and state files.
 #include <cstdint>
 #include <cstdio>
 #include <filesystem>
@@ -11,6 +11,7 @@
 #include "cli/scene3d_flags.h"
 #include "sim/io/episode_io_3d.h"
 #include "sim/io/file_io.h"
+#include "sim/task3d/env_3d.h"
 #include "sim/task3d/scene_3d.h"
 #include "sim/physics/world_3d.h"
 
@@ -41,7 +42,11 @@ void run_scene3d(const Scene3DArgs& a) {
   cfg.height = a.height;
   cfg.hfov_deg = a.hfov;
   cfg.validate();
-  const auto catalog = shared_default_catalog();
+  // The scene an episode of this seed would play (redrawn until solvable by
+  // the task's default rules: sim/task3d/env_3d.h).
+  Env3DConfig env_cfg;
+  env_cfg.scene = cfg;
+  Env3D env(env_cfg);
   const std::filesystem::path dir(a.out);
   ensure_writable_dir(dir);
 
@@ -50,7 +55,8 @@ void run_scene3d(const Scene3DArgs& a) {
   SceneGraph graph;
   for (int k = 0; k < a.count; ++k) {
     const uint64_t seed = a.seed + static_cast<uint64_t>(k);
-    const Scene3D sc = generate_scene_3d(cfg, catalog, seed);
+    env.reset(seed);
+    const Scene3D& sc = env.scene();
     renderer.render(*sc.world, sc.camera, &view);
     sc.world->build_graph(sc.agent, &graph);
     write_scene_3d(sc, view, graph, dir);

@@ -9,6 +9,8 @@
 #include <vector>
 
 #include "cli/commands.h"
+#include "experiments/scripted_eval.h"
+#include "sim/env/thread_pool.h"
 #include "policy/checkpoint.h"
 #include "policy/trainer.h"
 #include "sim/io/file_io.h"
@@ -107,16 +109,68 @@ void run_train(const TrainArgs& a) {
 }
 
 struct EvalArgs {
-  std::string checkpoint, distractors, dummy_types;
+  std::string checkpoint, policy, distractors, dummy_types;
+  std::vector<std::string> overrides;
   long long episodes = 1000, seed = 0;
   int threads = 0;
   bool sample = false;
   CLI::Option *o_distractors, *o_dummy;
 };
 
+// --policy random|oracle: the scripted 3D policies on the task of the
+// key=value overrides (task=3d furniture=shelf distractors=4 width=64 ...).
+void run_scripted_eval(const EvalArgs& a) {
+  if (a.policy != "random" && a.policy != "oracle")
+    throw std::invalid_argument("--policy must be random or oracle, got '" + a.policy + "'");
+  if (a.sample) throw std::invalid_argument("--sample applies to a checkpoint's policy, not --policy");
+  TrainConfig cfg;
+  cfg.task.kind = TaskKind::k3D;
+  if (a.o_distractors->count()) set_config_value(&cfg, "distractors", a.distractors);
+  if (a.o_dummy->count()) throw std::invalid_argument("--dummy-types: the scripted policies play the 3d task");
+  for (const std::string& o : a.overrides) {
+    const std::string key = o.substr(0, o.find('='));
+    bool task_key = false;
+    for (const auto& k : task_config_keys()) task_key |= key == k.key;
+    if (!task_key) throw std::invalid_argument("'" + o + "': --policy takes task keys only");
+    apply_override(&cfg, o);
+  }
+  if (cfg.task.kind != TaskKind::k3D) throw std::invalid_argument("--policy: the scripted policies play the 3d task");
+  cfg.task.validate();
+  const int threads = a.threads > 0 ? a.threads : num_cores();
+  const experiments::ScriptedEvalResult r =
+      experiments::evaluate_scripted_3d(cfg.task, a.policy, a.episodes, static_cast<uint64_t>(a.seed), threads);
+  nlohmann::json outcomes = nlohmann::json::object(), failures = nlohmann::json::array();
+  for (int o = 0; o < 4; ++o) outcomes[experiments::outcome_name(static_cast<experiments::Outcome3D>(o))] = r.outcomes[o];
+  for (const auto& f : r.failures)
+    failures.push_back({{"episode", f.episode}, {"seed", f.seed}, {"outcome", experiments::outcome_name(f.outcome)},
+                        {"steps", f.steps}});
+  const Env3DConfig env = cfg.task.env_3d();
+  const nlohmann::json out = {{"success_rate", r.eval.success_rate},
+                              {"std_error", r.eval.std_error},
+                              {"episodes", r.eval.episodes},
+                              {"seed", a.seed},
+                              {"policy", a.policy},
+                              {"task", "3d"},
+                              {"furniture", env.scene.furniture},
+                              {"distractors", env.scene.num_distractors},
+                              {"width", env.scene.width},
+                              {"height", env.scene.height},
+                              {"spl", r.eval.spl},
+                              {"episode_length", r.eval.episode_length},
+                              {"scene_redraws", r.redraws},
+                              {"outcomes", outcomes},
+                              {"failures", failures}};
+  std::printf("%s\n", out.dump().c_str());
+}
+
 void run_eval(const EvalArgs& a) {
   if (a.episodes < 1) throw std::invalid_argument("--episodes must be at least 1");
   if (a.seed < 0 || a.seed >= (1ll << 31)) throw std::invalid_argument("--seed must be in 0..2^31-1");
+  if (a.threads < 0) throw std::invalid_argument("--threads must be >= 0, got " + std::to_string(a.threads));
+  if (a.checkpoint.empty() == a.policy.empty())
+    throw std::invalid_argument("give exactly one of --checkpoint and --policy");
+  if (!a.policy.empty()) return run_scripted_eval(a);
+  if (!a.overrides.empty()) throw std::invalid_argument("key=value overrides go with --policy, not --checkpoint");
   LoadedCheckpoint ck = load_checkpoint(a.checkpoint);
   TrainConfig cfg = ck.meta.config;  // the task the model was trained on, unless overridden
   if (a.o_distractors->count()) set_config_value(&cfg, "distractors", a.distractors);
@@ -163,14 +217,16 @@ void add_train_command(CLI::App& app) {
 
 void add_eval_command(CLI::App& app) {
   auto a = std::make_shared<EvalArgs>();
-  CLI::App* c = app.add_subcommand("eval", "Evaluate a checkpoint on held-out episodes; prints JSON");
-  c->add_option("--checkpoint", a->checkpoint, "checkpoint.pt of a training run")->required();
+  CLI::App* c = app.add_subcommand("eval", "Evaluate a checkpoint or a scripted 3D policy on held-out episodes; prints JSON");
+  c->add_option("--checkpoint", a->checkpoint, "checkpoint.pt of a training run");
+  c->add_option("--policy", a->policy, "Instead of a checkpoint, a scripted 3D policy: random or oracle");
   c->add_option("--episodes", a->episodes, "Number of episodes");
   c->add_option("--seed", a->seed, "Evaluation seed (episodes never seen in training)");
   a->o_distractors = c->add_option("--distractors", a->distractors, "Override the trained distractor range");
   a->o_dummy = c->add_option("--dummy-types", a->dummy_types, "Override the trained dummy types");
   c->add_option("--threads", a->threads, "LibTorch threads (0 = all cores)");
   c->add_flag("--sample", a->sample, "Sample actions instead of taking the most likely");
+  c->add_option("overrides", a->overrides, "With --policy: task key=value settings (task=3d furniture=shelf ...)");
   c->callback([a] { run_eval(*a); });
 }
 

@@ -88,7 +88,9 @@ void write_attention_figure(const AttentionOptions& a) {
     goal_text = obs.goal.text;
     torch::NoGradGuard ng;
     ck.model->eval();
-    const PolicyOutput out = ck.model->forward(ck.model->make_input({&obs}));
+    PolicyInput in = ck.model->make_input({&obs});
+    in.memory = ck.model->initial_memory(1);  // the episode's first (and only) step
+    const PolicyOutput out = ck.model->forward(in);
     const torch::Tensor w = out.node_weights.contiguous();
     const Scene2D& scene = env.scene();
     if (w.size(0) != static_cast<int64_t>(scene.shapes.size()) + 1)

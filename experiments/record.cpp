@@ -42,10 +42,14 @@ struct Decision {
 };
 
 // The policy's choice on one observation: greedy (as `eval`), with its
-// softmax probabilities and node weights.
-Decision model_decision(PolicyModel& model, const Observation& obs) {
+// softmax probabilities and node weights. With memory, *memory is the state
+// before the step, and becomes the one after it when `advance`.
+Decision model_decision(PolicyModel& model, const Observation& obs, torch::Tensor* memory, bool advance = true) {
   torch::NoGradGuard ng;
-  const PolicyOutput po = model->forward(model->make_input({&obs}));
+  PolicyInput in = model->make_input({&obs});
+  in.memory = *memory;
+  const PolicyOutput po = model->forward(in);
+  if (advance) *memory = po.memory;
   const torch::Tensor p = torch::softmax(po.logits, -1)[0].contiguous();
   Decision d;
   d.probs.assign(p.data_ptr<float>(), p.data_ptr<float>() + p.numel());
@@ -99,6 +103,7 @@ void record_2d(RecordPlan& p) {
   cv::Mat view, graph;
   std::string title;
   int64_t episode = 0;
+  torch::Tensor memory;  // the recurrent state, with memory
   EpisodeHooks hooks;
   hooks.act = [&](const std::vector<int>&, std::vector<int>* actions) {
     const int k = static_cast<int>(episode);
@@ -107,7 +112,7 @@ void record_2d(RecordPlan& p) {
     d = Decision{};
     d.probs.assign(static_cast<size_t>(spec.num_actions()), 1.f / spec.num_actions());
     if (ck.model) {
-      d = model_decision(ck.model, obs);
+      d = model_decision(ck.model, obs, &memory);
     } else if (a.policy == "oracle") {
       d.action = correct;
       std::fill(d.probs.begin(), d.probs.end(), 0.f);
@@ -137,7 +142,10 @@ void record_2d(RecordPlan& p) {
                   d.probs[static_cast<size_t>(d.action)], so.reward, so.info.success ? "SUCCESS" : "FAILURE");
     sink.emit(compose(chosen, graph, title, status, col), hold_frames);
   };
-  hooks.on_start = [&](int, int64_t k) { episode = k; };
+  hooks.on_start = [&](int, int64_t k) {
+    episode = k;
+    if (ck.model) memory = ck.model->initial_memory(1);
+  };
   play_episodes(envs, a.episodes, [&a](int64_t k) { return eval_episode_seed(static_cast<uint64_t>(a.seed), k); },
                 hooks);
   sink.commit();
@@ -195,8 +203,10 @@ void record_3d(RecordPlan& p) {
   Decision d;
   cv::Mat frame;
   int step = 0;
+  torch::Tensor memory;  // the recurrent state, with memory
   EpisodeHooks hooks;
   hooks.on_start = [&](int, int64_t k) {
+    if (ck.model) memory = ck.model->initial_memory(1);
     seed = eval_episode_seed(static_cast<uint64_t>(a.seed), k);
     path.assign(1, env.agent().position);
     oracle = Oracle3D();
@@ -209,7 +219,7 @@ void record_3d(RecordPlan& p) {
     const Observation& obs = env.observation();
     d = Decision{};
     if (ck.model) {
-      d = model_decision(ck.model, obs);
+      d = model_decision(ck.model, obs, &memory);
     } else if (a.policy == "oracle") {
       d.action = oracle.act(env);
       d.probs.assign(static_cast<size_t>(spec.num_actions()), 0.f);
@@ -249,7 +259,8 @@ void record_3d(RecordPlan& p) {
     wins += won;
     spl_sum += so.info.spl;
     lengths.push_back(env.episode_steps());
-    const std::vector<float> weights = ck.model ? model_decision(ck.model, obs).node_weights : std::vector<float>{};
+    const std::vector<float> weights =
+        ck.model ? model_decision(ck.model, obs, &memory, false).node_weights : std::vector<float>{};
     const cv::Scalar col = won ? cv::Scalar(40, 160, 40) : cv::Scalar(40, 40, 200);
     cv::Mat f = panels(obs, weights, col);
     const std::string why = outcome_3d(env, so);

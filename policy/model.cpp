@@ -116,6 +116,8 @@ void ModelConfig::validate() const {
   require(ln_hidden % ln_heads == 0, "ModelConfig: ln_hidden must be divisible by ln_heads");
   require(image_height >= 0 && image_width >= 0, "ModelConfig: negative image size");
   require(max_depth > 0.f, "ModelConfig: max_depth must be > 0");
+  require(memory == "none" || memory == "gru", "ModelConfig: memory must be none or gru, got '" + memory + "'");
+  positive(memory_dim, "memory_dim");
 }
 
 ModelConfig model_config_for(const EnvSpec& spec) {
@@ -233,8 +235,18 @@ PolicyModelImpl::PolicyModelImpl(const std::string& name, const ModelConfig& cfg
   feature_dim_ += 3 * cfg_.goal_dim;
   // Small last actor layer: the initial policy is near uniform, the usual PPO
   // choice (it keeps early updates from committing to an arbitrary action).
-  actor_ = register_module("actor", mlp(feature_dim_, cfg_.head_hidden, cfg_.num_actions, 0.01));
-  critic_ = register_module("critic", mlp(feature_dim_, cfg_.head_hidden, 1, 1.0));
+  int64_t head_in = feature_dim_;
+  if (cfg_.memory == "gru") {
+    gru_ = register_module("memory", torch::nn::GRUCell(torch::nn::GRUCellOptions(feature_dim_, cfg_.memory_dim)));
+    head_in = cfg_.memory_dim;
+  }
+  actor_ = register_module("actor", mlp(head_in, cfg_.head_hidden, cfg_.num_actions, 0.01));
+  critic_ = register_module("critic", mlp(head_in, cfg_.head_hidden, 1, 1.0));
+}
+
+torch::Tensor PolicyModelImpl::initial_memory(int64_t batch) const {
+  if (!gru_) return {};
+  return torch::zeros({batch, cfg_.memory_dim});
 }
 
 InputOptions PolicyModelImpl::input_options() const {
@@ -255,7 +267,9 @@ torch::Tensor PolicyModelImpl::encode_goal(const torch::Tensor& goal) {
                     1);
 }
 
-PolicyOutput PolicyModelImpl::forward(const PolicyInput& in) {
+PolicyOutput PolicyModelImpl::forward(const PolicyInput& in) { return forward_sequence(in, 1, {}); }
+
+PolicyOutput PolicyModelImpl::forward_sequence(const PolicyInput& in, int64_t steps, const torch::Tensor& starts) {
   require(in.goal.defined() && in.goal.dim() == 2 && in.goal.size(1) == 3 &&
               in.goal.scalar_type() == torch::kInt64,
           "PolicyModel: goal must be [B, 3] int64");
@@ -314,7 +328,27 @@ PolicyOutput PolicyModelImpl::forward(const PolicyInput& in) {
     }
   }
   feats.push_back(goal_emb);
-  const torch::Tensor f = torch::cat(feats, 1);
+  torch::Tensor f = torch::cat(feats, 1);
+  if (gru_) {
+    require(steps >= 1 && b % steps == 0, "PolicyModel: a batch of " + std::to_string(b) + " is not " +
+                                              std::to_string(steps) + " steps of whole envs");
+    const int64_t n = b / steps;
+    require(in.memory.defined() && in.memory.dim() == 2 && in.memory.size(0) == n &&
+                in.memory.size(1) == cfg_.memory_dim,
+            "PolicyModel: memory must be [" + std::to_string(n) + ", " + std::to_string(cfg_.memory_dim) + "]");
+    require(!starts.defined() || (starts.dim() == 2 && starts.size(0) == steps && starts.size(1) == n),
+            "PolicyModel: starts must be [" + std::to_string(steps) + ", " + std::to_string(n) + "]");
+    torch::Tensor h = in.memory;
+    std::vector<torch::Tensor> hs;
+    hs.reserve(static_cast<size_t>(steps));
+    for (int64_t t = 0; t < steps; ++t) {
+      if (starts.defined()) h = h * (1 - starts[t]).unsqueeze(1);
+      h = gru_->forward(f.slice(0, t * n, (t + 1) * n), h);
+      hs.push_back(h);
+    }
+    out.memory = h;
+    f = steps == 1 ? h : torch::cat(hs, 0);
+  }
   out.logits = actor_->forward(f);
   out.value = critic_->forward(f).squeeze(1);
   return out;

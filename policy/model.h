@@ -46,6 +46,10 @@ struct ModelConfig {
   int goal_dim = 16;       // per goal part (relation, target, reference)
   int head_hidden = 128;   // actor and critic MLPs
   float max_depth = 10.f;  // metres that map to 1; farther is clipped
+  // Recurrent core: "none", or "gru" (a GRU cell over the fused embedding whose
+  // state the actor and critic read; README, "Memory").
+  std::string memory = "none";
+  int memory_dim = 128;
   // From the task (model_config_for fills them).
   int vocab_size = 0;
   int num_actions = 0;
@@ -61,12 +65,16 @@ struct PolicyInput {
   torch::Tensor depth;  // [B, 1, H, W] float 0..1, or undefined
   GraphBatch graphs;    // num_graphs == B where the model uses graphs
   torch::Tensor goal;   // [B, 3] int64: relation, target, reference
+  // With memory: the recurrent state before this step, [B, memory_dim] (zeros
+  // at an episode's start); ignored without.
+  torch::Tensor memory;
 };
 
 struct PolicyOutput {
   torch::Tensor logits;        // [B, num_actions]
   torch::Tensor value;         // [B]
   torch::Tensor node_weights;  // [N] TD mask or learned attention; undefined otherwise
+  torch::Tensor memory;        // with memory: the state after the (last) step; else undefined
 };
 
 // Which parts of an observation to convert.
@@ -88,7 +96,17 @@ class PolicyModelImpl : public torch::nn::Module {
   // Throws std::invalid_argument for an unknown name (listing the valid
   // ones), a depth model on a task without depth, or a bad config.
   PolicyModelImpl(const std::string& name, const ModelConfig& cfg);
+  // One step of a batch of envs (in.memory their states, with memory).
   PolicyOutput forward(const PolicyInput& in);
+  // T steps of N envs unrolled (CleanRL's ppo_atari_lstm): the batch is
+  // t-major (row t * N + i is env i at step t), in.memory the N states before
+  // step 0, and starts [T, N] float marks the steps that begin an episode
+  // (the state is zeroed before them). Without memory this is forward().
+  // Outputs are t-major too; out.memory is the states after step T - 1.
+  PolicyOutput forward_sequence(const PolicyInput& in, int64_t steps, const torch::Tensor& starts);
+  bool has_memory() const { return static_cast<bool>(gru_); }
+  // Zero states for `batch` envs ([batch, memory_dim]); undefined without memory.
+  torch::Tensor initial_memory(int64_t batch) const;
 
   const ModelSpec& spec() const { return spec_; }
   const ModelConfig& config() const { return cfg_; }
@@ -110,6 +128,7 @@ class PolicyModelImpl : public torch::nn::Module {
   LearnedAttentionPool ln_pool_{nullptr};
   torch::nn::Embedding goal_relation_{nullptr}, goal_target_{nullptr}, goal_reference_{nullptr};
   torch::nn::Sequential actor_{nullptr}, critic_{nullptr};
+  torch::nn::GRUCell gru_{nullptr};
 };
 TORCH_MODULE(PolicyModel);
 

@@ -22,7 +22,9 @@ const std::vector<Field>& fields() {
     // The task's keys, with "model" after "task" (the documented order).
     std::vector<Field> f = {task_field(task_keys.front()),
                             {"model", [](TrainConfig& c, const std::string&, const std::string& v) { c.model = v; },
-                             [](const TrainConfig& c) { return json(c.model); }}};
+                             [](const TrainConfig& c) { return json(c.model); }},
+                            {"memory", [](TrainConfig& c, const std::string&, const std::string& v) { c.net.memory = v; },
+                             [](const TrainConfig& c) { return json(c.net.memory); }}};
     for (size_t i = 1; i < task_keys.size(); ++i) f.push_back(task_field(task_keys[i]));
     const std::vector<Field> train = {
         scalar_key<TrainConfig>("steps", RELNAV_MEMBER(steps)),
@@ -53,6 +55,7 @@ const std::vector<Field>& fields() {
         scalar_key<TrainConfig>("cnn_blocks", RELNAV_MEMBER(net.resnet.blocks_per_stage)),
         scalar_key<TrainConfig>("cnn_pool_grid", RELNAV_MEMBER(net.resnet.pool_grid)),
         scalar_key<TrainConfig>("cnn_out", RELNAV_MEMBER(net.resnet.out_dim)),
+        scalar_key<TrainConfig>("memory_dim", RELNAV_MEMBER(net.memory_dim)),
         scalar_key<TrainConfig>("node_dim", RELNAV_MEMBER(net.node_dim)),
         scalar_key<TrainConfig>("gnn_hidden", RELNAV_MEMBER(net.gnn_hidden)),
         scalar_key<TrainConfig>("gnn_layers", RELNAV_MEMBER(net.gnn_layers)),
@@ -120,6 +123,12 @@ void TrainConfig::validate() const {
   if (update_epochs < 1) fail("config key 'update_epochs' must be at least 1");
   if (num_minibatches < 1 || num_minibatches > batch_size())
     fail("config key 'num_minibatches' must be 1..num_envs*num_steps");
+  if (net.memory != "none" && net.memory != "gru")
+    fail("config key 'memory': unknown memory '" + net.memory + "' (none or gru)");
+  // A recurrent minibatch is whole env sequences.
+  if (net.memory != "none" && num_envs % num_minibatches != 0)
+    fail("config key 'num_minibatches' must divide num_envs with memory=" + net.memory + " (minibatches of whole envs)");
+  if (net.memory_dim < 1 || net.memory_dim > 4096) fail("config key 'memory_dim' must be 1..4096");
   if (!(lr > 0)) fail("config key 'lr' must be positive");
   if (!(ppo.gamma >= 0 && ppo.gamma <= 1)) fail("config key 'gamma' must be in [0, 1]");
   if (!(ppo.gae_lambda >= 0 && ppo.gae_lambda <= 1)) fail("config key 'gae_lambda' must be in [0, 1]");

@@ -5,6 +5,7 @@
 
 #include <chrono>
 #include <cmath>
+#include <cstring>
 #include <cstdio>
 #include <deque>
 #include <fstream>
@@ -73,14 +74,32 @@ bool same_run_config(const TrainConfig& a, const TrainConfig& b) {
 }
 
 nlohmann::json env_state_to_json(const BatchedEnvState& st) {
-  return {{"rng", st.rng}, {"episode_seed", st.episode_seed}};
+  return {{"rng", st.rng}, {"episode_seed", st.episode_seed}, {"episode_actions", st.episode_actions}};
 }
 
 BatchedEnvState env_state_from_json(const nlohmann::json& j) {
   BatchedEnvState st;
   st.rng = j.at("rng").get<std::vector<std::array<uint64_t, 4>>>();
   st.episode_seed = j.at("episode_seed").get<std::vector<uint64_t>>();
+  // Older checkpoints restart their episodes in flight.
+  if (j.contains("episode_actions")) st.episode_actions = j.at("episode_actions").get<std::vector<std::vector<int>>>();
   return st;
+}
+
+// A float tensor's values as their bit patterns: JSON keeps them exactly.
+nlohmann::json tensor_bits(const torch::Tensor& t) {
+  const torch::Tensor c = t.contiguous();
+  std::vector<uint32_t> bits(static_cast<size_t>(c.numel()));
+  std::memcpy(bits.data(), c.data_ptr<float>(), bits.size() * sizeof(float));
+  return {{"shape", c.sizes().vec()}, {"bits", bits}};
+}
+
+torch::Tensor tensor_from_bits(const nlohmann::json& j) {
+  const auto bits = j.at("bits").get<std::vector<uint32_t>>();
+  torch::Tensor t = torch::empty(j.at("shape").get<std::vector<int64_t>>());
+  if (static_cast<size_t>(t.numel()) != bits.size()) throw std::runtime_error("recurrent state of the wrong size");
+  std::memcpy(t.data_ptr<float>(), bits.data(), bits.size() * sizeof(float));
+  return t;
 }
 
 // metrics.csv cut back to the rows of updates 1..last (a stopped run may have
@@ -124,7 +143,7 @@ TrainResult train(const TrainConfig& cfg, const TrainOptions& opts) {
   std::deque<bool> window;
   int window_hits = 0;
   PolicyModel model{nullptr};
-  CheckpointMeta resumed;
+  nlohmann::json saved_memory;  // a resumed run's recurrent state
   if (opts.resume) {
     LoadedCheckpoint ck = load_checkpoint(ck_path);
     if (!same_run_config(ck.meta.config, cfg))
@@ -140,8 +159,21 @@ TrainResult train(const TrainConfig& cfg, const TrainOptions& opts) {
       window_hits += c == '1';
     }
     counters = ck.meta.counters;
+    if (ck.meta.extra.contains("memory")) saved_memory = ck.meta.extra.at("memory");
   } else {
     model = build_model(cfg);
+  }
+  // With memory: each env's recurrent state, and which envs stand at an
+  // episode's first observation (their state is zeroed before the step).
+  torch::Tensor memory = model->initial_memory(N);
+  auto starts_now = torch::ones({N});
+  if (model->has_memory() && opts.resume) {
+    if (saved_memory.is_null())
+      throw std::runtime_error("cannot resume " + opts.out_dir.string() + ": checkpoint.pt holds no recurrent state");
+    memory = tensor_from_bits(saved_memory);
+    if (memory.sizes() != model->initial_memory(N).sizes())
+      throw std::runtime_error("cannot resume " + opts.out_dir.string() + ": recurrent state of the wrong size");
+    for (int i = 0; i < N; ++i) starts_now[i] = envs.episode_step(i) == 0 ? 1.f : 0.f;
   }
   torch::optim::Adam opt(model->parameters(), torch::optim::AdamOptions(cfg.lr).eps(1e-5));
   if (opts.resume) load_optimizer_state(ck_path, &opt);
@@ -167,6 +199,8 @@ TrainResult train(const TrainConfig& cfg, const TrainOptions& opts) {
   auto values = torch::zeros({T, N});
   auto rewards = torch::zeros({T, N});
   auto dones = torch::zeros({T, N});
+  auto starts = torch::zeros({T, N});  // with memory: step t begins an episode
+  torch::Tensor memory0;               // with memory: the states before step 0
   std::vector<int> step_actions(static_cast<size_t>(N));
 
   const auto t0 = Clock::now();
@@ -189,6 +223,7 @@ TrainResult train(const TrainConfig& cfg, const TrainOptions& opts) {
     std::string w;
     for (bool b : window) w += b ? '1' : '0';
     m.extra["window"] = w;
+    if (memory.defined()) m.extra["memory"] = tensor_bits(memory);
     save_checkpoint(ck_path, model, &opt, gen.get_state(), m);
   };
   TrainResult result;
@@ -198,12 +233,22 @@ TrainResult train(const TrainConfig& cfg, const TrainOptions& opts) {
     set_lr(opt, lr);
 
     model->eval();
+    if (memory.defined()) memory0 = memory.clone();
     for (int t = 0; t < T; ++t) {
       const auto obs = envs.observations();
       for (int i = 0; i < N; ++i) store[static_cast<size_t>(t * N + i)] = *obs[static_cast<size_t>(i)];
       {
         torch::NoGradGuard ng;
-        const PolicyOutput out = model->forward(model->make_input(obs));
+        PolicyInput in = model->make_input(obs);
+        PolicyOutput out;
+        if (memory.defined()) {
+          starts[t] = starts_now;
+          in.memory = memory;
+          out = model->forward_sequence(in, 1, starts_now.unsqueeze(0));
+          memory = out.memory;
+        } else {
+          out = model->forward(in);
+        }
         const Dist d{torch::log_softmax(out.logits, -1)};
         const auto a = torch::multinomial(d.logp.exp(), 1, true, gen).squeeze(1);
         actions[t] = a;
@@ -219,6 +264,7 @@ TrainResult train(const TrainConfig& cfg, const TrainOptions& opts) {
         const StepOutput& o = res[static_cast<size_t>(i)];
         r[t][i] = o.reward;
         dn[t][i] = o.done ? 1.f : 0.f;
+        starts_now[i] = dn[t][i];
         if (o.done) {
           ++counters.episodes;
           window.push_back(o.info.success);
@@ -237,7 +283,9 @@ TrainResult train(const TrainConfig& cfg, const TrainOptions& opts) {
       next_value = torch::zeros({N});  // every episode just ended: nothing to bootstrap
     } else {
       torch::NoGradGuard ng;
-      next_value = model->forward(model->make_input(envs.observations())).value;
+      PolicyInput in = model->make_input(envs.observations());
+      in.memory = memory;
+      next_value = model->forward_sequence(in, 1, memory.defined() ? starts_now.unsqueeze(0) : torch::Tensor()).value;
     }
     const auto adv = compute_gae(rewards, values, dones, next_value, cfg.ppo.gamma, cfg.ppo.gae_lambda);
     const auto b_adv = adv.reshape({-1});
@@ -249,14 +297,29 @@ TrainResult train(const TrainConfig& cfg, const TrainOptions& opts) {
     model->train();
     PpoLoss last;
     std::vector<const Observation*> mb_obs;
+    const int64_t mb_envs = N / cfg.num_minibatches;
     for (int epoch = 0; epoch < cfg.update_epochs; ++epoch) {
-      const auto perm = torch::randperm(B, gen, torch::kInt64);
-      for (int64_t start = 0; start + mb_size <= B; start += mb_size) {
-        const auto idx = perm.slice(0, start, start + mb_size);
+      // With memory a minibatch is whole env sequences (ppo_atari_lstm.py):
+      // the rows t * N + e of its envs e, t-major.
+      const auto perm = torch::randperm(memory.defined() ? N : B, gen, torch::kInt64);
+      const int64_t step = memory.defined() ? mb_envs : mb_size, total = memory.defined() ? N : B;
+      for (int64_t start = 0; start + step <= total; start += step) {
+        torch::Tensor mb_env_ids, idx = perm.slice(0, start, start + step);
+        if (memory.defined()) {
+          mb_env_ids = idx;
+          idx = (torch::arange(T, torch::kInt64).unsqueeze(1) * N + mb_env_ids.unsqueeze(0)).reshape({-1});
+        }
         mb_obs.clear();
         const int64_t* ip = idx.data_ptr<int64_t>();
-        for (int64_t k = 0; k < mb_size; ++k) mb_obs.push_back(&store[static_cast<size_t>(ip[k])]);
-        const PolicyOutput out = model->forward(model->make_input(mb_obs));
+        for (int64_t k = 0; k < idx.numel(); ++k) mb_obs.push_back(&store[static_cast<size_t>(ip[k])]);
+        PolicyInput in = model->make_input(mb_obs);
+        PolicyOutput out;
+        if (memory.defined()) {
+          in.memory = memory0.index_select(0, mb_env_ids);
+          out = model->forward_sequence(in, T, starts.index_select(1, mb_env_ids));
+        } else {
+          out = model->forward(in);
+        }
         const Dist d{torch::log_softmax(out.logits, -1)};
         last = ppo_loss(d.log_prob(b_actions.index_select(0, idx)), b_logprobs.index_select(0, idx),
                         b_adv.index_select(0, idx), out.value, b_values.index_select(0, idx),
@@ -328,11 +391,22 @@ EvalResult evaluate(PolicyModel& model, const TrainConfig& train_cfg, int64_t ep
   int64_t wins = 0, steps = 0;
   double spl = 0;
   std::vector<const Observation*> batch;
+  torch::Tensor memory = model->initial_memory(n);  // with memory: each env's state
   EpisodeHooks hooks;
+  hooks.on_start = [&](int i, int64_t) {
+    if (memory.defined()) memory[i].zero_();
+  };
   hooks.act = [&](const std::vector<int>& live, std::vector<int>* acts) {
     batch.clear();
     for (int j : live) batch.push_back(&envs.observation(j));
-    const PolicyOutput out = model->forward(model->make_input(batch));
+    PolicyInput in = model->make_input(batch);
+    torch::Tensor ids;
+    if (memory.defined()) {
+      ids = torch::tensor(std::vector<int64_t>(live.begin(), live.end()), torch::kInt64);
+      in.memory = memory.index_select(0, ids);
+    }
+    const PolicyOutput out = model->forward(in);
+    if (memory.defined()) memory.index_copy_(0, ids, out.memory);
     const auto a = sample ? torch::multinomial(torch::softmax(out.logits, -1), 1, true, gen).squeeze(1)
                           : out.logits.argmax(-1);
     const int64_t* ap = a.data_ptr<int64_t>();

@@ -17,11 +17,19 @@ BatchedEnv::BatchedEnv(int num_envs, const EnvFactory& make, uint64_t seed, int 
   }
   results_.resize(static_cast<size_t>(num_envs));
   episode_seeds_.resize(static_cast<size_t>(num_envs));
+  actions_.resize(static_cast<size_t>(num_envs));
 }
 
 void BatchedEnv::start_episode(size_t i) {
   episode_seeds_[i] = rngs_[i].next_u64() >> 1;  // below kEvalSeedBase
+  actions_[i].clear();
   envs_[i]->reset(episode_seeds_[i]);
+}
+
+void BatchedEnv::step_one(size_t i, int action) {
+  results_[i] = envs_[i]->step(action);
+  actions_[i].push_back(action);
+  if (results_[i].done && options_.autoreset) start_episode(i);
 }
 
 void BatchedEnv::reset() {
@@ -50,6 +58,7 @@ void BatchedEnv::reset(const std::vector<int>& env_ids, const std::vector<uint64
     for (int k = b; k < e; ++k) {
       const size_t i = static_cast<size_t>(env_ids[static_cast<size_t>(k)]);
       episode_seeds_[i] = seeds[static_cast<size_t>(k)];
+      actions_[i].clear();
       envs_[i]->reset(episode_seeds_[i]);
     }
   });
@@ -59,9 +68,7 @@ void BatchedEnv::step(const std::vector<int>& env_ids, const std::vector<int>& a
   check_ids("step", env_ids, actions.size());
   pool_.parallel_for(static_cast<int>(env_ids.size()), [&](int b, int e) {
     for (int k = b; k < e; ++k) {
-      const size_t i = static_cast<size_t>(env_ids[static_cast<size_t>(k)]);
-      results_[i] = envs_[i]->step(actions[static_cast<size_t>(k)]);
-      if (results_[i].done && options_.autoreset) start_episode(i);
+      step_one(static_cast<size_t>(env_ids[static_cast<size_t>(k)]), actions[static_cast<size_t>(k)]);
     }
   });
 }
@@ -77,17 +84,32 @@ BatchedEnvState BatchedEnv::state() const {
   BatchedEnvState st;
   for (const Rng& r : rngs_) st.rng.push_back(r.state());
   st.episode_seed = episode_seeds_;
+  st.episode_actions = actions_;
   return st;
 }
 
 void BatchedEnv::restore(const BatchedEnvState& st) {
-  if (st.rng.size() != envs_.size() || st.episode_seed.size() != envs_.size())
+  if (st.rng.size() != envs_.size() || st.episode_seed.size() != envs_.size() ||
+      (!st.episode_actions.empty() && st.episode_actions.size() != envs_.size()))
     throw std::invalid_argument("BatchedEnv::restore: state for " + std::to_string(st.rng.size()) +
                                 " envs, batch has " + std::to_string(envs_.size()));
   for (size_t i = 0; i < envs_.size(); ++i) rngs_[i].set_state(st.rng[i]);
   std::vector<int> all(envs_.size());
   std::iota(all.begin(), all.end(), 0);
   reset(all, st.episode_seed);
+  if (st.episode_actions.empty()) return;
+  pool_.parallel_for(size(), [&](int b, int e) {
+    for (int i = b; i < e; ++i) {
+      const auto k = static_cast<size_t>(i);
+      for (int a : st.episode_actions[k]) {
+        results_[k] = envs_[k]->step(a);
+        if (results_[k].done)
+          throw std::invalid_argument("BatchedEnv::restore: env " + std::to_string(i) +
+                                      "'s episode ended while replaying its actions");
+      }
+      actions_[k] = st.episode_actions[k];
+    }
+  });
 }
 
 const std::vector<StepOutput>& BatchedEnv::step(const std::vector<int>& actions) {
@@ -96,9 +118,7 @@ const std::vector<StepOutput>& BatchedEnv::step(const std::vector<int>& actions)
                                 " actions for " + std::to_string(size()) + " envs");
   pool_.parallel_for(size(), [&](int b, int e) {
     for (int i = b; i < e; ++i) {
-      const size_t k = static_cast<size_t>(i);
-      results_[k] = envs_[k]->step(actions[k]);
-      if (results_[k].done && options_.autoreset) start_episode(k);
+      step_one(static_cast<size_t>(i), actions[static_cast<size_t>(i)]);
     }
   });
   return results_;

@@ -21,10 +21,13 @@ using EnvFactory = std::function<std::unique_ptr<Env>(int index)>;
 
 inline constexpr uint64_t kEvalSeedBase = 1ull << 63;
 
-// Where a batch stands, for checkpoints: each env's RNG and current episode.
+// Where a batch stands, for checkpoints: each env's RNG, current episode and
+// the actions taken in it so far (envs are deterministic, so replaying them
+// restores an episode in flight exactly).
 struct BatchedEnvState {
   std::vector<std::array<uint64_t, 4>> rng;
   std::vector<uint64_t> episode_seed;
+  std::vector<std::vector<int>> episode_actions;  // empty: every episode at its start
 };
 
 struct BatchedEnvOptions {
@@ -64,13 +67,16 @@ class BatchedEnv {
   uint64_t episode_seed(int i) const { return episode_seeds_[static_cast<size_t>(i)]; }
 
   BatchedEnvState state() const;
-  // Restores the RNGs and restarts each env's current episode from its seed
-  // (an episode in flight starts over). Throws std::invalid_argument on a size
-  // mismatch.
+  // Restores the RNGs and each env's current episode: reset from its seed,
+  // then its actions replayed. Throws std::invalid_argument on a size
+  // mismatch, and what the envs throw for actions that do not replay.
   void restore(const BatchedEnvState& st);
+  // Steps taken in env i's current episode (0 at its first observation).
+  int episode_step(int i) const { return static_cast<int>(actions_[static_cast<size_t>(i)].size()); }
 
  private:
   void start_episode(size_t i);
+  void step_one(size_t i, int action);
   void check_ids(const char* what, const std::vector<int>& env_ids, size_t n) const;
 
   BatchedEnvOptions options_;
@@ -78,6 +84,7 @@ class BatchedEnv {
   std::vector<std::unique_ptr<Env>> envs_;
   std::vector<Rng> rngs_;
   std::vector<uint64_t> episode_seeds_;
+  std::vector<std::vector<int>> actions_;  // of each env's current episode
   std::vector<StepOutput> results_;
   ThreadPool pool_;
 };

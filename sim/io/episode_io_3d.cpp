@@ -77,6 +77,7 @@ json scene_3d_state_json(const Scene3D& sc) {
           {"quaternion_order", "xyzw"},
           {"seed", sc.seed},
           {"attempts", sc.attempts},
+          {"rejections", sc.rejections},
           {"settled", sc.settle.settled},
           {"settle_steps", sc.settle.steps},
           {"time_step", r6(w.options().time_step)},

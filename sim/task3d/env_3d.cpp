@@ -14,6 +14,7 @@ namespace {
 
 constexpr double kPi = 3.14159265358979323846;
 constexpr float kInf = std::numeric_limits<float>::infinity();
+constexpr float kWitnessSlack = 0.15f;     // metres about the witness that must work too
 constexpr uint64_t kCurriculumStream = 0xC1A551C;  // derive_seed stream of the curriculum start
 
 // One renderer per thread and image size: an OSMesa context is current on one
@@ -25,6 +26,19 @@ WorldRenderer& thread_renderer(int width, int height) {
     if (size[0] == width && size[1] == height) return *r;
   renderers.emplace_back(std::array<int, 2>{width, height}, std::make_unique<WorldRenderer>(width, height));
   return *renderers.back().second;
+}
+
+// For renders that change no state (witness search, oracles): reused.
+RenderOutput& scratch_view() {
+  thread_local RenderOutput view;
+  return view;
+}
+
+// Pixels per body id in a segmentation (index = id; ids above n ignored).
+void count_pixels(const RenderOutput& view, int n, std::vector<int>* pixels) {
+  pixels->assign(static_cast<size_t>(n) + 1, 0);
+  for (uint16_t id : view.seg.data)
+    if (id <= n) ++(*pixels)[id];
 }
 
 // Distance in x-y from (x, y) to a rectangle (0 inside it).
@@ -133,15 +147,10 @@ SceneGraph Env3D::full_graph() const {
   return g;
 }
 
-const Observation& Env3D::reset(uint64_t seed) {
-  active_ = false;  // stays so if anything below throws
-  episode_seed_ = seed;
-  scene_ = generate_scene_3d(cfg_.scene, shared_default_catalog(), seed);
-  const World3D& w = *scene_.world;
+std::string Env3D::prepare(const Scene3D& sc) {
+  const World3D& w = *sc.world;
   // Nothing moves after settling (physics is not stepped), so bodies and
   // contacts are read once per episode.
-  bodies_ = w.graph_bodies();
-  contacts_ = w.contacts();
   obstacles_.clear();
   for (const BodyInfo& b : w.infos())
     if (b.kind == AssetKind::kFurniture) {
@@ -151,21 +160,90 @@ const Observation& Env3D::reset(uint64_t seed) {
   const Box3& room = w.spec().room;
   bounds_ = {room.min[0], room.min[1], room.max[0], room.max[1]};
   grid_ = std::make_unique<NavGrid>(bounds_, obstacles_, NavGridConfig{cfg_.nav_cell, cfg_.agent_radius});
-  const Vec3f tc = w.body(scene_.target_id).aabb.centre();
+  const Vec3f tc = w.body(sc.target_id).aabb.centre();
   field_ = grid_->distance_field(tc[0], tc[1], cfg_.choose_radius);
+  const Vec3f start{sc.agent.position[0], sc.agent.position[1], 0.f};
+  if (!collision_free(start)) return "the agent's start collides (agent_radius " + std::to_string(cfg_.agent_radius) + ")";
+  if (!std::isfinite(grid_->distance_at(field_, start[0], start[1]))) return "the target's choose region is unreachable";
 
-  const Vec3f start{scene_.agent.position[0], scene_.agent.position[1], 0.f};
-  if (!collision_free(start))
-    throw std::runtime_error("Env3D: seed " + std::to_string(seed) + ": the agent's start collides (agent_radius " +
-                             std::to_string(cfg_.agent_radius) + ")");
-  set_pose(start, double(scene_.agent.yaw) * 180.0 / kPi);
+  // The witness: candidate viewpoints nearest the start first.
+  const std::vector<float> from_start = grid_->distance_field(start[0], start[1], grid_->cell());
+  const int stride = std::max(1, static_cast<int>(std::lround(0.1f / grid_->cell())));
+  const float reach = cfg_.choose_radius - 0.2f;
+  std::vector<std::pair<float, Vec3f>> candidates;
+  for (int cy = 0; cy < grid_->height(); cy += stride)
+    for (int cx = 0; cx < grid_->width(); cx += stride) {
+      const auto [x, y] = grid_->cell_centre(cx, cy);
+      const Vec3f p{x, y, 0.f};
+      if (!grid_->free_cell(cx, cy) || std::hypot(x - tc[0], y - tc[1]) > reach || !collision_free(p)) continue;
+      const float d = grid_->distance_at(from_start, x, y);
+      if (std::isfinite(d)) candidates.emplace_back(d, p);
+    }
+  std::stable_sort(candidates.begin(), candidates.end(),
+                   [](const auto& a, const auto& b) { return a.first < b.first; });
+  const int thr = cfg_.visible_pixel_threshold();
+  std::vector<int> pixels;
+  int tried = 0, best_px = 0;
+  // Target pixels from p facing the target, and whether choose picks it there.
+  const auto view_from = [&](const Vec3f& p, double* yaw) {
+    AgentPose3 pose;
+    pose.position = p;
+    *yaw = lattice_heading(heading_to(p, tc), cfg_.turn_deg);
+    pose.yaw = static_cast<float>(*yaw * kPi / 180.0);
+    RenderOutput& view = scratch_view();
+    thread_renderer(cfg_.scene.width, cfg_.scene.height).render(w, agent_camera(pose, cfg_.scene), &view);
+    count_pixels(view, w.num_bodies(), &pixels);
+    const int px = pixels[static_cast<size_t>(sc.target_id)];
+    return std::make_pair(px, choose_rule(sc, pixels, p[0], p[1]) == sc.target_id);
+  };
+  for (const auto& [d, p] : candidates) {
+    ++tried;
+    double yaw = 0;
+    const auto [px, picks] = view_from(p, &yaw);
+    best_px = std::max(best_px, px);
+    if (px < 2 * thr || !picks) continue;
+    // An agent that arrives near the viewpoint must do as well: poses on two
+    // circles about it (half and all of kWitnessSlack, 8 directions), facing
+    // the target; where one collides, the last walkable point on its ray
+    // (an agent pressed against the furniture).
+    bool robust = true;
+    for (int k = 0; k < 16 && robust; ++k) {
+      const double a = (k % 8) * kPi / 4, r = kWitnessSlack * (k < 8 ? 0.5 : 1.0);
+      Vec3f q = p;
+      for (double t = r; t > 0; t -= 0.01) {
+        const Vec3f c{static_cast<float>(p[0] + t * std::cos(a)), static_cast<float>(p[1] + t * std::sin(a)), 0.f};
+        if (collision_free(c)) {
+          q = c;
+          break;
+        }
+      }
+      double qyaw = 0;
+      robust = q == p || view_from(q, &qyaw).second;
+    }
+    if (robust) {
+      witness_ = {p, yaw, d, px, tried};
+      return "";
+    }
+  }
+  return "unsolvable: no viewpoint within reach shows the target well and picks it (" + std::to_string(tried) +
+         " tried, best " + std::to_string(best_px) + " px, need " + std::to_string(2 * thr) + ")";
+}
+
+const Observation& Env3D::reset(uint64_t seed) {
+  active_ = false;  // stays so if anything below throws
+  episode_seed_ = seed;
+  scene_ = generate_scene_3d(cfg_.scene, shared_default_catalog(), seed,
+                             [this](const Scene3D& sc) { return prepare(sc); });
+  const World3D& w = *scene_.world;
+  bodies_ = w.graph_bodies();
+  contacts_ = w.contacts();
+  const Vec3f tc = w.body(scene_.target_id).aabb.centre();
+  set_pose({scene_.agent.position[0], scene_.agent.position[1], 0.f}, double(scene_.agent.yaw) * 180.0 / kPi);
   if (cfg_.curriculum_start_prob > 0) {
     Rng rng(derive_seed(seed, kCurriculumStream));
     if (rng.uniform() < cfg_.curriculum_start_prob) start_near_target(&rng, tc);
   }
   shortest_path_ = goal_distance();
-  if (!std::isfinite(shortest_path_))
-    throw std::runtime_error("Env3D: seed " + std::to_string(seed) + ": the target's choose region is unreachable");
   path_length_ = 0;
   steps_ = 0;
   chosen_id_ = 0;
@@ -212,9 +290,7 @@ void Env3D::render_and_observe() {
     obs_.depth.data[i] = d > 0 ? d : kInf;
   }
   const int n = w.num_bodies();
-  pixels_.assign(static_cast<size_t>(n) + 1, 0);
-  for (uint16_t id : view_.seg.data)
-    if (id <= n) ++pixels_[id];
+  count_pixels(view_, n, &pixels_);
   // Seen once, known for the rest of the episode (the agent's memory).
   const int thr = cfg_.visible_pixel_threshold();
   bool grew = false;
@@ -233,15 +309,14 @@ void Env3D::render_and_observe() {
   build_graph_3d(seen_bodies_, contacts_, scene_.agent, &obs_.graph);
 }
 
-int Env3D::choose_target() const {
-  const World3D& w = *scene_.world;
+int Env3D::choose_rule(const Scene3D& sc, const std::vector<int>& pixels, float x, float y) const {
+  const World3D& w = *sc.world;
   const int thr = cfg_.visible_pixel_threshold();
-  const float x = agent().position[0], y = agent().position[1];
   int best = 0;
   float best_d = kInf;
   for (const BodyInfo& b : w.infos()) {
-    if (b.kind != AssetKind::kObject || b.category_id != scene_.goal.target_category) continue;
-    if (pixels_[static_cast<size_t>(b.id)] < thr) continue;
+    if (b.kind != AssetKind::kObject || b.category_id != sc.goal.target_category) continue;
+    if (pixels[static_cast<size_t>(b.id)] < thr) continue;
     const Box3& box = w.body(b.id).aabb;
     const float d = rect_distance(x, y, box.min[0], box.min[1], box.max[0], box.max[1]);
     if (d <= cfg_.choose_radius && d < best_d) {  // strict: the lower id wins a tie
@@ -250,6 +325,18 @@ int Env3D::choose_target() const {
     }
   }
   return best;
+}
+
+int Env3D::choose_target() const { return choose_rule(scene_, pixels_, agent().position[0], agent().position[1]); }
+
+int Env3D::choice_from(const AgentPose3& pose) const {
+  AgentPose3 p = pose;
+  p.position[2] = 0.f;
+  RenderOutput& view = scratch_view();
+  thread_renderer(cfg_.scene.width, cfg_.scene.height).render(world(), agent_camera(p, cfg_.scene), &view);
+  std::vector<int> pixels;
+  count_pixels(view, world().num_bodies(), &pixels);
+  return choose_rule(scene_, pixels, p.position[0], p.position[1]);
 }
 
 void Env3D::set_agent_pose(const AgentPose3& pose) {
@@ -311,7 +398,7 @@ StepOutput Env3D::step(int action) {
 int Env3D::pixels_from(const AgentPose3& pose, int body_id) const {
   AgentPose3 p = pose;
   p.position[2] = 0.f;
-  thread_local RenderOutput view;  // reused: oracles call this many times
+  RenderOutput& view = scratch_view();
   thread_renderer(cfg_.scene.width, cfg_.scene.height).render(world(), agent_camera(p, cfg_.scene), &view);
   int n = 0;
   for (uint16_t id : view.seg.data) n += id == body_id;

@@ -23,6 +23,19 @@
 // nearest candidate (lowest body id on a tie) is chosen; success iff it is the
 // target. No candidate: failure.
 //
+// Solvable by construction: reset keeps a scene only with a witness, a
+// viewpoint the agent can walk to from the start (a NavGrid cell connected to
+// it, on a 0.1 m lattice, within choose_radius - 0.2 m of the target's
+// footprint centre) and a reachable heading there (the lattice heading
+// nearest the target) from which the target covers at least twice the
+// visibility threshold and choose picks it, not the twin; and choose picks it
+// too from the walkable poses up to 0.15 m from it (16, on two circles in 8
+// directions, stopped short of furniture), facing the target, so that an
+// agent arriving near it succeeds as well. Candidates are tried
+// nearest the start first (geodesically); a scene without one is redrawn from
+// the seed (Scene3D::attempts and rejections count it, as for a scene that did
+// not settle).
+//
 // Rewards per step: -time_penalty, plus shaping_scale * (geodesic distance to
 // the choose region before the step - after it) for moves, plus success_reward
 // on a successful choose or -failure_penalty on a failed one. Reaching the step
@@ -85,6 +98,15 @@ struct Env3DConfig {
 
 EnvSpec env_3d_spec(const Env3DConfig& cfg);
 
+// The pose that proves an episode solvable (see above).
+struct Witness3D {
+  Vec3f position{0, 0, 0};
+  double yaw_deg = 0;
+  float distance = 0;     // geodesic, from the start (NavGrid)
+  int target_pixels = 0;  // seen from there
+  int candidates = 0;     // viewpoints rendered before it was found
+};
+
 // Headings in degrees about +z, as the agent keeps them.
 double wrap_deg(double deg);  // into (-180, 180]
 // The reachable heading (a multiple of `turn` from the start's) nearest `deg`.
@@ -133,6 +155,12 @@ class Env3D final : public Env {
   // Pixels body `body_id` would cover seen from `pose` (a render; no state
   // changes). For oracles and tools.
   int pixels_from(const AgentPose3& pose, int body_id) const;
+  // The body choose would pick now (0: none qualifies), and from `pose` (a
+  // render; no state changes).
+  int choice_now() const { return choose_target(); }
+  int choice_from(const AgentPose3& pose) const;
+  // This episode's certificate of solvability.
+  const Witness3D& witness() const { return witness_; }
 
   uint64_t episode_seed() const { return episode_seed_; }
   int episode_steps() const { return steps_; }
@@ -153,6 +181,11 @@ class Env3D final : public Env {
   void start_near_target(Rng* rng, const Vec3f& target_centre);
   void render_and_observe();
   int choose_target() const;
+  // Builds the grid, field and obstacles of `sc` and finds its witness: "" or
+  // why there is none.
+  std::string prepare(const Scene3D& sc);
+  // The choose rule over `pixels` (index = body id) at (x, y).
+  int choose_rule(const Scene3D& sc, const std::vector<int>& pixels, float x, float y) const;
 
   Env3DConfig cfg_;
   EnvSpec spec_;
@@ -173,6 +206,7 @@ class Env3D final : public Env {
   int steps_ = 0;
   double path_length_ = 0, shortest_path_ = 0;
   int chosen_id_ = 0;
+  Witness3D witness_;
   bool active_ = false;
 };
 

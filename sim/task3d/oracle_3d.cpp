@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <set>
+#include <tuple>
 
 namespace relnav {
 
@@ -15,50 +17,70 @@ constexpr float kInf = std::numeric_limits<float>::infinity();
 
 // The oracle has arrived within this many metres of its viewpoint.
 constexpr float kArrive = 0.1f;
+// How far the final search looks ahead (moves and turns), and its budget.
+constexpr int kSearchDepth = 10;
+constexpr size_t kSearchNodes = 20000;
+constexpr int kSearchRenders = 400;
 
 void Oracle3D::plan(const Env3D& env) {
+  const Vec3f vp = env.witness().position;
+  field_ = env.nav_grid().distance_field(vp[0], vp[1], kArrive);
+}
+
+bool Oracle3D::search(const Env3D& env) {
+  struct Node {
+    Vec3f position;
+    double yaw;
+    int parent, action, depth;
+  };
   const Env3DConfig& cfg = env.config();
-  const NavGrid& grid = env.nav_grid();
-  const Vec3f start = env.agent().position;
   const int target = env.scene().target_id;
+  std::vector<Node> nodes{{env.agent().position, env.yaw_deg(), -1, -1, 0}};
+  std::set<std::tuple<long, long, long>> visited;
+  const auto key = [&](const Vec3f& p, double yaw) {
+    return std::make_tuple(std::lround(p[0] / 0.01f), std::lround(p[1] / 0.01f), std::lround(yaw / cfg.turn_deg));
+  };
+  visited.insert(key(nodes[0].position, nodes[0].yaw));
   const Vec3f tc = env.world().body(target).aabb.centre();
-  const std::vector<float> from_start = grid.distance_field(start[0], start[1], grid.cell());  // >= 1 source cell
-  const int thr = cfg.visible_pixel_threshold();
-  const int stride = std::max(1, static_cast<int>(std::lround(0.2f / grid.cell())));
-  // Best so far per tier: 0 = clearly visible, 1 = visible, 2 = anything.
-  float best_d[3] = {kInf, kInf, kInf};
-  int best_px = -1;
-  Vec3f best[3] = {start, start, start};
-  for (int cy = 0; cy < grid.height(); cy += stride)
-    for (int cx = 0; cx < grid.width(); cx += stride) {
-      const auto [x, y] = grid.cell_centre(cx, cy);
-      const Vec3f p{x, y, 0.f};
-      if (!grid.free_cell(cx, cy) || !env.collision_free(p)) continue;
-      // Well inside the choose region, so that arriving near the viewpoint is arriving in it.
-      if (std::hypot(x - tc[0], y - tc[1]) > cfg.choose_radius - 2 * kArrive) continue;
-      const float d = grid.distance_at(from_start, x, y);
-      if (!std::isfinite(d)) continue;
-      AgentPose3 pose;
-      pose.position = p;
-      pose.yaw = static_cast<float>(lattice_heading(heading_to(p, tc), cfg.turn_deg) * kPi / 180.0);
-      const int px = env.pixels_from(pose, target);
-      const bool better[3] = {px >= 2 * thr && d < best_d[0], px >= thr && d < best_d[1], px > best_px};
-      for (int t = 0; t < 3; ++t)
-        if (better[t]) best[t] = p;
-      if (better[0]) best_d[0] = d;
-      if (better[1]) best_d[1] = d;
-      if (better[2]) best_px = px;
+  int renders = 0;
+  for (size_t i = 0; i < nodes.size() && nodes.size() < kSearchNodes; ++i) {
+    const Node n = nodes[i];
+    AgentPose3 pose;
+    pose.position = n.position;
+    pose.yaw = static_cast<float>(n.yaw * kPi / 180.0);
+    // Only poses facing the target (within a turn and a half) are rendered:
+    // the others pass through.
+    const bool facing = std::fabs(wrap_deg(heading_to(n.position, tc) - n.yaw)) <= 1.5 * cfg.turn_deg;
+    if (i == 0 ? env.choice_now() == target
+               : facing && renders++ < kSearchRenders && env.choice_from(pose) == target) {
+      script_.assign(1, kActChoose);
+      for (int j = static_cast<int>(i); nodes[static_cast<size_t>(j)].parent >= 0; j = nodes[static_cast<size_t>(j)].parent)
+        script_.insert(script_.begin(), nodes[static_cast<size_t>(j)].action);
+      return true;
     }
-  const Vec3f vp = std::isfinite(best_d[0]) ? best[0] : std::isfinite(best_d[1]) ? best[1] : best[2];
-  field_ = grid.distance_field(vp[0], vp[1], kArrive);
+    if (n.depth == kSearchDepth) continue;
+    for (int a : {kActTurnLeft, kActTurnRight, kActForward}) {
+      Node c{n.position, n.yaw, static_cast<int>(i), a, n.depth + 1};
+      if (a == kActForward) c.position = env.move_end(n.position, n.yaw);
+      else c.yaw = wrap_deg(n.yaw + (a == kActTurnLeft ? cfg.turn_deg : -cfg.turn_deg));
+      if (visited.insert(key(c.position, c.yaw)).second) nodes.push_back(c);
+    }
+  }
+  return false;
 }
 
 int Oracle3D::act(const Env3D& env) {
   if (env.episode_seed() != seed_ || env.episode_steps() != next_step_) {
     seed_ = env.episode_seed();
     plan(env);
+    script_.clear();
   }
   next_step_ = env.episode_steps() + 1;
+  if (!script_.empty()) {
+    const int a = script_.front();
+    script_.erase(script_.begin());
+    return a;
+  }
   const Env3DConfig& cfg = env.config();
   const NavGrid& grid = env.nav_grid();
   const Vec3f pos = env.agent().position;
@@ -82,14 +104,14 @@ int Oracle3D::act(const Env3D& env) {
         }
       }
   }
-  // At the viewpoint, or stuck in the choose region: face the target and choose.
+  // At the viewpoint, or stuck in the choose region: the shortest way to a
+  // pose where choose picks the target, usually a turn or two to face it.
   const bool stuck = !(std::min(best, here) < here - 1e-4f);
   if (here <= 0.f || (stuck && env.goal_distance() <= 0.f)) {
-    const Vec3f tc = env.world().body(env.scene().target_id).aabb.centre();
-    // Within half a turn of it: the nearest heading the agent can take.
-    const double diff = wrap_deg(heading_to(pos, tc) - yaw);
-    if (std::fabs(diff) > 0.5 * cfg.turn_deg + 1e-9) return diff > 0 ? kActTurnLeft : kActTurnRight;
-    return kActChoose;
+    if (!search(env)) return kActChoose;  // none near: choose where it stands
+    const int a = script_.front();
+    script_.erase(script_.begin());
+    return a;
   }
   if (best_k == 0) return kActForward;
   return best_k > 0 ? kActTurnLeft : kActTurnRight;

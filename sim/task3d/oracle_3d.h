@@ -9,23 +9,25 @@
 namespace relnav {
 
 // A privileged oracle that knows the target, to check that the task is solvable
-// and that SPL is sane; not a policy. At an episode's first step it renders the
-// view of the target from a lattice of poses in the choose region (facing the
-// target, every 0.2 m), picks the viewpoint nearest the start (geodesically)
-// that shows the target well (>= 2x the visibility threshold, else >= 1x, else
-// the best one), then descends the geodesic field to it: of the 360 / turn_deg
-// headings it moves along the one that gains most, turning towards it first.
-// There it turns to face the target and chooses.
+// and that SPL is sane; not a policy. It walks to the episode's witness
+// (Env3D::witness: the viewpoint nearest the start that shows the target well)
+// down the geodesic field: of the 360 / turn_deg headings it moves along the
+// one that gains most, turning towards it first. There it takes the shortest
+// sequence of at most ten moves and turns (breadth first, by the env's own
+// move model, rendering the poses that face the target) to a pose where
+// choose picks the target, usually the turns that face it, and chooses.
 class Oracle3D {
  public:
   int act(const Env3D& env);
 
  private:
   void plan(const Env3D& env);
+  bool search(const Env3D& env);  // fills script_; false when nothing within reach works
 
   uint64_t seed_ = 0;
   int next_step_ = -1;  // env.episode_steps() expected at the next call; else replan
   std::vector<float> field_;  // geodesic distance to the viewpoint
+  std::vector<int> script_;   // the searched actions still to take
 };
 
 }  // namespace relnav

@@ -275,7 +275,8 @@ std::string verify_scene_3d(const Scene3D& sc) {
   return "";
 }
 
-Scene3D generate_scene_3d(const Scene3DConfig& cfg, std::shared_ptr<const AssetCatalog> catalog, uint64_t seed) {
+Scene3D generate_scene_3d(const Scene3DConfig& cfg, std::shared_ptr<const AssetCatalog> catalog, uint64_t seed,
+                          const SceneCheck3D& accept) {
   cfg.validate();
   if (!catalog) throw std::invalid_argument("generate_scene_3d: no asset catalog");
   const Vocabulary& vocab = vocabulary_3d();
@@ -317,6 +318,7 @@ Scene3D generate_scene_3d(const Scene3DConfig& cfg, std::shared_ptr<const AssetC
       continue;
     }
     why = verify_scene_3d(sc);
+    if (why.empty() && accept) why = accept(sc);
     if (!why.empty()) {
       rejections.push_back(why);
       continue;

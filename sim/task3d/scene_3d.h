@@ -11,6 +11,7 @@
 #pragma once
 
 #include <cstdint>
+#include <functional>
 #include <memory>
 #include <string>
 #include <vector>
@@ -59,7 +60,7 @@ std::shared_ptr<const AssetCatalog> shared_default_catalog();
 
 struct Scene3D {
   uint64_t seed = 0;
-  int attempts = 0;                      // 1 = the first sample was kept
+  int attempts = 0;                      // 1 = the first sample was kept (redraws + 1)
   std::vector<std::string> rejections;   // why each earlier attempt failed
   std::string furniture;                 // asset name of both copies
   Goal goal;                             // relation, target / reference category ids (vocabulary_3d), text
@@ -83,11 +84,16 @@ Camera agent_camera(const AgentPose3& agent, const Scene3DConfig& cfg);
 // The goal text, e.g. "bowl inside shelf", "cup on top of table", "apple under table".
 std::string goal_text_3d(const std::string& target, EdgeType relation, const std::string& reference);
 
-// Samples, settles and verifies scenes from `seed` until one passes
-// (deterministic: the same seed and config give the same scene, attempts
-// included). std::runtime_error after cfg.max_attempts failures.
+// A task's own test of a settled, verified scene: "" keeps it, anything else
+// is why it was redrawn.
+using SceneCheck3D = std::function<std::string(const Scene3D&)>;
+
+// Samples, settles and verifies scenes from `seed` (and passes them to
+// `accept`, when given) until one passes (deterministic: the same seed and
+// config give the same scene, attempts included). std::runtime_error after
+// cfg.max_attempts failures.
 Scene3D generate_scene_3d(const Scene3DConfig& cfg, std::shared_ptr<const AssetCatalog> catalog,
-                          uint64_t seed);
+                          uint64_t seed, const SceneCheck3D& accept = {});
 
 // Why `scene` does not read as intended, or "" when it does: the target is
 // in the goal relation to its furniture; the twin is in the other relation to

@@ -167,6 +167,47 @@ TEST_F(Cli3D, Env3DOracleSucceeds) {
   EXPECT_GT(ep["spl"].get<double>(), 0.3);
 }
 
+TEST_F(Cli3D, EvalScriptedPoliciesGiveTheCeilingAndTheFloor) {
+  const std::string task = " --episodes 24 --seed 2 task=3d width=64 height=64 furniture=cabinet distractors=10";
+  const CliResult o = run("eval --policy oracle" + task);
+  ASSERT_EQ(o.code, 0) << o.err;
+  const auto oj = nlohmann::json::parse(o.out);
+  EXPECT_EQ(oj["episodes"], 24);
+  EXPECT_EQ(oj["furniture"], "cabinet");
+  EXPECT_EQ(oj["distractors"], 10);
+  EXPECT_EQ(oj["width"], 64);
+  EXPECT_EQ(oj["success_rate"], 1.0) << o.out;
+  EXPECT_EQ(oj["outcomes"]["target"], 24);
+  EXPECT_TRUE(oj["failures"].empty());
+  EXPECT_GT(oj["spl"].get<double>(), 0.5);
+  EXPECT_GE(oj["scene_redraws"].get<int>(), 0);
+  // The same episodes, on one thread: the same numbers.
+  const CliResult o1 = run("eval --policy oracle --threads 1" + task);
+  ASSERT_EQ(o1.code, 0) << o1.err;
+  EXPECT_EQ(o1.out, o.out);
+
+  const CliResult r = run("eval --policy random" + task);
+  ASSERT_EQ(r.code, 0) << r.err;
+  const auto rj = nlohmann::json::parse(r.out);
+  EXPECT_LT(rj["success_rate"].get<double>(), 0.5);
+  int ended = 0;
+  for (const auto& [k, v] : rj["outcomes"].items()) ended += v.get<int>();
+  EXPECT_EQ(ended, 24);
+  EXPECT_EQ(rj["failures"].size(), static_cast<size_t>(24 - rj["outcomes"]["target"].get<int>()));
+}
+
+TEST_F(Cli3D, EvalScriptedBadInputIsAOneLineError) {
+  expect_one_line_error(run("eval --policy genius task=3d"), "--policy must be random or oracle");
+  expect_one_line_error(run("eval"), "exactly one of --checkpoint and --policy");
+  expect_one_line_error(run("eval --policy oracle --checkpoint x.pt"), "exactly one of");
+  expect_one_line_error(run("eval --policy oracle task=2d"), "3d task");
+  expect_one_line_error(run("eval --policy oracle lr=0.1"), "task keys only");
+  expect_one_line_error(run("eval --policy oracle furniture=sofa"), "sofa");
+  expect_one_line_error(run("eval --policy oracle --sample"), "--sample");
+  expect_one_line_error(run("eval --policy oracle --episodes 0"), "--episodes");
+  expect_one_line_error(run("eval --policy oracle --threads -1"), "--threads");
+}
+
 TEST_F(Cli3D, Env3DBadInputIsAOneLineErrorAndWritesNothing) {
   const std::string out = (dir_ / "never").string();
   expect_one_line_error(run("env3d --actions \"f,x\" --out " + out), "unknown action 'x'");

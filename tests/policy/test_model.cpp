@@ -259,5 +259,73 @@ TEST(Model, TaskDrivenWeightsOnTheTwoDTask) {
   EXPECT_EQ(out.node_weights.sum().item<float>(), 8.f);  // two circles, two rectangles each
 }
 
+// Two episodes that differ only in their first observation and end on the
+// same one; the label is which first observation it was. A memoryless model
+// gives both second steps the same output, so it cannot beat chance; the GRU
+// learns it, and zeroing its state at an episode start forgets it.
+TEST(Memory, GruCarriesInformationAcrossStepsWhereAMemorylessModelCannot) {
+  torch::manual_seed(0);
+  const std::vector<Observation> obs = random_observations(3, 21);
+  // Rows t-major: t = 0 (episode A first, episode B first), t = 1 (both the same).
+  const std::vector<const Observation*> seq = {&obs[0], &obs[1], &obs[2], &obs[2]};
+  const auto starts = torch::tensor({1.f, 1.f, 0.f, 0.f}).reshape({2, 2});
+  const auto labels = torch::tensor({int64_t{0}, int64_t{1}});
+  for (const char* memory : {"none", "gru"}) {
+    ModelConfig c = small_config();
+    c.memory = memory;
+    c.memory_dim = 16;
+    PolicyModel m("sg", c);
+    EXPECT_EQ(m->has_memory(), std::string(memory) == "gru");
+    torch::optim::Adam opt(m->parameters(), torch::optim::AdamOptions(3e-3));
+    PolicyInput in = m->make_input(seq);
+    in.memory = m->has_memory() ? m->initial_memory(2) : torch::Tensor();
+    double loss_value = 0;
+    for (int it = 0; it < 300; ++it) {
+      const PolicyOutput out = m->forward_sequence(in, 2, starts);
+      const auto loss = torch::nn::functional::cross_entropy(out.logits.slice(0, 2, 4), labels);
+      opt.zero_grad();
+      loss.backward();
+      opt.step();
+      loss_value = loss.item<double>();
+    }
+    torch::NoGradGuard ng;
+    const PolicyOutput out = m->forward_sequence(in, 2, starts);
+    const auto last = out.logits.slice(0, 2, 4);
+    if (!m->has_memory()) {
+      EXPECT_TRUE(torch::equal(last[0], last[1]));  // the same input, the same output
+      EXPECT_GT(loss_value, 0.69);                  // no better than log 2
+      continue;
+    }
+    EXPECT_LT(loss_value, 0.05);
+    EXPECT_EQ(last.argmax(1)[0].item<int64_t>(), 0);
+    EXPECT_EQ(last.argmax(1)[1].item<int64_t>(), 1);
+    EXPECT_EQ(out.memory.sizes(), (std::vector<int64_t>{2, 16}));
+    // An episode that starts at the second step knows nothing of the first.
+    const PolicyOutput fresh = m->forward_sequence(in, 2, torch::ones({2, 2}));
+    EXPECT_TRUE(torch::equal(fresh.logits[2], fresh.logits[3]));
+    // Step by step with the state carried by hand: the same as the unroll.
+    PolicyInput first = m->make_input({seq[0], seq[1]}), second = m->make_input({seq[2], seq[3]});
+    first.memory = m->initial_memory(2);
+    second.memory = m->forward(first).memory;
+    EXPECT_TRUE(torch::allclose(m->forward(second).logits, last, 0, 1e-6));
+  }
+}
+
+TEST(Memory, BadMemoryInputsAreErrors) {
+  ModelConfig c = small_config();
+  c.memory = "lstm";
+  EXPECT_THROW(PolicyModel("sg", c), std::invalid_argument);
+  c.memory = "gru";
+  PolicyModel m("sg", c);
+  const std::vector<Observation> obs = random_observations(2, 3);
+  PolicyInput in = m->make_input(pointers(obs));
+  EXPECT_THROW(m->forward(in), std::invalid_argument);  // no state given
+  in.memory = m->initial_memory(3);
+  EXPECT_THROW(m->forward(in), std::invalid_argument);  // a state per env
+  in.memory = m->initial_memory(1);
+  EXPECT_THROW(m->forward_sequence(in, 2, torch::zeros({3, 1})), std::invalid_argument);
+  EXPECT_NO_THROW(m->forward_sequence(in, 2, torch::zeros({2, 1})));
+}
+
 }  // namespace
 }  // namespace relnav

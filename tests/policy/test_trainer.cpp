@@ -4,7 +4,9 @@
 #include <unistd.h>
 
 #include <filesystem>
+#include <cmath>
 #include <fstream>
+#include <sstream>
 
 #include "sim/env/batched_env.h"
 #include "sim/task2d/env_2d.h"
@@ -322,6 +324,105 @@ TEST_F(TrainerTest, StoppedAndResumedRunEndsLikeAnUninterruptedOne) {
   TrainOptions nothing = split;
   nothing.out_dir = dir_ / "never";
   EXPECT_THROW(train(cfg, nothing), std::runtime_error);  // no checkpoint.pt to resume
+}
+
+TrainConfig recurrent_3d(std::initializer_list<const char*> more) {
+  TrainConfig cfg;
+  for (const char* kv : {"task=3d", "model=sg_td", "memory=gru", "memory_dim=32", "distractors=1", "width=32",
+                         "height=32", "max_episode_steps=7", "threads=1", "checkpoint_every=0"})
+    apply_override(&cfg, kv);
+  for (const char* kv : more) apply_override(&cfg, kv);
+  return cfg;
+}
+
+// With unchanged weights the unrolled minibatch (whole env sequences from the
+// stored initial states, done masks inside) gives back the rollout's
+// log-probabilities: one minibatch, one epoch, so the logged statistics are
+// taken before the only step. Episodes of at most 7 steps end inside the
+// 16-step rollouts.
+TEST_F(TrainerTest, RecurrentUnrollRecomputesTheRolloutLogProbs) {
+  const TrainConfig cfg = recurrent_3d({"num_envs=3", "num_steps=16", "num_minibatches=1", "update_epochs=1",
+                                        "steps=144"});
+  TrainOptions opts;
+  opts.out_dir = dir_;
+  opts.progress = false;
+  const TrainResult r = train(cfg, opts);
+  EXPECT_EQ(r.counters.updates, 3);
+  EXPECT_GE(r.counters.episodes, 6);
+  std::ifstream in(dir_ / "metrics.csv");
+  std::string line;
+  std::getline(in, line);
+  int rows = 0;
+  while (std::getline(in, line)) {
+    std::vector<double> v;
+    std::stringstream ss(line);
+    for (std::string cell; std::getline(ss, cell, ',');) v.push_back(std::stod(cell));
+    ASSERT_EQ(v.size(), 12u);
+    EXPECT_LT(std::fabs(v[7]), 1e-6) << "approx_kl, update " << v[0];
+    EXPECT_EQ(v[8], 0.0) << "clipfrac, update " << v[0];
+    ++rows;
+  }
+  EXPECT_EQ(rows, 3);
+  LoadedCheckpoint ck = load_checkpoint(dir_ / "checkpoint.pt");
+  EXPECT_TRUE(ck.model->has_memory());
+  const EvalResult e = evaluate(ck.model, ck.meta.config, 4, 0);
+  EXPECT_EQ(e.episodes, 4);
+  EXPECT_EQ(evaluate(ck.model, ck.meta.config, 4, 0).episode_length, e.episode_length);
+}
+
+// Checkpoints land inside episodes (5-step rollouts, episodes up to 7 steps):
+// the envs replay their episodes' actions and the recurrent state is restored,
+// so the resumed run is the uninterrupted one.
+TEST_F(TrainerTest, RecurrentRunResumedMidEpisodeEndsLikeAnUninterruptedOne) {
+  const TrainConfig cfg = recurrent_3d({"num_envs=2", "num_steps=5", "num_minibatches=2", "steps=80"});
+  TrainOptions whole;
+  whole.out_dir = dir_ / "whole";
+  whole.progress = false;
+  const TrainResult a = train(cfg, whole);
+  TrainOptions split = whole;
+  split.out_dir = dir_ / "split";
+  int polls = 0;
+  split.should_stop = [&] { return ++polls == 3; };
+  ASSERT_TRUE(train(cfg, split).stopped);
+  const BatchedEnvState st = [&] {
+    const auto j = read_checkpoint_meta(split.out_dir / "checkpoint.pt").extra.at("envs");
+    BatchedEnvState s;
+    s.episode_actions = j.at("episode_actions").get<std::vector<std::vector<int>>>();
+    return s;
+  }();
+  int mid = 0;
+  for (const auto& acts : st.episode_actions) mid += !acts.empty();
+  EXPECT_GT(mid, 0) << "no episode was in flight at the checkpoint";
+  split.should_stop = nullptr;
+  split.resume = true;
+  const TrainResult b = train(cfg, split);
+  EXPECT_EQ(b.counters.episodes, a.counters.episodes);
+  EXPECT_EQ(untimed_rows(split.out_dir / "metrics.csv"), untimed_rows(whole.out_dir / "metrics.csv"));
+  LoadedCheckpoint ca = load_checkpoint(whole.out_dir / "checkpoint.pt");
+  LoadedCheckpoint cb = load_checkpoint(split.out_dir / "checkpoint.pt");
+  for (const auto& p : ca.model->named_parameters()) EXPECT_TRUE(torch::equal(p.value(), cb.model->named_parameters()[p.key()])) << p.key();
+  EXPECT_EQ(ca.meta.extra.at("memory"), cb.meta.extra.at("memory"));
+}
+
+TEST_F(TrainerTest, MemoryKeysAreChecked) {
+  const auto message = [](TrainConfig cfg) {
+    try {
+      cfg.validate();
+    } catch (const std::invalid_argument& e) {
+      return std::string(e.what());
+    }
+    return std::string("valid");
+  };
+  TrainConfig cfg;
+  apply_override(&cfg, "memory=lstm");
+  EXPECT_NE(message(cfg).find("'memory'"), std::string::npos) << message(cfg);
+  apply_override(&cfg, "memory=gru");
+  EXPECT_EQ(message(cfg), "valid");
+  apply_override(&cfg, "num_envs=5");  // 5 envs in 2 minibatches of whole envs
+  EXPECT_NE(message(cfg).find("divide num_envs"), std::string::npos) << message(cfg);
+  apply_override(&cfg, "memory=none");
+  EXPECT_EQ(message(cfg), "valid");
+  EXPECT_EQ(config_to_json(cfg).at("memory"), "none");
 }
 
 }  // namespace

@@ -1,8 +1,8 @@
 #include "sim/task3d/env_3d.h"
-#include "sim/task3d/oracle_3d.h"
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 #include <map>
@@ -310,40 +310,68 @@ TEST(Env3D, StepLimitTruncatesAsAFailure) {
   EXPECT_FLOAT_EQ(out.reward, -0.01f);
 }
 
-TEST(Env3D, OracleSolvesTheTaskWithGoodSpl) {
-  Env3D env(config());
-  Oracle3D oracle;
-  int successes = 0, episodes = 0;
-  double spl_sum = 0;
-  for (uint64_t seed = 100; seed < 120; ++seed) {
-    env.reset(seed);
-    StepOutput out;
-    float total = 0;
-    do {
-      out = env.step(oracle.act(env));
-      total += out.reward;
-    } while (!out.done);
-    ++episodes;
-    successes += out.info.success;
-    spl_sum += out.info.spl;
-    EXPECT_GE(out.info.path_length, 0.9 * out.info.shortest_path) << "seed " << seed;
-    if (out.info.success) {
-      // Shaping telescopes: the rewards add up to the start's geodesic distance.
-      EXPECT_NEAR(total, 10.f - 0.01f * out.info.episode_steps + out.info.shortest_path, 1e-3) << "seed " << seed;
-    } else {
-      ADD_FAILURE() << "oracle failed seed " << seed << " (" << env.scene().goal.text << ", chose "
-                    << env.chosen_id() << ") steps " << out.info.episode_steps << " target px "
-                    << env.pixel_counts()[static_cast<size_t>(env.scene().target_id)] << " pos "
-                    << env.agent().position[0] << "," << env.agent().position[1] << " yaw " << env.yaw_deg()
-                    << " target " << env.world().body(env.scene().target_id).aabb.centre()[0] << ","
-                    << env.world().body(env.scene().target_id).aabb.centre()[1] << ","
-                    << env.world().body(env.scene().target_id).aabb.centre()[2];
+TEST(Env3D, EveryEpisodeHasAWitnessFromWhichChoosePicksTheTarget) {
+  for (const char* furniture : {"shelf", "cabinet", "table"}) {
+    Env3DConfig c = config(furniture, 10);
+    c.scene.width = c.scene.height = 64;
+    Env3D env(c);
+    const int thr = c.visible_pixel_threshold();
+    for (uint64_t seed = 0; seed < 12; ++seed) {
+      env.reset(seed);
+      const Witness3D& w = env.witness();
+      AgentPose3 pose;
+      pose.position = w.position;
+      pose.yaw = static_cast<float>(w.yaw_deg * kPi / 180.0);
+      EXPECT_TRUE(env.collision_free(w.position)) << furniture << " seed " << seed;
+      EXPECT_TRUE(std::isfinite(w.distance)) << furniture << " seed " << seed;
+      EXPECT_GE(w.candidates, 1);
+      EXPECT_EQ(env.pixels_from(pose, env.scene().target_id), w.target_pixels);
+      EXPECT_GE(w.target_pixels, 2 * thr) << furniture << " seed " << seed;
+      EXPECT_EQ(env.choice_from(pose), env.scene().target_id) << furniture << " seed " << seed;
+      // Within choose range of the target, and reachable: the goal field is finite there.
+      EXPECT_LE(footprint_distance(w.position, env.world().body(env.scene().target_id).aabb), c.choose_radius);
+      EXPECT_TRUE(std::isfinite(env.nav_grid().distance_at(env.goal_field(), w.position[0], w.position[1])));
     }
   }
-  const double sr = double(successes) / episodes, mean_spl = spl_sum / episodes;
-  std::printf("oracle: SR %.2f, SPL %.3f over %d episodes\n", sr, mean_spl, episodes);
-  EXPECT_GE(sr, 0.9);
-  EXPECT_GT(mean_spl, 0.5);
+}
+
+TEST(Env3D, UnsolvableScenesAreRedrawnAndCounted) {
+  // Cabinets at 64 x 64 with 10 distractors often hide the target deep in a
+  // low cavity: some seed among the first few needs a redraw for that.
+  Env3DConfig c = config("cabinet", 10);
+  c.scene.width = c.scene.height = 64;
+  Env3D env(c);
+  int redrawn = 0;
+  for (uint64_t seed = 0; seed < 40 && redrawn == 0; ++seed) {
+    env.reset(seed);
+    const Scene3D& sc = env.scene();
+    ASSERT_EQ(sc.rejections.size(), static_cast<size_t>(sc.attempts - 1));
+    const auto first = std::find_if(sc.rejections.begin(), sc.rejections.end(),
+                                    [](const std::string& r) { return r.rfind("unsolvable", 0) == 0; });
+    if (first == sc.rejections.end()) continue;
+    ++redrawn;
+    // Without the task's check the generator keeps that draw: the same stream, one check fewer.
+    const Scene3D raw = generate_scene_3d(c.scene, shared_default_catalog(), seed);
+    EXPECT_EQ(raw.attempts, static_cast<int>(first - sc.rejections.begin()) + 1) << "seed " << seed;
+    EXPECT_GT(sc.attempts, raw.attempts);
+  }
+  EXPECT_GT(redrawn, 0) << "no seed needed a solvability redraw";
+}
+
+TEST(Env3D, ResetGivesUpNamingTheCauseWhenNoSceneIsSolvable) {
+  Env3DConfig c = config("shelf", 0);
+  c.scene.width = c.scene.height = 32;
+  c.scene.max_attempts = 2;
+  c.min_visible_pixels = 1 << 20;  // more pixels than any image has: never visible
+  Env3D env(c);
+  try {
+    env.reset(3);
+    FAIL() << "reset returned an unsolvable episode";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("unsolvable"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("2 attempts"), std::string::npos) << e.what();
+  }
+  EXPECT_THROW(env.step(kActForward), std::logic_error);
 }
 
 TEST(Env3D, SameSeedGivesBitwiseIdenticalObservations) {

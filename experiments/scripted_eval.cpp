@@ -1,0 +1,84 @@
+#include "experiments/scripted_eval.h"
+
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+
+#include "sim/env/episode_loop.h"
+#include "sim/env/rng.h"
+#include "sim/task3d/oracle_3d.h"
+
+namespace relnav::experiments {
+
+const char* outcome_name(Outcome3D o) {
+  switch (o) {
+    case Outcome3D::kTarget: return "target";
+    case Outcome3D::kTwin: return "twin";
+    case Outcome3D::kNothing: return "nothing_in_reach";
+    case Outcome3D::kStepLimit: return "step_limit";
+  }
+  return "?";
+}
+
+ScriptedEvalResult evaluate_scripted_3d(const TaskConfig& task_in, const std::string& policy, int64_t episodes,
+                                        uint64_t seed, int threads) {
+  if (policy != "random" && policy != "oracle")
+    throw std::invalid_argument("scripted policy must be random or oracle, got '" + policy + "'");
+  if (episodes < 1) throw std::invalid_argument("evaluation needs at least one episode");
+  if (threads < 1) throw std::invalid_argument("evaluation needs at least one thread");
+  if (task_in.kind != TaskKind::k3D) throw std::invalid_argument("the scripted policies play the 3d task");
+  TaskConfig task = task_in;
+  task.nav3d.curriculum_start_prob = 0;
+  task.validate();
+  const Env3DConfig env_cfg = task.env_3d();
+  const int n = static_cast<int>(std::min<int64_t>(16, episodes));
+  BatchedEnv envs(n, [&env_cfg](int) { return std::make_unique<Env3D>(env_cfg); }, 0, std::min(n, threads),
+                  kManualReset);
+  std::vector<Oracle3D> oracles(static_cast<size_t>(n));
+  std::vector<Rng> rngs(static_cast<size_t>(n));
+  std::vector<int64_t> episode_of(static_cast<size_t>(n), 0);
+  ScriptedEvalResult r;
+  int64_t wins = 0, steps = 0;
+  double spl = 0;
+  const auto env3d = [&envs](int i) -> const Env3D& { return static_cast<const Env3D&>(envs.env(i)); };
+  EpisodeHooks hooks;
+  hooks.on_start = [&](int i, int64_t k) {
+    oracles[static_cast<size_t>(i)] = Oracle3D();
+    rngs[static_cast<size_t>(i)].reseed(derive_seed(seed, static_cast<uint64_t>(k)));
+    episode_of[static_cast<size_t>(i)] = k;
+    r.redraws += env3d(i).scene().attempts - 1;
+  };
+  // The oracle plans on the caller's thread (it renders through the env), env by env.
+  hooks.act = [&](const std::vector<int>& live, std::vector<int>* acts) {
+    for (size_t j = 0; j < live.size(); ++j) {
+      const auto i = static_cast<size_t>(live[j]);
+      (*acts)[j] = policy == "oracle" ? oracles[i].act(env3d(live[j]))
+                                      : static_cast<int>(rngs[i].uniform_int(0, kActChoose));
+    }
+  };
+  hooks.on_step = [&](int i, int64_t k, int, const StepOutput& o) {
+    if (!o.done) return;
+    const Env3D& env = env3d(i);
+    const Outcome3D oc = o.truncated                ? Outcome3D::kStepLimit
+                         : env.chosen_id() == 0     ? Outcome3D::kNothing
+                         : o.info.success           ? Outcome3D::kTarget
+                                                    : Outcome3D::kTwin;
+    ++r.outcomes[static_cast<int>(oc)];
+    if (oc != Outcome3D::kTarget) r.failures.push_back({k, o.info.episode_seed, oc, o.info.episode_steps});
+    wins += o.info.success;
+    spl += o.info.spl;
+    steps += o.info.episode_steps;
+  };
+  play_episodes(envs, episodes, [seed](int64_t k) { return eval_episode_seed(seed, k); }, hooks);
+  std::sort(r.failures.begin(), r.failures.end(),
+            [](const ScriptedFailure& a, const ScriptedFailure& b) { return a.episode < b.episode; });
+  EvalResult& e = r.eval;
+  e.episodes = episodes;
+  e.success_rate = static_cast<double>(wins) / static_cast<double>(episodes);
+  e.std_error = std::sqrt(e.success_rate * (1 - e.success_rate) / static_cast<double>(episodes));
+  e.spl = spl / static_cast<double>(episodes);
+  e.episode_length = static_cast<double>(steps) / static_cast<double>(episodes);
+  return r;
+}
+
+}  // namespace relnav::experiments

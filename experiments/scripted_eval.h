@@ -1,0 +1,41 @@
+// Held-out evaluation of the scripted 3D policies (the random walk and the
+// privileged oracle): the reference rows of a benchmark, and the check that
+// every episode can be solved. Same episodes as `eval` of a checkpoint
+// (eval_episode_seed), same SR / SPL / length definitions.
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "policy/trainer.h"
+#include "sim/task/task_config.h"
+
+namespace relnav::experiments {
+
+// How a 3D episode ended.
+enum class Outcome3D { kTarget, kTwin, kNothing, kStepLimit };
+const char* outcome_name(Outcome3D o);  // "target", "twin", "nothing_in_reach", "step_limit"
+
+struct ScriptedFailure {
+  int64_t episode = 0;
+  uint64_t seed = 0;
+  Outcome3D outcome = Outcome3D::kNothing;
+  int steps = 0;
+};
+
+struct ScriptedEvalResult {
+  EvalResult eval;
+  int64_t outcomes[4] = {0, 0, 0, 0};  // by Outcome3D
+  // Scene redraws Env3D::reset needed (sum over episodes of attempts - 1).
+  int64_t redraws = 0;
+  std::vector<ScriptedFailure> failures;  // in episode order
+};
+
+// `policy` is "random" (uniform actions from a per-episode RNG) or "oracle".
+// The task must be 3D; its curriculum start is ignored. Deterministic for any
+// `threads` (>= 1).
+ScriptedEvalResult evaluate_scripted_3d(const TaskConfig& task, const std::string& policy, int64_t episodes,
+                                        uint64_t seed, int threads);
+
+}  // namespace relnav::experiments
