@@ -46,10 +46,11 @@ import json, os, sys
 runs, episodes = sys.argv[1], sys.argv[2]
 print("# The 3D task's ceiling and floor: oracle and random over held-out episodes\n")
 print(f"Produced by `bench/oracle_3d.sh` ({episodes} episodes per cell, eval seed 0, the standard start, the"
-      " default rules). *Redraws* counts the scenes `Env3D::reset` rejected before the kept one (physics,"
-      " relation checks and the solvability witness together), per episode. Failures name how the episode ended.\n")
-print("| size | furniture | distractors | oracle SR | oracle SPL | oracle length | redraws / episode | oracle failures | random SR | random SPL | wall s (oracle) |")
-print("| --- | --- | ---: | ---: | ---: | ---: | ---: | --- | ---: | ---: | ---: |")
+      " default rules). *Redraws* counts the scenes `Env3D::reset` rejected before the kept one, per episode:"
+      " all of them (physics, relation checks, no solvability witness) and those for want of a witness."
+      " Failures name how the episode ended.\n")
+print("| size | furniture | distractors | oracle SR | oracle SPL | oracle length | redraws / episode | no witness / episode | oracle failures | random SR | random SPL |")
+print("| --- | --- | ---: | ---: | ---: | ---: | ---: | ---: | --- | ---: | ---: |")
 worst = 1.0
 for size in (64, 128):
     for furniture in ("shelf", "cabinet", "table"):
@@ -59,8 +60,9 @@ for size in (64, 128):
             fails = {k: v for k, v in o["outcomes"].items() if k != "target" and v}
             worst = min(worst, o["success_rate"])
             print(f"| {size}x{size} | {furniture} | {d} | {o['success_rate']:.3f} | {o['spl']:.3f} | {o['episode_length']:.1f} |"
-                  f" {o['scene_redraws'] / o['episodes']:.3f} | {', '.join(f'{k} {v}' for k, v in fails.items()) or 'none'} |"
-                  f" {r['success_rate']:.3f} | {r['spl']:.3f} | {o['wall_seconds']} |")
+                  f" {o['scene_redraws'] / o['episodes']:.3f} | {o['unsolvable_redraws'] / o['episodes']:.3f} |"
+                  f" {', '.join(f'{k} {v}' for k, v in fails.items()) or 'none'} |"
+                  f" {r['success_rate']:.3f} | {r['spl']:.3f} |")
 print(f"\nLowest oracle SR over the cells: **{worst:.3f}** (goal: >= 0.995 in every cell).")
 PY
 mv bench/results/oracle_3d.md.tmp bench/results/oracle_3d.md

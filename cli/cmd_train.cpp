@@ -158,6 +158,7 @@ void run_scripted_eval(const EvalArgs& a) {
                               {"spl", r.eval.spl},
                               {"episode_length", r.eval.episode_length},
                               {"scene_redraws", r.redraws},
+                              {"unsolvable_redraws", r.unsolvable_redraws},
                               {"outcomes", outcomes},
                               {"failures", failures}};
   std::printf("%s\n", out.dump().c_str());

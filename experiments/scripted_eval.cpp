@@ -47,6 +47,7 @@ ScriptedEvalResult evaluate_scripted_3d(const TaskConfig& task_in, const std::st
     rngs[static_cast<size_t>(i)].reseed(derive_seed(seed, static_cast<uint64_t>(k)));
     episode_of[static_cast<size_t>(i)] = k;
     r.redraws += env3d(i).scene().attempts - 1;
+    for (const std::string& why : env3d(i).scene().rejections) r.unsolvable_redraws += why.rfind("unsolvable", 0) == 0;
   };
   // The oracle plans on the caller's thread (it renders through the env), env by env.
   hooks.act = [&](const std::vector<int>& live, std::vector<int>* acts) {

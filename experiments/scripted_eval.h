@@ -29,6 +29,7 @@ struct ScriptedEvalResult {
   int64_t outcomes[4] = {0, 0, 0, 0};  // by Outcome3D
   // Scene redraws Env3D::reset needed (sum over episodes of attempts - 1).
   int64_t redraws = 0;
+  int64_t unsolvable_redraws = 0;  // of those, for want of a witness (sim/task3d/env_3d.h)
   std::vector<ScriptedFailure> failures;  // in episode order
 };
 

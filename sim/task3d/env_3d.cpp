@@ -166,8 +166,8 @@ std::string Env3D::prepare(const Scene3D& sc) {
   if (!collision_free(start)) return "the agent's start collides (agent_radius " + std::to_string(cfg_.agent_radius) + ")";
   if (!std::isfinite(grid_->distance_at(field_, start[0], start[1]))) return "the target's choose region is unreachable";
 
-  // The witness: candidate viewpoints nearest the start first.
-  const std::vector<float> from_start = grid_->distance_field(start[0], start[1], grid_->cell());
+  // The witness: candidate viewpoints nearest the start first (straight-line;
+  // a finite goal field means a path from the start, whose cell has one).
   const int stride = std::max(1, static_cast<int>(std::lround(0.1f / grid_->cell())));
   const float reach = cfg_.choose_radius - 0.2f;
   std::vector<std::pair<float, Vec3f>> candidates;
@@ -176,8 +176,7 @@ std::string Env3D::prepare(const Scene3D& sc) {
       const auto [x, y] = grid_->cell_centre(cx, cy);
       const Vec3f p{x, y, 0.f};
       if (!grid_->free_cell(cx, cy) || std::hypot(x - tc[0], y - tc[1]) > reach || !collision_free(p)) continue;
-      const float d = grid_->distance_at(from_start, x, y);
-      if (std::isfinite(d)) candidates.emplace_back(d, p);
+      if (std::isfinite(grid_->distance_at(field_, x, y))) candidates.emplace_back(std::hypot(x - start[0], y - start[1]), p);
     }
   std::stable_sort(candidates.begin(), candidates.end(),
                    [](const auto& a, const auto& b) { return a.first < b.first; });
@@ -202,13 +201,13 @@ std::string Env3D::prepare(const Scene3D& sc) {
     const auto [px, picks] = view_from(p, &yaw);
     best_px = std::max(best_px, px);
     if (px < 2 * thr || !picks) continue;
-    // An agent that arrives near the viewpoint must do as well: poses on two
-    // circles about it (half and all of kWitnessSlack, 8 directions), facing
-    // the target; where one collides, the last walkable point on its ray
-    // (an agent pressed against the furniture).
+    // An agent that arrives near the viewpoint must do as well: poses
+    // kWitnessSlack from it in 8 directions, facing the target; where one
+    // collides, the last walkable point on its ray (an agent pressed against
+    // the furniture).
     bool robust = true;
-    for (int k = 0; k < 16 && robust; ++k) {
-      const double a = (k % 8) * kPi / 4, r = kWitnessSlack * (k < 8 ? 0.5 : 1.0);
+    for (int k = 0; k < 8 && robust; ++k) {
+      const double a = k * kPi / 4, r = kWitnessSlack;
       Vec3f q = p;
       for (double t = r; t > 0; t -= 0.01) {
         const Vec3f c{static_cast<float>(p[0] + t * std::cos(a)), static_cast<float>(p[1] + t * std::sin(a)), 0.f};

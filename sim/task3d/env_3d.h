@@ -29,10 +29,10 @@
 // footprint centre) and a reachable heading there (the lattice heading
 // nearest the target) from which the target covers at least twice the
 // visibility threshold and choose picks it, not the twin; and choose picks it
-// too from the walkable poses up to 0.15 m from it (16, on two circles in 8
-// directions, stopped short of furniture), facing the target, so that an
-// agent arriving near it succeeds as well. Candidates are tried
-// nearest the start first (geodesically); a scene without one is redrawn from
+// too from the walkable poses 0.15 m from it (8 directions, stopped short of
+// furniture), facing the target, so that an agent arriving near it succeeds
+// as well. Candidates are tried nearest the start first (straight-line; all
+// are connected to it); a scene without one is redrawn from
 // the seed (Scene3D::attempts and rejections count it, as for a scene that did
 // not settle).
 //
@@ -102,7 +102,7 @@ EnvSpec env_3d_spec(const Env3DConfig& cfg);
 struct Witness3D {
   Vec3f position{0, 0, 0};
   double yaw_deg = 0;
-  float distance = 0;     // geodesic, from the start (NavGrid)
+  float distance = 0;     // straight-line, from the start (x-y)
   int target_pixels = 0;  // seen from there
   int candidates = 0;     // viewpoints rendered before it was found
 };

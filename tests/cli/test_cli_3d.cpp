@@ -180,7 +180,8 @@ TEST_F(Cli3D, EvalScriptedPoliciesGiveTheCeilingAndTheFloor) {
   EXPECT_EQ(oj["outcomes"]["target"], 24);
   EXPECT_TRUE(oj["failures"].empty());
   EXPECT_GT(oj["spl"].get<double>(), 0.5);
-  EXPECT_GE(oj["scene_redraws"].get<int>(), 0);
+  EXPECT_GE(oj["unsolvable_redraws"].get<int>(), 0);
+  EXPECT_LE(oj["unsolvable_redraws"].get<int>(), oj["scene_redraws"].get<int>());
   // The same episodes, on one thread: the same numbers.
   const CliResult o1 = run("eval --policy oracle --threads 1" + task);
   ASSERT_EQ(o1.code, 0) << o1.err;

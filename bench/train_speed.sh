@@ -1,0 +1,72 @@
+#!/usr/bin/env bash
+# End-to-end training speed (env steps/s as metrics.csv's steps_per_s reports
+# it) of the settings the 2D-vs-3D benchmark trains, one short run each on this
+# machine. `bench/train_speed.sh LABEL` measures under LABEL (e.g. the commit
+# or "before"); bench/results/train_speed.md shows every label measured so far
+# side by side. Run folders go to bench/results/train_speed_runs/ (not in git).
+# Set RELNAV_BIN to use another binary.
+set -euo pipefail
+cd "$(dirname "${BASH_SOURCE[0]}")/.."
+label=${1:?usage: bench/train_speed.sh LABEL}
+if [ -z "${RELNAV_BIN:-}" ]; then
+  scripts/setup.sh build
+  RELNAV_BIN=build/relnav
+fi
+runs=bench/results/train_speed_runs
+nav3d="task=3d distractors=4 width=64 height=64 num_envs=8 num_steps=64 num_minibatches=4 lr=2.5e-4
+  max_episode_steps=60 failure_penalty=1 timeout_penalty=1 curriculum_start_prob=0.5 threads=2 steps=2048"
+declare -A cases=(
+  ["2d_rgb_sg_td"]="task=2d model=rgb_sg_td distractors=0:75 threads=1 steps=2048"
+  ["2d_rgb_sg_td_2threads"]="task=2d model=rgb_sg_td distractors=0:75 threads=2 steps=2048"
+  ["3d_sg_td"]="$nav3d model=sg_td"
+  ["3d_rgbd"]="$nav3d model=rgbd"
+  ["3d_rgbd_gru"]="$nav3d model=rgbd memory=gru"
+  ["3d_rgbd_sg_td"]="$nav3d model=rgbd_sg_td"
+  ["3d_rgbd_sg_td_gru"]="$nav3d model=rgbd_sg_td memory=gru"
+)
+order=(2d_rgb_sg_td 2d_rgb_sg_td_2threads 3d_sg_td 3d_rgbd 3d_rgbd_gru 3d_rgbd_sg_td 3d_rgbd_sg_td_gru)
+mkdir -p "$runs/$label"
+for name in "${order[@]}"; do
+  out="$runs/$label/$name"
+  [ -s "$out/speed.json" ] && continue
+  echo "[$label] $name: ${cases[$name]}" >&2
+  rm -rf "$out"
+  # shellcheck disable=SC2086
+  "$RELNAV_BIN" train --out "$out" ${cases[$name]} checkpoint_every=0
+  python3 - "$out" "$label" "$name" "${cases[$name]}" <<'PY'
+import csv, json, os, platform, subprocess, sys
+out, label, name, settings = sys.argv[1:5]
+rows = list(csv.DictReader(open(f"{out}/metrics.csv")))
+cpu = next((l.split(":", 1)[1].strip() for l in open("/proc/cpuinfo") if l.startswith("model name")), platform.machine())
+json.dump({"label": label, "case": name, "settings": " ".join(settings.split()),
+           "steps_per_s": float(rows[-1]["steps_per_s"]), "env_steps": int(rows[-1]["env_steps"]),
+           "wall_s": float(rows[-1]["wall_s"]), "cores": os.cpu_count(), "cpu": cpu},
+          open(f"{out}/speed.json.tmp", "w"))
+os.replace(f"{out}/speed.json.tmp", f"{out}/speed.json")
+PY
+done
+python3 - "$runs" >bench/results/train_speed.md.tmp <<'PY'
+import glob, json, os, sys
+runs = sys.argv[1]
+data = {}
+for f in sorted(glob.glob(f"{runs}/*/*/speed.json")):
+    d = json.load(open(f)); data.setdefault(d["label"], {})[d["case"]] = d
+labels = sorted(data, key=lambda l: min(os.path.getmtime(f) for f in glob.glob(f"{runs}/{l}/*/speed.json")))
+cases = sorted({c for l in data.values() for c in l}, key=lambda c: (not c.startswith("2d"), c))
+print("# Training speed: env steps/s end to end\n")
+print("Produced by `bench/train_speed.sh LABEL` (one short run per case, `steps_per_s` of the last metrics.csv row;"
+      " the 3D cases use the benchmark's 3D settings: 64 x 64, 4 distractors, 8 envs x 64 steps, 4 minibatches,"
+      " 2 threads). Columns are labels, measured on the machine named below each.\n")
+print("| case | settings | " + " | ".join(labels) + " |")
+print("| --- | --- | " + " | ".join("---:" for _ in labels) + " |")
+for c in cases:
+    any_d = next(data[l][c] for l in labels if c in data[l])
+    cells = [f"{data[l][c]['steps_per_s']:.0f}" if c in data[l] else "" for l in labels]
+    print(f"| {c} | `{any_d['settings']}` | " + " | ".join(cells) + " |")
+print()
+for l in labels:
+    d = next(iter(data[l].values()))
+    print(f"- `{l}`: {d['cores']} cores, {d['cpu']}")
+PY
+mv bench/results/train_speed.md.tmp bench/results/train_speed.md
+echo "table: bench/results/train_speed.md" >&2
