@@ -1,7 +1,6 @@
 #include "experiments/scripted_eval.h"
 
 #include <algorithm>
-#include <cmath>
 #include <stdexcept>
 
 #include "sim/env/episode_loop.h"
@@ -38,8 +37,7 @@ ScriptedEvalResult evaluate_scripted_3d(const TaskConfig& task_in, const std::st
   std::vector<Rng> rngs(static_cast<size_t>(n));
   std::vector<int64_t> episode_of(static_cast<size_t>(n), 0);
   ScriptedEvalResult r;
-  int64_t wins = 0, steps = 0;
-  double spl = 0;
+  EvalTally tally;
   const auto env3d = [&envs](int i) -> const Env3D& { return static_cast<const Env3D&>(envs.env(i)); };
   EpisodeHooks hooks;
   hooks.on_start = [&](int i, int64_t k) {
@@ -66,19 +64,12 @@ ScriptedEvalResult evaluate_scripted_3d(const TaskConfig& task_in, const std::st
                                                     : Outcome3D::kTwin;
     ++r.outcomes[static_cast<int>(oc)];
     if (oc != Outcome3D::kTarget) r.failures.push_back({k, o.info.episode_seed, oc, o.info.episode_steps});
-    wins += o.info.success;
-    spl += o.info.spl;
-    steps += o.info.episode_steps;
+    tally.add(o);
   };
   play_episodes(envs, episodes, [seed](int64_t k) { return eval_episode_seed(seed, k); }, hooks);
   std::sort(r.failures.begin(), r.failures.end(),
             [](const ScriptedFailure& a, const ScriptedFailure& b) { return a.episode < b.episode; });
-  EvalResult& e = r.eval;
-  e.episodes = episodes;
-  e.success_rate = static_cast<double>(wins) / static_cast<double>(episodes);
-  e.std_error = std::sqrt(e.success_rate * (1 - e.success_rate) / static_cast<double>(episodes));
-  e.spl = spl / static_cast<double>(episodes);
-  e.episode_length = static_cast<double>(steps) / static_cast<double>(episodes);
+  r.eval = tally.result();
   return r;
 }
 

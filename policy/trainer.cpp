@@ -23,6 +23,25 @@ namespace relnav {
 
 namespace fs = std::filesystem;
 
+void EvalTally::add(const StepOutput& last) {
+  ++episodes;
+  wins += last.info.success;
+  spl += last.info.spl;
+  steps += last.info.episode_steps;
+}
+
+EvalResult EvalTally::result() const {
+  EvalResult r;
+  r.episodes = episodes;
+  if (episodes == 0) return r;
+  const double n = static_cast<double>(episodes);
+  r.success_rate = static_cast<double>(wins) / n;
+  r.std_error = std::sqrt(r.success_rate * (1 - r.success_rate) / n);
+  r.spl = spl / n;
+  r.episode_length = static_cast<double>(steps) / n;
+  return r;
+}
+
 uint64_t eval_episode_seed(uint64_t seed, int64_t k) {
   if (seed >= (1ull << 31)) throw std::invalid_argument("evaluation seed must be below 2^31");
   if (k < 0 || k >= (1ll << 32)) throw std::invalid_argument("evaluation episode index out of range");
@@ -388,8 +407,7 @@ EvalResult evaluate(PolicyModel& model, const TrainConfig& train_cfg, int64_t ep
   // A 3D env holds a physics world and a navigation grid: fewer at once.
   const int n = static_cast<int>(std::min<int64_t>(task.kind == TaskKind::k3D ? 16 : 64, episodes));
   BatchedEnv envs(n, [&task](int) { return task.make_env(); }, 0, std::min(n, num_cores()), kManualReset);
-  int64_t wins = 0, steps = 0;
-  double spl = 0;
+  EvalTally tally;
   std::vector<const Observation*> batch;
   torch::Tensor memory = model->initial_memory(n);  // with memory: each env's state
   EpisodeHooks hooks;
@@ -413,19 +431,10 @@ EvalResult evaluate(PolicyModel& model, const TrainConfig& train_cfg, int64_t ep
     acts->assign(ap, ap + live.size());
   };
   hooks.on_step = [&](int, int64_t, int, const StepOutput& o) {
-    if (!o.done) return;
-    wins += o.info.success;
-    spl += o.info.spl;
-    steps += o.info.episode_steps;
+    if (o.done) tally.add(o);
   };
   play_episodes(envs, episodes, [seed](int64_t k) { return eval_episode_seed(seed, k); }, hooks);
-  EvalResult r;
-  r.episodes = episodes;
-  r.success_rate = static_cast<double>(wins) / static_cast<double>(episodes);
-  r.std_error = std::sqrt(r.success_rate * (1 - r.success_rate) / static_cast<double>(episodes));
-  r.spl = spl / static_cast<double>(episodes);
-  r.episode_length = static_cast<double>(steps) / static_cast<double>(episodes);
-  return r;
+  return tally.result();
 }
 
 }  // namespace relnav

@@ -44,6 +44,14 @@ struct EvalResult {
   double episode_length = 0;   // mean steps per episode
 };
 
+// Sums over finished episodes, and the EvalResult they make.
+struct EvalTally {
+  int64_t episodes = 0, wins = 0, steps = 0;
+  double spl = 0;
+  void add(const StepOutput& last);  // an episode's last step
+  EvalResult result() const;
+};
+
 // Episode seeds of evaluation run `seed`: kEvalSeedBase + seed * 2^32 + k, a
 // range training never draws (sim/env/batched_env.h). seed < 2^31.
 uint64_t eval_episode_seed(uint64_t seed, int64_t k);

@@ -272,6 +272,14 @@ TEST_F(TrainerTest, ThreeDTaskTrainsChecksAndEvaluates) {
   EXPECT_EQ(standard.spl, e.spl);
 }
 
+void expect_same_weights_and_generator(const fs::path& a, const fs::path& b) {
+  LoadedCheckpoint ca = load_checkpoint(a), cb = load_checkpoint(b);
+  const auto pa = ca.model->named_parameters(), pb = cb.model->named_parameters();
+  ASSERT_EQ(pa.size(), pb.size());
+  for (const auto& p : pa) EXPECT_TRUE(torch::equal(p.value(), pb[p.key()])) << p.key();
+  EXPECT_TRUE(torch::equal(ca.generator_state, cb.generator_state));
+}
+
 TEST_F(TrainerTest, StoppedAndResumedRunEndsLikeAnUninterruptedOne) {
   TrainConfig cfg;
   cfg.model = "sg_td";
@@ -306,12 +314,7 @@ TEST_F(TrainerTest, StoppedAndResumedRunEndsLikeAnUninterruptedOne) {
   const auto rows_a = untimed_rows(whole.out_dir / "metrics.csv");
   EXPECT_EQ(rows_a.size(), 41u);
   EXPECT_EQ(untimed_rows(split.out_dir / "metrics.csv"), rows_a);
-  LoadedCheckpoint ca = load_checkpoint(whole.out_dir / "checkpoint.pt");
-  LoadedCheckpoint cb = load_checkpoint(split.out_dir / "checkpoint.pt");
-  const auto pa = ca.model->named_parameters(), pb = cb.model->named_parameters();
-  ASSERT_EQ(pa.size(), pb.size());
-  for (const auto& p : pa) EXPECT_TRUE(torch::equal(p.value(), pb[p.key()])) << p.key();
-  EXPECT_TRUE(torch::equal(ca.generator_state, cb.generator_state));
+  expect_same_weights_and_generator(whole.out_dir / "checkpoint.pt", split.out_dir / "checkpoint.pt");
 
   TrainConfig other = cfg;
   other.lr = 5e-4;
@@ -398,10 +401,9 @@ TEST_F(TrainerTest, RecurrentRunResumedMidEpisodeEndsLikeAnUninterruptedOne) {
   const TrainResult b = train(cfg, split);
   EXPECT_EQ(b.counters.episodes, a.counters.episodes);
   EXPECT_EQ(untimed_rows(split.out_dir / "metrics.csv"), untimed_rows(whole.out_dir / "metrics.csv"));
-  LoadedCheckpoint ca = load_checkpoint(whole.out_dir / "checkpoint.pt");
-  LoadedCheckpoint cb = load_checkpoint(split.out_dir / "checkpoint.pt");
-  for (const auto& p : ca.model->named_parameters()) EXPECT_TRUE(torch::equal(p.value(), cb.model->named_parameters()[p.key()])) << p.key();
-  EXPECT_EQ(ca.meta.extra.at("memory"), cb.meta.extra.at("memory"));
+  expect_same_weights_and_generator(whole.out_dir / "checkpoint.pt", split.out_dir / "checkpoint.pt");
+  EXPECT_EQ(read_checkpoint_meta(whole.out_dir / "checkpoint.pt").extra.at("memory"),
+            read_checkpoint_meta(split.out_dir / "checkpoint.pt").extra.at("memory"));
 }
 
 TEST_F(TrainerTest, MemoryKeysAreChecked) {
