@@ -166,8 +166,9 @@ std::string Env3D::prepare(const Scene3D& sc) {
   if (!collision_free(start)) return "the agent's start collides (agent_radius " + std::to_string(cfg_.agent_radius) + ")";
   if (!std::isfinite(grid_->distance_at(field_, start[0], start[1]))) return "the target's choose region is unreachable";
 
-  // The witness: candidate viewpoints nearest the start first (straight-line;
-  // a finite goal field means a path from the start, whose cell has one).
+  // The witness: candidate viewpoints nearest the start first (straight-line).
+  // A finite goal field is a path to the choose region, as the start has; the
+  // standard layout's free space is one piece, so also a path from the start.
   const int stride = std::max(1, static_cast<int>(std::lround(0.1f / grid_->cell())));
   const float reach = cfg_.choose_radius - 0.2f;
   std::vector<std::pair<float, Vec3f>> candidates;

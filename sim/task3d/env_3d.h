@@ -24,16 +24,16 @@
 // target. No candidate: failure.
 //
 // Solvable by construction: reset keeps a scene only with a witness, a
-// viewpoint the agent can walk to from the start (a NavGrid cell connected to
-// it, on a 0.1 m lattice, within choose_radius - 0.2 m of the target's
-// footprint centre) and a reachable heading there (the lattice heading
-// nearest the target) from which the target covers at least twice the
-// visibility threshold and choose picks it, not the twin; and choose picks it
-// too from the walkable poses 0.15 m from it (8 directions, stopped short of
-// furniture), facing the target, so that an agent arriving near it succeeds
-// as well. Candidates are tried nearest the start first (straight-line; all
-// are connected to it); a scene without one is redrawn from
-// the seed (Scene3D::attempts and rejections count it, as for a scene that did
+// viewpoint the agent can walk to from the start (a NavGrid cell on a 0.1 m
+// lattice with a path to the choose region, as the start has, within
+// choose_radius - 0.2 m of the target's footprint centre) and a reachable
+// heading there (the lattice heading nearest the target) from which the
+// target covers at least twice the visibility threshold and choose picks it,
+// not the twin; and choose picks it too from the walkable poses 0.15 m from
+// it (8 directions, stopped short of furniture), facing the target, so that
+// an agent arriving near it succeeds as well. Candidates are tried nearest
+// the start first (straight-line); a scene without one is redrawn from the
+// seed (Scene3D::attempts and rejections count it, as for a scene that did
 // not settle).
 //
 // Rewards per step: -time_penalty, plus shaping_scale * (geodesic distance to
