@@ -81,6 +81,31 @@ std::vector<float> NavGrid::distance_field(float gx, float gy, float radius) con
   return dist;
 }
 
+std::vector<float> NavGrid::reachable_from(float x, float y) const {
+  std::vector<float> field(free_.size(), std::numeric_limits<float>::infinity());
+  std::vector<int> queue;
+  const auto c = cell_of(x, y);
+  for (int dy = -1; dy <= 1; ++dy)
+    for (int dx = -1; dx <= 1; ++dx) {
+      const int sx = c[0] + dx, sy = c[1] + dy;
+      if (!free_cell(sx, sy) || ((dx || dy) && free_cell(c[0], c[1]))) continue;
+      field[index(sx, sy)] = 0.f;
+      queue.push_back(static_cast<int>(index(sx, sy)));
+    }
+  for (size_t k = 0; k < queue.size(); ++k) {
+    const int cx = queue[k] % w_, cy = queue[k] / w_;
+    for (int dy = -1; dy <= 1; ++dy)
+      for (int dx = -1; dx <= 1; ++dx) {
+        const int nx = cx + dx, ny = cy + dy;
+        if ((!dx && !dy) || !free_cell(nx, ny) || field[index(nx, ny)] == 0.f) continue;
+        if (dx && dy && (!free_cell(cx + dx, cy) || !free_cell(cx, cy + dy))) continue;  // as distance_field
+        field[index(nx, ny)] = 0.f;
+        queue.push_back(static_cast<int>(index(nx, ny)));
+      }
+  }
+  return field;
+}
+
 float NavGrid::distance_at(const std::vector<float>& field, float x, float y) const {
   const auto c = cell_of(x, y);
   if (free_cell(c[0], c[1])) return field[index(c[0], c[1])];

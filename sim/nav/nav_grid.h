@@ -38,6 +38,11 @@ class NavGrid {
   // corner cutting past obstacles) from every free cell to the nearest free
   // cell whose centre lies within `radius` of (gx, gy). Unreachable: +inf.
   std::vector<float> distance_field(float gx, float gy, float radius) const;
+  // A field for distance_at that is 0 on the free cells reachable from (x, y)
+  // by those moves and +inf elsewhere (a breadth-first fill: connectivity
+  // without the distances' cost). A point in a blocked cell starts from its
+  // free neighbours, as distance_at reads it.
+  std::vector<float> reachable_from(float x, float y) const;
   // Value of a field at a point: its cell's, or +inf outside / blocked. A point
   // whose own cell is blocked (an agent pressed against furniture) reads the
   // nearest free neighbour within one cell.

@@ -166,9 +166,9 @@ std::string Env3D::prepare(const Scene3D& sc) {
   if (!collision_free(start)) return "the agent's start collides (agent_radius " + std::to_string(cfg_.agent_radius) + ")";
   if (!std::isfinite(grid_->distance_at(field_, start[0], start[1]))) return "the target's choose region is unreachable";
 
-  // The witness: candidate viewpoints nearest the start first (straight-line).
-  // A finite goal field is a path to the choose region, as the start has; the
-  // standard layout's free space is one piece, so also a path from the start.
+  // The witness: candidate viewpoints connected to the start, nearest it
+  // (straight-line) first.
+  const std::vector<float> from_start = grid_->reachable_from(start[0], start[1]);
   const int stride = std::max(1, static_cast<int>(std::lround(0.1f / grid_->cell())));
   const float reach = cfg_.choose_radius - 0.2f;
   std::vector<std::pair<float, Vec3f>> candidates;
@@ -177,7 +177,7 @@ std::string Env3D::prepare(const Scene3D& sc) {
       const auto [x, y] = grid_->cell_centre(cx, cy);
       const Vec3f p{x, y, 0.f};
       if (!grid_->free_cell(cx, cy) || std::hypot(x - tc[0], y - tc[1]) > reach || !collision_free(p)) continue;
-      if (std::isfinite(grid_->distance_at(field_, x, y))) candidates.emplace_back(std::hypot(x - start[0], y - start[1]), p);
+      if (grid_->distance_at(from_start, x, y) == 0.f) candidates.emplace_back(std::hypot(x - start[0], y - start[1]), p);
     }
   std::stable_sort(candidates.begin(), candidates.end(),
                    [](const auto& a, const auto& b) { return a.first < b.first; });

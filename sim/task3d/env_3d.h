@@ -25,8 +25,8 @@
 //
 // Solvable by construction: reset keeps a scene only with a witness, a
 // viewpoint the agent can walk to from the start (a NavGrid cell on a 0.1 m
-// lattice with a path to the choose region, as the start has, within
-// choose_radius - 0.2 m of the target's footprint centre) and a reachable
+// lattice connected to the start's, within choose_radius - 0.2 m of the
+// target's footprint centre) and a reachable
 // heading there (the lattice heading nearest the target) from which the
 // target covers at least twice the visibility threshold and choose picks it,
 // not the twin; and choose picks it too from the walkable poses 0.15 m from

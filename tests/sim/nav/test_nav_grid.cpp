@@ -63,6 +63,21 @@ TEST(NavGrid, PointInsideAnObstacleReadsItsFreeNeighbour) {
   EXPECT_TRUE(std::isinf(g.distance_at(field, 0.5f, 0.5f)));
 }
 
+TEST(NavGrid, ReachableFromIsWhereTheDistanceFieldIsFinite) {
+  // A wall across the room, with and without a gap: the far side is cut off,
+  // then joined; the fill agrees with the Dijkstra field cell by cell.
+  for (float gap : {0.f, 0.6f}) {
+    const std::vector<Rect2> walls = {{-0.1f, -2.f, 0.1f, 2.f - gap}, {1.f, 0.5f, 1.4f, 0.9f}};
+    NavGrid g({-2.f, -2.f, 2.f, 2.f}, walls, NavGridConfig{0.05f, 0.2f});
+    const std::vector<float> reach = g.reachable_from(-1.f, 0.f);
+    const std::vector<float> dist = g.distance_field(-1.f, 0.f, g.cell());  // at least one source cell
+    ASSERT_EQ(reach.size(), dist.size());
+    for (size_t k = 0; k < reach.size(); ++k) EXPECT_EQ(reach[k] == 0.f, std::isfinite(dist[k])) << k;
+    EXPECT_EQ(g.distance_at(reach, 1.5f, 0.f) == 0.f, gap > 0) << gap;
+    EXPECT_EQ(g.distance_at(reach, -1.5f, 1.f), 0.f);
+  }
+}
+
 TEST(NavGrid, RejectsBadConfig) {
   EXPECT_THROW(NavGrid(kRoom, {}, {0.f, 0.2f}), std::invalid_argument);
   EXPECT_THROW(NavGrid(Rect2{0, 0, 0, 1}, {}), std::invalid_argument);
