@@ -35,7 +35,6 @@ ScriptedEvalResult evaluate_scripted_3d(const TaskConfig& task_in, const std::st
                   kManualReset);
   std::vector<Oracle3D> oracles(static_cast<size_t>(n));
   std::vector<Rng> rngs(static_cast<size_t>(n));
-  std::vector<int64_t> episode_of(static_cast<size_t>(n), 0);
   ScriptedEvalResult r;
   EvalTally tally;
   const auto env3d = [&envs](int i) -> const Env3D& { return static_cast<const Env3D&>(envs.env(i)); };
@@ -43,7 +42,6 @@ ScriptedEvalResult evaluate_scripted_3d(const TaskConfig& task_in, const std::st
   hooks.on_start = [&](int i, int64_t k) {
     oracles[static_cast<size_t>(i)] = Oracle3D();
     rngs[static_cast<size_t>(i)].reseed(derive_seed(seed, static_cast<uint64_t>(k)));
-    episode_of[static_cast<size_t>(i)] = k;
     r.redraws += env3d(i).scene().attempts - 1;
     for (const std::string& why : env3d(i).scene().rejections) r.unsolvable_redraws += why.rfind("unsolvable", 0) == 0;
   };

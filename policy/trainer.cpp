@@ -259,15 +259,10 @@ TrainResult train(const TrainConfig& cfg, const TrainOptions& opts) {
       {
         torch::NoGradGuard ng;
         PolicyInput in = model->make_input(obs);
-        PolicyOutput out;
-        if (memory.defined()) {
-          starts[t] = starts_now;
-          in.memory = memory;
-          out = model->forward_sequence(in, 1, starts_now.unsqueeze(0));
-          memory = out.memory;
-        } else {
-          out = model->forward(in);
-        }
+        in.memory = memory;  // undefined without memory, which ignores it and the starts
+        starts[t] = starts_now;
+        const PolicyOutput out = model->forward_sequence(in, 1, starts_now.unsqueeze(0));
+        memory = out.memory;
         const Dist d{torch::log_softmax(out.logits, -1)};
         const auto a = torch::multinomial(d.logp.exp(), 1, true, gen).squeeze(1);
         actions[t] = a;
@@ -304,7 +299,7 @@ TrainResult train(const TrainConfig& cfg, const TrainOptions& opts) {
       torch::NoGradGuard ng;
       PolicyInput in = model->make_input(envs.observations());
       in.memory = memory;
-      next_value = model->forward_sequence(in, 1, memory.defined() ? starts_now.unsqueeze(0) : torch::Tensor()).value;
+      next_value = model->forward_sequence(in, 1, starts_now.unsqueeze(0)).value;
     }
     const auto adv = compute_gae(rewards, values, dones, next_value, cfg.ppo.gamma, cfg.ppo.gae_lambda);
     const auto b_adv = adv.reshape({-1});

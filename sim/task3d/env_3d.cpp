@@ -28,17 +28,22 @@ WorldRenderer& thread_renderer(int width, int height) {
   return *renderers.back().second;
 }
 
-// For renders that change no state (witness search, oracles): reused.
-RenderOutput& scratch_view() {
-  thread_local RenderOutput view;
-  return view;
-}
-
 // Pixels per body id in a segmentation (index = id; ids above n ignored).
 void count_pixels(const RenderOutput& view, int n, std::vector<int>* pixels) {
   pixels->assign(static_cast<size_t>(n) + 1, 0);
   for (uint16_t id : view.seg.data)
     if (id <= n) ++(*pixels)[id];
+}
+
+// Pixels per body id of `world` seen by the agent camera at `pose` (on the
+// floor), for renders that change no state (witness search, oracles).
+void pixels_seen_from(const World3D& world, const AgentPose3& pose, const Scene3DConfig& scene,
+                      std::vector<int>* pixels) {
+  AgentPose3 p = pose;
+  p.position[2] = 0.f;
+  thread_local RenderOutput view;  // reused: these renders come many at a time
+  thread_renderer(scene.width, scene.height).render(world, agent_camera(p, scene), &view);
+  count_pixels(view, world.num_bodies(), pixels);
 }
 
 // Distance in x-y from (x, y) to a rectangle (0 inside it).
@@ -190,9 +195,7 @@ std::string Env3D::prepare(const Scene3D& sc) {
     pose.position = p;
     *yaw = lattice_heading(heading_to(p, tc), cfg_.turn_deg);
     pose.yaw = static_cast<float>(*yaw * kPi / 180.0);
-    RenderOutput& view = scratch_view();
-    thread_renderer(cfg_.scene.width, cfg_.scene.height).render(w, agent_camera(pose, cfg_.scene), &view);
-    count_pixels(view, w.num_bodies(), &pixels);
+    pixels_seen_from(w, pose, cfg_.scene, &pixels);
     const int px = pixels[static_cast<size_t>(sc.target_id)];
     return std::make_pair(px, choose_rule(sc, pixels, p[0], p[1]) == sc.target_id);
   };
@@ -330,13 +333,9 @@ int Env3D::choose_rule(const Scene3D& sc, const std::vector<int>& pixels, float 
 int Env3D::choose_target() const { return choose_rule(scene_, pixels_, agent().position[0], agent().position[1]); }
 
 int Env3D::choice_from(const AgentPose3& pose) const {
-  AgentPose3 p = pose;
-  p.position[2] = 0.f;
-  RenderOutput& view = scratch_view();
-  thread_renderer(cfg_.scene.width, cfg_.scene.height).render(world(), agent_camera(p, cfg_.scene), &view);
   std::vector<int> pixels;
-  count_pixels(view, world().num_bodies(), &pixels);
-  return choose_rule(scene_, pixels, p.position[0], p.position[1]);
+  pixels_seen_from(world(), pose, cfg_.scene, &pixels);
+  return choose_rule(scene_, pixels, pose.position[0], pose.position[1]);
 }
 
 void Env3D::set_agent_pose(const AgentPose3& pose) {
@@ -396,13 +395,9 @@ StepOutput Env3D::step(int action) {
 }
 
 int Env3D::pixels_from(const AgentPose3& pose, int body_id) const {
-  AgentPose3 p = pose;
-  p.position[2] = 0.f;
-  RenderOutput& view = scratch_view();
-  thread_renderer(cfg_.scene.width, cfg_.scene.height).render(world(), agent_camera(p, cfg_.scene), &view);
-  int n = 0;
-  for (uint16_t id : view.seg.data) n += id == body_id;
-  return n;
+  std::vector<int> pixels;
+  pixels_seen_from(world(), pose, cfg_.scene, &pixels);
+  return body_id >= 0 && static_cast<size_t>(body_id) < pixels.size() ? pixels[static_cast<size_t>(body_id)] : 0;
 }
 
 }  // namespace relnav
