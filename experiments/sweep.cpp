@@ -6,6 +6,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cctype>
 #include <chrono>
 #include <csignal>
@@ -41,12 +42,12 @@ void merge_into(json* base, const json& layer, const fs::path& file, const std::
   for (auto it = layer.begin(); it != layer.end(); ++it) (*base)[it.key()] = it.value();
 }
 
-// Setting names become folder names. Returns what is wrong, or "".
-std::string setting_name_problem(const std::string& s) {
-  if (s.empty() || s == "." || s == "..") return "setting name '" + s + "' is not a folder name";
+// Setting and model names become folder names. Returns what is wrong, or "".
+std::string folder_name_problem(const std::string& what, const std::string& s) {
+  if (s.empty() || s == "." || s == "..") return what + " name '" + s + "' is not a folder name";
   for (char c : s)
     if (!(std::isalnum(static_cast<unsigned char>(c)) || c == '_' || c == '-' || c == '.'))
-      return "setting name '" + s + "' may hold only letters, digits, '_', '-' and '.'";
+      return what + " name '" + s + "' may hold only letters, digits, '_', '-' and '.'";
   return "";
 }
 
@@ -100,7 +101,7 @@ SweepSpec load_sweep(const fs::path& file, const fs::path& out_override) {
     const json per_model = j.value("per_model", json::object());
     if (!per_model.is_object()) bad(file, "per_model must be an object keyed by model name");
     for (auto s = settings.begin(); s != settings.end(); ++s) {
-      if (const std::string why = setting_name_problem(s.key()); !why.empty()) bad(file, why);
+      if (const std::string why = folder_name_problem("setting", s.key()); !why.empty()) bad(file, why);
       for (const json& m : j.at("models")) {
         if (!m.is_string()) bad(file, "models must be strings");
         for (const json& sd : j.at("seeds")) {
@@ -108,14 +109,19 @@ SweepSpec load_sweep(const fs::path& file, const fs::path& out_override) {
           SweepRun r;
           r.setting = s.key();
           r.model = m.get<std::string>();
+          if (const std::string why = folder_name_problem("model", r.model); !why.empty()) bad(file, why);
           r.seed = sd.get<uint64_t>();
           r.id = r.setting + "/" + r.model + "/seed" + std::to_string(r.seed);
           r.dir = spec.out / r.setting / r.model / ("seed" + std::to_string(r.seed));
           json cfg = json::object();
           merge_into(&cfg, j.value("common", json::object()), file, "common");
           merge_into(&cfg, s.value(), file, "settings." + s.key());
-          if (per_model.contains(r.model)) merge_into(&cfg, per_model.at(r.model), file, "per_model." + r.model);
+          // A name in models is a model, or a variant: a per_model entry
+          // whose "model" says which model it configures ("rgbd_gru":
+          // {"model": "rgbd", "memory": "gru"}).
           cfg["model"] = r.model;
+          if (per_model.contains(r.model)) merge_into(&cfg, per_model.at(r.model), file, "per_model." + r.model);
+          if (!cfg.at("model").is_string()) bad(file, "per_model." + r.model + ".model must be a model name");
           cfg["seed"] = r.seed;
           cfg["threads"] = spec.threads_per_run;
           TrainConfig tc;
@@ -134,6 +140,16 @@ SweepSpec load_sweep(const fs::path& file, const fs::path& out_override) {
   } catch (const json::exception& e) {
     bad(file, std::string("wrong type of field (") + e.what() + ")");
   }
+  // Seed by seed: a sweep stopped part way has every model with its first
+  // seeds rather than the first models with all of theirs.
+  const json& seeds = j.at("seeds");
+  auto seed_rank = [&](uint64_t seed) {
+    for (size_t k = 0; k < seeds.size(); ++k)
+      if (seeds[k].get<uint64_t>() == seed) return k;
+    return seeds.size();
+  };
+  std::stable_sort(spec.runs.begin(), spec.runs.end(),
+                   [&](const SweepRun& x, const SweepRun& y) { return seed_rank(x.seed) < seed_rank(y.seed); });
   return spec;
 }
 

@@ -52,6 +52,8 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 
+double seconds_since(Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
+
 std::string human(double x) {
   char buf[32];
   if (x >= 1e6)
@@ -160,6 +162,7 @@ TrainResult train(const TrainConfig& cfg, const TrainOptions& opts) {
 
   TrainCounters counters;
   std::deque<bool> window;
+  std::deque<float> window_spl;  // the same episodes' SPL
   int window_hits = 0;
   PolicyModel model{nullptr};
   nlohmann::json saved_memory;  // a resumed run's recurrent state
@@ -177,6 +180,9 @@ TrainResult train(const TrainConfig& cfg, const TrainOptions& opts) {
       window.push_back(c == '1');
       window_hits += c == '1';
     }
+    // Checkpoints written before the spl column have no SPL window: it refills.
+    if (ck.meta.extra.contains("window_spl"))
+      for (float v : ck.meta.extra.at("window_spl").get<std::vector<float>>()) window_spl.push_back(v);
     counters = ck.meta.counters;
     if (ck.meta.extra.contains("memory")) saved_memory = ck.meta.extra.at("memory");
   } else {
@@ -203,8 +209,8 @@ TrainResult train(const TrainConfig& cfg, const TrainOptions& opts) {
   const int64_t mb_size = B / cfg.num_minibatches;
 
   const char* header =
-      "update,env_steps,episodes,success_rate,policy_loss,value_loss,entropy,approx_kl,clipfrac,lr,"
-      "steps_per_s,wall_s\n";
+      "update,env_steps,episodes,success_rate,spl,policy_loss,value_loss,entropy,approx_kl,clipfrac,lr,"
+      "env_s,infer_s,learn_s,steps_per_s,wall_s\n";
   if (opts.resume)  // the rows up to the checkpoint; later ones are redone
     write_file_atomic(metrics_path, metrics_rows_upto(metrics_path, header, counters.updates));
   else
@@ -242,6 +248,7 @@ TrainResult train(const TrainConfig& cfg, const TrainOptions& opts) {
     std::string w;
     for (bool b : window) w += b ? '1' : '0';
     m.extra["window"] = w;
+    m.extra["window_spl"] = std::vector<float>(window_spl.begin(), window_spl.end());
     if (memory.defined()) m.extra["memory"] = tensor_bits(memory);
     save_checkpoint(ck_path, model, &opt, gen.get_state(), m);
   };
@@ -252,6 +259,10 @@ TrainResult train(const TrainConfig& cfg, const TrainOptions& opts) {
     set_lr(opt, lr);
 
     model->eval();
+    // Where this update's wall time went: stepping the envs, the rollout's
+    // forward passes (with sampling and bookkeeping), the PPO epochs.
+    const auto t_rollout = Clock::now();
+    double env_s = 0;
     if (memory.defined()) memory0 = memory.clone();
     for (int t = 0; t < T; ++t) {
       const auto obs = envs.observations();
@@ -271,7 +282,9 @@ TrainResult train(const TrainConfig& cfg, const TrainOptions& opts) {
         const int64_t* ap = a.data_ptr<int64_t>();
         for (int i = 0; i < N; ++i) step_actions[static_cast<size_t>(i)] = static_cast<int>(ap[i]);
       }
+      const auto t_env = Clock::now();
       const auto& res = envs.step(step_actions);
+      env_s += seconds_since(t_env);
       auto r = rewards.accessor<float, 2>();
       auto dn = dones.accessor<float, 2>();
       for (int i = 0; i < N; ++i) {
@@ -283,10 +296,12 @@ TrainResult train(const TrainConfig& cfg, const TrainOptions& opts) {
           ++counters.episodes;
           window.push_back(o.info.success);
           window_hits += o.info.success;
+          window_spl.push_back(static_cast<float>(o.info.spl));
           if (static_cast<int>(window.size()) > cfg.sr_window) {
             window_hits -= window.front();
             window.pop_front();
           }
+          if (static_cast<int>(window_spl.size()) > cfg.sr_window) window_spl.pop_front();
         }
       }
       counters.env_steps += N;
@@ -308,6 +323,8 @@ TrainResult train(const TrainConfig& cfg, const TrainOptions& opts) {
     const auto b_logprobs = logprobs.reshape({-1});
     const auto b_actions = actions.reshape({-1});
 
+    const auto t_learn = Clock::now();
+    const double infer_s = std::chrono::duration<double>(t_learn - t_rollout).count() - env_s;
     model->train();
     PpoLoss last;
     std::vector<const Observation*> mb_obs;
@@ -345,15 +362,20 @@ TrainResult train(const TrainConfig& cfg, const TrainOptions& opts) {
       }
     }
     counters.updates = update;
+    const double learn_s = seconds_since(t_learn);
 
     const double wall = wall_before + std::chrono::duration<double>(Clock::now() - t0).count();
     counters.wall_seconds = wall;
     const double sr = window.empty() ? 0.0 : static_cast<double>(window_hits) / window.size();
+    double spl = 0;
+    for (float v : window_spl) spl += v;
+    spl = window_spl.empty() ? 0.0 : spl / window_spl.size();
     const double sps = counters.env_steps / std::max(wall, 1e-9);  // over the whole run, resumes included
-    metrics << update << ',' << counters.env_steps << ',' << counters.episodes << ',' << sr << ','
+    metrics << update << ',' << counters.env_steps << ',' << counters.episodes << ',' << sr << ',' << spl << ','
             << last.pg_loss.item<double>() << ',' << last.v_loss.item<double>() << ','
             << last.entropy.item<double>() << ',' << last.approx_kl.item<double>() << ','
-            << last.clipfrac.item<double>() << ',' << lr << ',' << sps << ',' << wall << '\n';
+            << last.clipfrac.item<double>() << ',' << lr << ',' << env_s << ',' << infer_s << ',' << learn_s << ','
+            << sps << ',' << wall << '\n';
     metrics.flush();
     if (!metrics) throw std::runtime_error("cannot write " + metrics_path.string());
 

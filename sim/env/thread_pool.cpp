@@ -4,19 +4,12 @@
 
 namespace relnav {
 
-namespace {
-void chunk(int n, int parts, int k, int* begin, int* end) {
-  *begin = static_cast<int>(static_cast<long long>(n) * k / parts);
-  *end = static_cast<int>(static_cast<long long>(n) * (k + 1) / parts);
-}
-}  // namespace
-
 int num_cores() { return static_cast<int>(std::max(1u, std::thread::hardware_concurrency())); }
 
 ThreadPool::ThreadPool(int num_threads) {
   if (num_threads <= 0) num_threads = num_cores();
   num_threads_ = num_threads;
-  for (int i = 1; i < num_threads_; ++i) workers_.emplace_back(&ThreadPool::worker, this, i);
+  for (int i = 1; i < num_threads_; ++i) workers_.emplace_back(&ThreadPool::worker, this);
 }
 
 ThreadPool::~ThreadPool() {
@@ -28,7 +21,19 @@ ThreadPool::~ThreadPool() {
   for (auto& t : workers_) t.join();
 }
 
-void ThreadPool::worker(int index) {
+std::exception_ptr ThreadPool::run_items(const std::function<void(int, int)>& fn, int n) {
+  std::exception_ptr err;
+  for (int i = next_.fetch_add(1); i < n; i = next_.fetch_add(1)) {
+    try {
+      fn(i, i + 1);
+    } catch (...) {
+      if (!err) err = std::current_exception();
+    }
+  }
+  return err;
+}
+
+void ThreadPool::worker() {
   unsigned long seen = 0;
   for (;;) {
     const std::function<void(int, int)>* job;
@@ -41,16 +46,7 @@ void ThreadPool::worker(int index) {
       job = job_;
       n = job_n_;
     }
-    int b, e;
-    chunk(n, num_threads_, index, &b, &e);
-    std::exception_ptr err;
-    if (b < e) {
-      try {
-        (*job)(b, e);
-      } catch (...) {
-        err = std::current_exception();
-      }
-    }
+    std::exception_ptr err = run_items(*job, n);
     std::lock_guard<std::mutex> lock(mu_);
     if (err && !error_) error_ = err;
     if (--pending_ == 0) done_cv_.notify_one();
@@ -67,19 +63,13 @@ void ThreadPool::parallel_for(int n, const std::function<void(int, int)>& fn) {
     std::lock_guard<std::mutex> lock(mu_);
     job_ = &fn;
     job_n_ = n;
+    next_ = 0;
     pending_ = num_threads_ - 1;
     error_ = nullptr;
     ++generation_;
   }
   start_cv_.notify_all();
-  int b, e;
-  chunk(n, num_threads_, 0, &b, &e);
-  std::exception_ptr err;
-  try {
-    if (b < e) fn(b, e);
-  } catch (...) {
-    err = std::current_exception();
-  }
+  std::exception_ptr err = run_items(fn, n);
   std::unique_lock<std::mutex> lock(mu_);
   done_cv_.wait(lock, [&] { return pending_ == 0; });
   if (!err) err = error_;

@@ -1,9 +1,10 @@
-// A fork-join pool: parallel_for splits [0, n) into one contiguous chunk per
-// thread, the calling thread taking the first. Chunking depends only on n and the
-// thread count, and work items must not share state, so results never depend
-// on scheduling.
+// A fork-join pool: parallel_for hands out the items of [0, n) one at a time to
+// whichever thread is free, the calling thread among them, so one slow item (a
+// 3D reset next to plain steps) does not hold back a whole chunk. Work items
+// must not share state, so results never depend on which thread ran what.
 #pragma once
 
+#include <atomic>
 #include <condition_variable>
 #include <exception>
 #include <functional>
@@ -24,11 +25,12 @@ class ThreadPool {
   ThreadPool& operator=(const ThreadPool&) = delete;
 
   int num_threads() const { return num_threads_; }
-  // fn(begin, end) on disjoint ranges; rethrows the first exception a chunk threw.
+  // fn(i, i + 1) for every i, on disjoint ranges; rethrows an exception an item threw.
   void parallel_for(int n, const std::function<void(int, int)>& fn);
 
  private:
-  void worker(int index);
+  void worker();
+  std::exception_ptr run_items(const std::function<void(int, int)>& fn, int n);
 
   int num_threads_;
   std::vector<std::thread> workers_;
@@ -38,6 +40,7 @@ class ThreadPool {
   int job_n_ = 0;
   unsigned long generation_ = 0;
   int pending_ = 0;
+  std::atomic<int> next_{0};
   bool stop_ = false;
   std::exception_ptr error_;
 };

@@ -169,7 +169,13 @@ struct World3D::Impl {
   void build() {
     opt.validate();
     const Vocabulary& vocab = vocabulary_3d();
-    config = std::make_unique<btDefaultCollisionConfiguration>();
+    // Bullet's default pools (4096 manifolds and algorithms) are zeroed on
+    // construction, which cost more than the settling itself; a scene holds a
+    // few dozen bodies, and an exhausted pool falls back to the heap.
+    btDefaultCollisionConstructionInfo pools;
+    pools.m_defaultMaxPersistentManifoldPoolSize = 256;
+    pools.m_defaultMaxCollisionAlgorithmPoolSize = 256;
+    config = std::make_unique<btDefaultCollisionConfiguration>(pools);
     dispatcher = std::make_unique<btCollisionDispatcher>(config.get());
     broadphase = std::make_unique<btDbvtBroadphase>();
     solver = std::make_unique<btSequentialImpulseConstraintSolver>();

@@ -71,12 +71,16 @@ class SweepCli : public CliTest {
     ::waitpid(pid, &status, 0);
     return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
   }
-  // metrics.csv without its two timing columns.
+  // metrics.csv without its five timing columns (env_s .. wall_s).
   static std::vector<std::string> untimed(const fs::path& csv) {
     std::ifstream in(csv);
     std::vector<std::string> out;
     std::string line;
-    while (std::getline(in, line)) out.push_back(line.substr(0, line.rfind(',', line.rfind(',') - 1)));
+    while (std::getline(in, line)) {
+      size_t cut = line.size();
+      for (int k = 0; k < 5; ++k) cut = line.rfind(',', cut - 1);
+      out.push_back(line.substr(0, cut));
+    }
     return out;
   }
   fs::path run_dir(int seed) { return dir_ / "runs" / "plain" / "sg_td" / ("seed" + std::to_string(seed)); }
@@ -183,7 +187,30 @@ TEST_F(SweepCli, BadSweepFilesAreOneLineErrorsAndStartNothing) {
   check(R"({"out": "runs", "models": ["sg"], "seeds": [1], "settings": {"a/b": {}}})", "setting name 'a/b'");
   check(R"({"out": "runs", "models": ["sg"], "seeds": [1], "common": {"lr": "fast"}})", "lr");
   check(R"({"out": "runs", "models": ["sg"], "seeds": [1], "eval": {"episodes": 0}})", "eval.episodes");
+  check(R"({"out": "runs", "models": ["x/y"], "seeds": [1], "per_model": {"x/y": {"model": "sg"}}})",
+        "model name 'x/y'");
+  check(R"({"out": "runs", "models": ["v"], "seeds": [1], "per_model": {"v": {"model": 3}}})",
+        "per_model.v.model must be a model name");
+  check(R"({"out": "runs", "models": ["v"], "seeds": [1], "per_model": {"v": {"memory": "gru"}}})",
+        "unknown model 'v'");
   expect_one_line_error(run("sweep " + (dir_ / "none.json").string()), "none.json");
+}
+
+TEST_F(SweepCli, AVariantTrainsItsModelWithItsOwnKeysInItsOwnFolder) {
+  const fs::path f = dir_ / "variants.json";
+  write_file_atomic(f, R"({"out": "runs", "eval": {"episodes": 5},
+      "common": {"steps": 32, "num_envs": 4, "num_minibatches": 2},
+      "models": ["sg", "sg_gru"], "seeds": [1],
+      "per_model": {"sg_gru": {"model": "sg", "memory": "gru"}}})");
+  const Result r = run("sweep " + f.string());
+  ASSERT_EQ(r.code, 0) << r.err;
+  const json plain = json::parse(read_file(dir_ / "runs/default/sg/seed1/config.json"));
+  const json variant = json::parse(read_file(dir_ / "runs/default/sg_gru/seed1/config.json"));
+  EXPECT_EQ(plain["model"], "sg");
+  EXPECT_EQ(plain["memory"], "none");
+  EXPECT_EQ(variant["model"], "sg");
+  EXPECT_EQ(variant["memory"], "gru");
+  EXPECT_TRUE(fs::exists(dir_ / "runs/default/sg_gru/seed1/eval.json"));
 }
 
 // Three hand-written runs of one model: SR 0.9, 0.8, 1.0 -> 0.900 +- 0.100.

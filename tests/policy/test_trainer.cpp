@@ -221,14 +221,14 @@ TEST_F(TrainerTest, TinyTrainingRunLearnsTheTask) {
 namespace relnav {
 namespace {
 
-// metrics.csv rows without the two timing columns (steps_per_s, wall_s).
+// metrics.csv rows without the five timing columns (env_s .. wall_s).
 std::vector<std::string> untimed_rows(const fs::path& csv) {
   std::ifstream in(csv);
   std::vector<std::string> rows;
   std::string line;
   while (std::getline(in, line)) {
     size_t cut = line.size();
-    for (int k = 0; k < 2; ++k) cut = line.rfind(',', cut - 1);
+    for (int k = 0; k < 5; ++k) cut = line.rfind(',', cut - 1);
     rows.push_back(line.substr(0, cut));
   }
   return rows;
@@ -301,7 +301,7 @@ TEST_F(TrainerTest, StoppedAndResumedRunEndsLikeAnUninterruptedOne) {
   ASSERT_TRUE(first.stopped);
   EXPECT_EQ(first.counters.updates, 13);
   {  // as if killed after logging one more row than the checkpoint holds
-    std::ofstream(split.out_dir / "metrics.csv", std::ios::app) << "14,224,224,0.5,0,0,0,0,0,0.001,1,1\n";
+    std::ofstream(split.out_dir / "metrics.csv", std::ios::app) << "14,224,224,0.5,0.5,0,0,0,0,0,0.001,1,1,1,1,1\n";
   }
   split.should_stop = nullptr;
   split.resume = true;
@@ -360,9 +360,9 @@ TEST_F(TrainerTest, RecurrentUnrollRecomputesTheRolloutLogProbs) {
     std::vector<double> v;
     std::stringstream ss(line);
     for (std::string cell; std::getline(ss, cell, ',');) v.push_back(std::stod(cell));
-    ASSERT_EQ(v.size(), 12u);
-    EXPECT_LT(std::fabs(v[7]), 1e-6) << "approx_kl, update " << v[0];
-    EXPECT_EQ(v[8], 0.0) << "clipfrac, update " << v[0];
+    ASSERT_EQ(v.size(), 16u);
+    EXPECT_LT(std::fabs(v[8]), 1e-6) << "approx_kl, update " << v[0];
+    EXPECT_EQ(v[9], 0.0) << "clipfrac, update " << v[0];
     ++rows;
   }
   EXPECT_EQ(rows, 3);

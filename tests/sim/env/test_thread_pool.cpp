@@ -3,6 +3,8 @@
 #include <gtest/gtest.h>
 
 #include <atomic>
+#include <chrono>
+#include <thread>
 #include <stdexcept>
 #include <vector>
 
@@ -20,6 +22,24 @@ TEST(ThreadPool, EveryIndexRunsExactlyOnce) {
       for (auto& h : hits) EXPECT_EQ(h.load(), 1);
     }
   }
+}
+
+TEST(ThreadPool, OneSlowItemDoesNotHoldBackTheOthers) {
+  // Item 0 waits for item 1. Handed out in contiguous chunks, item 1 would
+  // queue behind item 0 on the same thread; handed out one at a time, the
+  // other thread takes it.
+  ThreadPool pool(2);
+  std::atomic<bool> one_done{false}, waited_in_vain{false};
+  pool.parallel_for(4, [&](int b, int e) {
+    for (int i = b; i < e; ++i) {
+      if (i == 1) one_done = true;
+      if (i != 0) continue;
+      const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(20);
+      while (!one_done && std::chrono::steady_clock::now() < deadline) std::this_thread::yield();
+      waited_in_vain = !one_done;
+    }
+  });
+  EXPECT_FALSE(waited_in_vain.load());
 }
 
 TEST(ThreadPool, RethrowsAChunksException) {

@@ -1,0 +1,47 @@
+#!/usr/bin/env bash
+# The 2D-vs-3D benchmark: the same model family trained on both tasks, 3 seeds
+# each (bench/benchmark_2d_sweep.json, bench/benchmark_3d_sweep.json), each run
+# evaluated on 1,000 held-out episodes; the random and privileged-oracle
+# policies on the same 3D episodes; an episode video per task. Writes
+# bench/results/benchmark_2d_vs_3d/: benchmark_2d_vs_3d.md and .html (tables,
+# SR and SPL curves, videos), summary.csv. Runs go to
+# bench/results/benchmark_2d_vs_3d_runs/ (not in git).
+# Resumable: a rerun skips finished runs and resumes unfinished ones from their
+# checkpoints, and SIGINT stops it cleanly. About 7 hours on 2 cores.
+# Set RELNAV_BIN to use another binary. REPORT_ONLY=1 writes the page from the
+# runs finished so far without training anything.
+set -euo pipefail
+cd "$(dirname "${BASH_SOURCE[0]}")/.."
+if [ -z "${RELNAV_BIN:-}" ]; then
+  scripts/setup.sh build
+  RELNAV_BIN=build/relnav
+fi
+start=$(date +%s)
+runs=bench/results/benchmark_2d_vs_3d_runs
+out=bench/results/benchmark_2d_vs_3d
+mkdir -p "$runs" "$out"
+if [ -z "${REPORT_ONLY:-}" ]; then
+  "$RELNAV_BIN" sweep bench/benchmark_2d_sweep.json
+  "$RELNAV_BIN" sweep bench/benchmark_3d_sweep.json
+  # The scripted policies on the 3D evaluation episodes (eval seed 0), with
+  # the 3D runs' task settings.
+  task3d="task=3d distractors=4 width=64 height=64 max_episode_steps=60 failure_penalty=1 timeout_penalty=1"
+  for policy in random oracle; do
+    dir="$runs/3d/$policy"
+    [ -s "$dir/eval.json" ] && continue
+    echo "[benchmark] 3d $policy policy, 1000 episodes" >&2
+    mkdir -p "$dir"
+    # shellcheck disable=SC2086
+    "$RELNAV_BIN" eval --policy "$policy" --episodes 1000 --seed 0 $task3d >"$dir/eval.json.tmp"
+    mv "$dir/eval.json.tmp" "$dir/eval.json"
+  done
+  for task in 2d 3d; do
+    model=$([ "$task" = 2d ] && echo rgb_sg_td || echo rgbd_sg_td)
+    video="$out/episodes_${task}_${model}.mp4"
+    ck="$runs/$task/$model/seed1/checkpoint.pt"
+    [ -s "$video" ] || [ ! -s "$runs/$task/$model/seed1/eval.json" ] ||
+      "$RELNAV_BIN" record --task "$task" --checkpoint "$ck" --episodes 4 --seed 0 --out "$video"
+  done
+fi
+"$RELNAV_BIN" report "$runs" --out "$out" --name benchmark_2d_vs_3d --reference bench/benchmark_2d_vs_3d_reference.json
+echo "benchmark took $(( ($(date +%s) - start) / 60 )) min; tables: $out/benchmark_2d_vs_3d.md" >&2
