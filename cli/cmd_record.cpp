@@ -114,6 +114,7 @@ RecordPlan plan_3d(const RecordArgs& a) {
   scene.width = width;
   scene.height = height;
   if (a.has_max_steps) env_cfg.max_episode_steps = a.max_steps;
+  env_cfg.curriculum_start_prob = 0;  // a training aid: videos show the episodes evaluation plays
   env_cfg.validate();
   if (!a.checkpoint.empty()) ck = load_checkpoint(a.checkpoint);
   RecordPlan p = common_plan(a);

@@ -25,6 +25,7 @@ struct SweepArgs {
 struct ReportArgs {
   std::string dir, out, name = "summary", reference;
   bool no_plots = false;
+  double sr_mark = 0.9;
 };
 
 int run_sweep_command(const SweepArgs& a) {
@@ -49,6 +50,8 @@ void run_report_command(const ReportArgs& a) {
   opts.reference = a.reference;
   opts.plots = !a.no_plots;
   opts.videos_from = a.dir;
+  if (!(a.sr_mark > 0 && a.sr_mark <= 1)) throw std::invalid_argument("--sr-mark must be in (0, 1]");
+  opts.sr_mark = a.sr_mark;
   const ReportFiles f = write_report(runs, opts);
   std::printf("%zu runs -> %s, %s, %s", runs.size(), f.markdown.c_str(), f.html.c_str(), f.csv.c_str());
   for (const auto& p : f.plots) std::printf(", %s", p.c_str());
@@ -78,6 +81,7 @@ void add_report_command(CLI::App& app) {
   c->add_option("--name", a->name, "Name of the Markdown file");
   c->add_option("--reference", a->reference, "JSON of published numbers to show beside ours");
   c->add_flag("--no-plots", a->no_plots, "Skip the gnuplot pictures");
+  c->add_option("--sr-mark", a->sr_mark, "Training SR whose first crossing the tables report (default 0.9)");
   c->callback([a] { run_report_command(*a); });
 }
 

@@ -44,12 +44,14 @@ void read_metrics(const fs::path& p, RunRecord* r) {
     std::string c;
     while (std::getline(ss, c, ',')) head.push_back(c);
   }
+  auto find = [&](const char* name) { return static_cast<size_t>(std::find(head.begin(), head.end(), name) - head.begin()); };
   auto col = [&](const char* name) {
-    const auto it = std::find(head.begin(), head.end(), name);
-    if (it == head.end()) throw std::runtime_error(p.string() + ": no column '" + name + "'");
-    return static_cast<size_t>(it - head.begin());
+    const size_t c = find(name);
+    if (c == head.size()) throw std::runtime_error(p.string() + ": no column '" + name + "'");
+    return c;
   };
   const size_t c_steps = col("env_steps"), c_sr = col("success_rate"), c_wall = col("wall_s");
+  const size_t c_spl = find("spl"), c_sps = find("steps_per_s");  // head.size() where absent
   int row = 1;
   while (std::getline(in, line)) {
     ++row;
@@ -67,6 +69,8 @@ void read_metrics(const fs::path& p, RunRecord* r) {
       r->env_steps = std::stoll(cells[c_steps]);
       r->wall_s = std::stod(cells[c_wall]);
       r->curve.emplace_back(r->env_steps, std::stod(cells[c_sr]));
+      if (c_spl < head.size()) r->spl_curve.emplace_back(r->env_steps, std::stod(cells[c_spl]));
+      if (c_sps < head.size()) r->steps_per_s = std::stod(cells[c_sps]);
     } catch (const std::exception&) {
       throw std::runtime_error(p.string() + ": row " + std::to_string(row) + " is not numeric");
     }
@@ -86,8 +90,8 @@ std::string steps_text(double s) {
 }
 
 // Draws the curves of one setting with gnuplot into `png` (atomically).
-void plot_setting(const std::string& title, const std::vector<std::pair<std::string, BandCurve>>& curves,
-                  const fs::path& png) {
+void plot_setting(const std::string& title, const std::string& ylabel,
+                  const std::vector<std::pair<std::string, BandCurve>>& curves, const fs::path& png) {
   const fs::path dat = png.parent_path() / (png.stem().string() + ".dat");
   std::string data;
   for (const auto& [model, c] : curves) {
@@ -103,7 +107,7 @@ void plot_setting(const std::string& title, const std::vector<std::pair<std::str
   script += "set output '" + tmp.string() + "'\n";
   script += "set title \"" + title + "\"\n";
   script +=
-      "set xlabel 'environment steps'\nset ylabel 'success rate (last 500 training episodes)'\n"
+      "set xlabel 'environment steps'\nset ylabel '" + ylabel + "'\n"
       "set yrange [0:1.02]\nset grid\nset key bottom right\nset format x '%.0s%c'\n";
   std::string plot = "plot ";
   for (size_t i = 0; i < curves.size(); ++i) {
@@ -163,6 +167,27 @@ constexpr uintmax_t kMaxEmbeddedVideoBytes = 64u << 20;
 
 }  // namespace
 
+namespace {
+
+void read_eval(const fs::path& p, RunRecord* r) {
+  const json ev = read_json(p);
+  try {
+    r->eval_sr = ev.at("success_rate").get<double>();
+    r->eval_se = ev.at("std_error").get<double>();
+    r->eval_episodes = ev.at("episodes").get<int64_t>();
+    r->evaluated = true;
+    if (ev.contains("spl") && ev.contains("episode_length")) {
+      r->eval_spl = ev.at("spl").get<double>();
+      r->eval_length = ev.at("episode_length").get<double>();
+      r->has_spl = true;
+    }
+  } catch (const json::exception&) {
+    throw std::runtime_error(p.string() + ": no success_rate/std_error/episodes");
+  }
+}
+
+}  // namespace
+
 std::vector<RunRecord> collect_runs(const fs::path& dir) {
   if (!fs::is_directory(dir)) throw std::runtime_error("no such folder: " + dir.string());
   std::vector<RunRecord> runs;
@@ -184,17 +209,23 @@ std::vector<RunRecord> collect_runs(const fs::path& dir) {
     const std::vector<fs::path> parts(rel.begin(), rel.end());
     r.setting = parts.size() >= 3 ? parts[parts.size() - 3].string() : "runs";
     read_metrics(run_dir / "metrics.csv", &r);
-    if (fs::exists(run_dir / "eval.json")) {
-      const json ev = read_json(run_dir / "eval.json");
-      try {
-        r.eval_sr = ev.at("success_rate").get<double>();
-        r.eval_se = ev.at("std_error").get<double>();
-        r.eval_episodes = ev.at("episodes").get<int64_t>();
-        r.evaluated = true;
-      } catch (const json::exception&) {
-        throw std::runtime_error((run_dir / "eval.json").string() + ": no success_rate/std_error/episodes");
-      }
-    }
+    if (fs::exists(run_dir / "eval.json")) read_eval(run_dir / "eval.json", &r);
+    runs.push_back(std::move(r));
+  }
+  for (const auto& e : fs::recursive_directory_iterator(dir)) {
+    const fs::path run_dir = e.path().parent_path();
+    if (!e.is_regular_file() || e.path().filename() != "eval.json" || fs::exists(run_dir / "config.json")) continue;
+    const json ev = read_json(e.path());
+    const std::string policy = ev.is_object() ? ev.value("policy", std::string()) : std::string();
+    if (policy != "random" && policy != "oracle") continue;
+    RunRecord r;
+    r.dir = run_dir;
+    r.scripted = true;
+    r.model = policy;
+    const fs::path rel = fs::relative(run_dir, dir);
+    const std::vector<fs::path> parts(rel.begin(), rel.end());
+    r.setting = parts.size() >= 2 ? parts[parts.size() - 2].string() : "runs";
+    read_eval(e.path(), &r);
     runs.push_back(std::move(r));
   }
   std::sort(runs.begin(), runs.end(), [](const RunRecord& a, const RunRecord& b) {
@@ -219,18 +250,27 @@ Stats stats_of(const std::vector<double>& xs) {
   return s;
 }
 
-BandCurve band_curve(const std::vector<const RunRecord*>& runs, int points) {
+int64_t steps_to_sr(const RunRecord& run, double mark) {
+  for (const auto& [steps, sr] : run.curve)
+    if (sr >= mark) return steps;
+  return -1;
+}
+
+BandCurve band_curve(const std::vector<const RunRecord*>& runs, int points,
+                     std::vector<std::pair<int64_t, double>> RunRecord::*curve) {
   BandCurve c;
   int64_t end = -1;
-  for (const RunRecord* r : runs)
-    if (!r->curve.empty()) end = end < 0 ? r->curve.back().first : std::min(end, r->curve.back().first);
+  for (const RunRecord* r : runs) {
+    const auto& cv = r->*curve;
+    if (!cv.empty()) end = end < 0 ? cv.back().first : std::min(end, cv.back().first);
+  }
   if (end <= 0 || points < 1) return c;
   for (int k = 1; k <= points; ++k) {
     const int64_t mark = end * k / points;
     std::vector<double> v;
     for (const RunRecord* r : runs) {
       double last = std::nan("");
-      for (const auto& [s, sr] : r->curve) {
+      for (const auto& [s, sr] : r->*curve) {
         if (s > mark) break;
         last = sr;
       }
@@ -255,12 +295,18 @@ ReportFiles write_report(const std::vector<RunRecord>& runs, const ReportOptions
   ensure_writable_dir(opts.out);
   ReportFiles files;
 
-  std::string csv = "setting,model,seed,env_steps,wall_s,final_window_sr,eval_sr,eval_std_error,eval_episodes,dir\n";
+  std::string csv =
+      "setting,model,seed,env_steps,wall_s,final_window_sr,eval_sr,eval_std_error,eval_episodes,eval_spl,"
+      "eval_episode_length,steps_per_s,steps_to_sr_mark,dir\n";
   for (const RunRecord& r : runs) {
-    csv += r.setting + "," + r.model + "," + std::to_string(r.seed) + "," + std::to_string(r.env_steps) + "," +
-           fmt("%.1f", r.wall_s) + "," + (r.curve.empty() ? "" : fmt("%.4f", r.curve.back().second)) + "," +
+    const int64_t reach = steps_to_sr(r, opts.sr_mark);
+    csv += r.setting + "," + r.model + "," + (r.scripted ? "" : std::to_string(r.seed)) + "," +
+           (r.scripted ? "" : std::to_string(r.env_steps)) + "," + (r.scripted ? "" : fmt("%.1f", r.wall_s)) + "," +
+           (r.curve.empty() ? "" : fmt("%.4f", r.curve.back().second)) + "," +
            (r.evaluated ? fmt("%.4f", r.eval_sr) + "," + fmt("%.4f", r.eval_se) + "," + std::to_string(r.eval_episodes)
                         : ",,") +
+           "," + (r.has_spl ? fmt("%.4f", r.eval_spl) + "," + fmt("%.2f", r.eval_length) : ",") + "," +
+           (r.steps_per_s > 0 ? fmt("%.1f", r.steps_per_s) : "") + "," + (reach >= 0 ? std::to_string(reach) : "") +
            "," + r.dir.string() + "\n";
   }
   files.csv = opts.out / "summary.csv";
@@ -294,56 +340,119 @@ ReportFiles write_report(const std::vector<RunRecord>& runs, const ReportOptions
   md +=
       "SR: greedy success rate on held-out evaluation episodes, mean ± sample std over seeds (each seed's "
       "standard error in `summary.csv`). Written by `relnav report`.\n";
+  const std::string mark_text = fmt("%g", opts.sr_mark);
   for (const std::string& s : settings) {
     const ordered rs = ref_settings.value(s, ordered::object());
     const ordered ref_models = rs.value("models", ordered::object());
     md += "\n## " + rs.value("title", s) + "\n\n";
     html += "<h2>" + html_escape(rs.value("title", s)) + "</h2>\n<table>\n";
+    // Columns that only some settings have: published numbers, SPL and
+    // episode length (3D), training speed (metrics.csv's steps_per_s).
     const bool has_ref = !ref_models.empty();
-    html += std::string("<tr><th>model</th><th>SR (ours)</th><th>seeds</th>") +
-            (has_ref ? "<th>SR (report)</th>" : "") + "<th>env steps per run</th><th>train time per run</th></tr>\n";
-    md += std::string("| model | SR (ours) | seeds |") + (has_ref ? " SR (report) |" : "") +
-          " env steps per run | train time per run |\n";
-    md += std::string("| --- | --- | --- |") + (has_ref ? " --- |" : "") + " --- | --- |\n";
-    std::vector<std::pair<std::string, BandCurve>> curves;
-    for (const std::string& m : models) {
-      std::vector<const RunRecord*> group;
-      std::vector<double> srs, steps, walls;
-      for (const RunRecord& r : runs) {
-        if (r.setting != s || r.model != m) continue;
-        group.push_back(&r);
-        if (r.evaluated) srs.push_back(r.eval_sr);
-        steps.push_back(static_cast<double>(r.env_steps));
-        walls.push_back(r.wall_s);
-      }
-      if (group.empty()) continue;
-      const Stats sr = stats_of(srs);
-      const std::string ours = sr.n ? fmt("%.3f", sr.mean) + " ± " + fmt("%.3f", sr.std) : "not evaluated";
-      const std::vector<std::string> cells = {
-          model_title(m), ours, std::to_string(sr.n) + "/" + std::to_string(group.size()),
-          has_ref ? ref_models.value(m, std::string("—")) : std::string(), steps_text(stats_of(steps).mean),
-          fmt("%.0f s", stats_of(walls).mean)};
+    bool has_spl = false, has_speed = false, has_spl_curve = false;
+    for (const RunRecord& r : runs) {
+      if (r.setting != s) continue;
+      has_spl |= r.has_spl;
+      has_speed |= r.steps_per_s > 0;
+      has_spl_curve |= !r.spl_curve.empty();
+    }
+    std::vector<std::string> head = {"model", "SR (ours)", "seeds"};
+    if (has_ref) head.push_back("SR (report)");
+    if (has_spl) head.insert(head.end(), {"SPL", "episode length"});
+    head.insert(head.end(), {"env steps to training SR " + mark_text, "env steps per run", "train time per run"});
+    if (has_speed) head.push_back("env steps/s");
+    auto add_row = [&](const std::vector<std::string>& cells) {
       md += "|";
       html += "<tr>";
-      for (size_t c = 0; c < cells.size(); ++c) {
-        if (c == 3 && !has_ref) continue;
-        md += " " + cells[c] + " |";
-        html += "<td>" + html_escape(cells[c]) + "</td>";
+      for (const std::string& c : cells) {
+        md += " " + c + " |";
+        html += "<td>" + html_escape(c) + "</td>";
       }
       md += "\n";
       html += "</tr>\n";
-      curves.emplace_back(model_title(m), band_curve(group, 100));
+    };
+    md += "|";
+    html += "<tr>";
+    for (const std::string& h : head) {
+      md += " " + h + " |";
+      html += "<th>" + html_escape(h) + "</th>";
     }
-    if (opts.plots) {
-      const fs::path png = opts.out / ("sr_" + s + ".png");
-      plot_setting(rs.value("title", s) + ": SR vs environment steps (mean, band ±1 std over seeds)", curves, png);
-      files.plots.push_back(png);
-      md += "\n![SR vs environment steps, " + s + "](" + png.filename().string() + ")\n";
+    md += "\n|";
+    for (size_t c = 0; c < head.size(); ++c) md += " --- |";
+    md += "\n";
+    html += "</tr>\n";
+    auto mean_std = [](const Stats& st, const char* f) { return fmt(f, st.mean) + " ± " + fmt(f, st.std); };
+    std::vector<std::pair<std::string, BandCurve>> curves, spl_curves;
+    for (const std::string& m : models) {
+      std::vector<const RunRecord*> group;
+      std::vector<double> srs, spls, lengths, steps, walls, speeds, reach;
+      for (const RunRecord& r : runs) {
+        if (r.setting != s || r.model != m || r.scripted) continue;
+        group.push_back(&r);
+        if (r.evaluated) srs.push_back(r.eval_sr);
+        if (r.evaluated && r.has_spl) {
+          spls.push_back(r.eval_spl);
+          lengths.push_back(r.eval_length);
+        }
+        steps.push_back(static_cast<double>(r.env_steps));
+        walls.push_back(r.wall_s);
+        if (r.steps_per_s > 0) speeds.push_back(r.steps_per_s);
+        if (const int64_t k = steps_to_sr(r, opts.sr_mark); k >= 0) reach.push_back(static_cast<double>(k));
+      }
+      if (group.empty()) continue;
+      const Stats sr = stats_of(srs);
+      std::vector<std::string> cells = {model_title(m), sr.n ? mean_std(sr, "%.3f") : "not evaluated",
+                                        std::to_string(sr.n) + "/" + std::to_string(group.size())};
+      if (has_ref) cells.push_back(ref_models.value(m, std::string("—")));
+      if (has_spl) {
+        cells.push_back(spls.empty() ? "—" : mean_std(stats_of(spls), "%.3f"));
+        cells.push_back(lengths.empty() ? "—" : mean_std(stats_of(lengths), "%.1f"));
+      }
+      cells.push_back(reach.empty() ? "not reached"
+                                    : steps_text(stats_of(reach).mean) +
+                                          (reach.size() < group.size() ? " (" + std::to_string(reach.size()) + "/" +
+                                                                             std::to_string(group.size()) + " seeds)"
+                                                                       : ""));
+      cells.push_back(steps_text(stats_of(steps).mean));
+      cells.push_back(fmt("%.0f s", stats_of(walls).mean));
+      if (has_speed) cells.push_back(speeds.empty() ? "—" : fmt("%.0f", stats_of(speeds).mean));
+      add_row(cells);
+      curves.emplace_back(model_title(m), band_curve(group, 100));
+      if (has_spl_curve) spl_curves.emplace_back(model_title(m), band_curve(group, 100, &RunRecord::spl_curve));
+    }
+    // Scripted policies last: one evaluation each, its standard error in place of a spread over seeds.
+    for (const RunRecord& r : runs) {
+      if (r.setting != s || !r.scripted) continue;
+      std::vector<std::string> cells = {model_title(r.model + " policy"),
+                                        fmt("%.3f", r.eval_sr) + " (s.e. " + fmt("%.3f", r.eval_se) + ")", "—"};
+      if (has_ref) cells.push_back("—");
+      if (has_spl) {
+        cells.push_back(r.has_spl ? fmt("%.3f", r.eval_spl) : "—");
+        cells.push_back(r.has_spl ? fmt("%.1f", r.eval_length) : "—");
+      }
+      cells.insert(cells.end(), {"no training", "—", "—"});
+      if (has_speed) cells.push_back("—");
+      add_row(cells);
     }
     html += "</table>\n";
-    if (opts.plots)
+    if (opts.plots) {
+      const fs::path png = opts.out / ("sr_" + s + ".png");
+      plot_setting(rs.value("title", s) + ": SR vs environment steps (mean, band ±1 std over seeds)",
+                   "success rate (last 500 training episodes)", curves, png);
+      files.plots.push_back(png);
+      md += "\n![SR vs environment steps, " + s + "](" + png.filename().string() + ")\n";
       html += "<p><img alt=\"SR vs environment steps, " + html_escape(s) + "\" src=\"data:image/png;base64," +
-              base64(read_file(files.plots.back())) + "\"></p>\n";
+              base64(read_file(png)) + "\"></p>\n";
+      if (has_spl_curve) {
+        const fs::path spl_png = opts.out / ("spl_" + s + ".png");
+        plot_setting(rs.value("title", s) + ": SPL vs environment steps (mean, band ±1 std over seeds)",
+                     "SPL (last 500 training episodes)", spl_curves, spl_png);
+        files.plots.push_back(spl_png);
+        md += "\n![SPL vs environment steps, " + s + "](" + spl_png.filename().string() + ")\n";
+        html += "<p><img alt=\"SPL vs environment steps, " + html_escape(s) + "\" src=\"data:image/png;base64," +
+                base64(read_file(spl_png)) + "\"></p>\n";
+      }
+    }
     if (rs.contains("note")) {
       md += "\n" + rs.at("note").get<std::string>() + "\n";
       html += "<p>" + html_escape(rs.at("note").get<std::string>()) + "</p>\n";

@@ -179,6 +179,31 @@ TEST_F(CliTest, Record3DPlaysA3DCheckpointAndRefusesTheOtherTask) {
   EXPECT_FALSE(fs::exists(dir_ / "v.mp4"));
 }
 
+// A checkpoint trained with the curriculum start (every episode) still plays
+// the standard start: its first view is the random policy's on that episode.
+TEST_F(CliTest, Record3DFromACheckpointPlaysTheStandardStart) {
+  const fs::path runp = dir_ / "cur3d";
+  const CliResult t = run("train --task 3d --model sg_td --steps 8 --seed 1 --out " + runp.string() +
+                          " num_envs=2 num_steps=4 num_minibatches=2 update_epochs=1 max_episode_steps=4 "
+                          "width=64 height=64 threads=1 curriculum_start_prob=1");
+  ASSERT_EQ(t.code, 0) << t.err;
+  auto first_view = [&](const std::string& policy, const std::string& name) {
+    const fs::path frames = dir_ / name;
+    const CliResult r = run("record --task 3d " + policy + " --episodes 1 --seed 3 --max-steps 2 --fps 10 --hold 0.1"
+                            " --frames-dir " + frames.string() + " --out " + (dir_ / (name + ".mp4")).string());
+    EXPECT_EQ(r.code, 0) << r.err;
+    const cv::Mat f = cv::imread((frames / "frame_00000.png").string());
+    return f.empty() ? f : cv::Mat(f(cv::Rect(8, 30 + 24, 256, 232))).clone();
+  };
+  const cv::Mat trained = first_view("--checkpoint " + (runp / "checkpoint.pt").string(), "ck");
+  const cv::Mat random = first_view("--policy random --width 64 --height 64 --distractors 0", "rnd");
+  ASSERT_FALSE(trained.empty());
+  ASSERT_FALSE(random.empty());
+  cv::Mat diff;
+  cv::absdiff(trained, random, diff);
+  EXPECT_EQ(cv::countNonZero(diff.reshape(1)), 0);
+}
+
 TEST_F(CliTest, Record3DRefusesBadFlagsInOneLineAndWritesNothing) {
   const std::string rest = " --frames-dir " + (dir_ / "frames").string() + " --out " + (dir_ / "v.mp4").string();
   const std::string r3 = "record --task 3d --policy oracle";

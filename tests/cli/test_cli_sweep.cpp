@@ -233,7 +233,8 @@ TEST_F(SweepCli, ReportAggregatesRunsIntoCsvMarkdownAndPlots) {
   ASSERT_EQ(r.code, 0) << r.err;
   const std::string md = read_file(dir_ / "rep" / "tables.md");
   EXPECT_NE(md.find("## Easy table"), std::string::npos) << md;
-  EXPECT_NE(md.find("| sg | 0.900 ± 0.100 | 3/3 | 0.950 | 300 | 3 s |"), std::string::npos) << md;
+  // Seeds 1 and 3 reach training SR 0.9 at 300 steps; seed 2 never does.
+  EXPECT_NE(md.find("| sg | 0.900 ± 0.100 | 3/3 | 0.950 | 300 (2/3 seeds) | 300 | 3 s |"), std::string::npos) << md;
   const std::string csv = read_file(dir_ / "rep" / "summary.csv");
   EXPECT_EQ(std::count(csv.begin(), csv.end(), '\n'), 4) << csv;
   EXPECT_NE(csv.find("easy,sg,2,300,3.0,0.8000,0.8000,0.0100,1000,"), std::string::npos) << csv;
@@ -246,6 +247,50 @@ TEST_F(SweepCli, ReportAggregatesRunsIntoCsvMarkdownAndPlots) {
 
   fs::create_directories(dir_ / "empty");
   expect_one_line_error(run("report " + (dir_ / "empty").string()), "no runs to report");
+}
+
+// A 3D setting: SPL and episode length from eval.json, training speed and
+// SPL curves from metrics.csv, and a scripted policy's row.
+TEST_F(SweepCli, ReportShowsSplSpeedAndScriptedPolicies) {
+  for (int s = 1; s <= 2; ++s) {
+    const fs::path d = dir_ / "sw" / "nav" / "rgbd" / ("seed" + std::to_string(s));
+    fs::create_directories(d);
+    write_file_atomic(d / "config.json", json{{"model", "rgbd"}, {"seed", s}}.dump());
+    write_file_atomic(d / "metrics.csv",
+                      "update,env_steps,episodes,success_rate,spl,steps_per_s,wall_s\n"
+                      "1,100,10,0.5,0.2,90,1.0\n2,200,20," + std::string(s == 1 ? "0.95" : "0.85") + ",0.6," +
+                          std::to_string(100 + 20 * s) + ",2.0\n");
+    write_file_atomic(d / "eval.json", json{{"success_rate", 0.5 + 0.1 * s}, {"std_error", 0.01}, {"episodes", 100},
+                                            {"spl", 0.3 + 0.1 * s}, {"episode_length", 10.0 + 2 * s}}.dump());
+  }
+  fs::create_directories(dir_ / "sw" / "nav" / "oracle");
+  write_file_atomic(dir_ / "sw" / "nav" / "oracle" / "eval.json",
+                    json{{"policy", "oracle"}, {"success_rate", 1.0}, {"std_error", 0.0}, {"episodes", 100},
+                         {"spl", 0.79}, {"episode_length", 9.75}}.dump());
+  fs::create_directories(dir_ / "sw" / "nav" / "other");  // an eval.json of no scripted policy: not a row
+  write_file_atomic(dir_ / "sw" / "nav" / "other" / "eval.json", json{{"success_rate", 1.0}}.dump());
+  const Result r = run("report " + (dir_ / "sw").string() + " --out " + (dir_ / "rep").string() + " --name t");
+  ASSERT_EQ(r.code, 0) << r.err;
+  const std::string md = read_file(dir_ / "rep" / "t.md");
+  EXPECT_NE(md.find("| model | SR (ours) | seeds | SPL | episode length | env steps to training SR 0.9 |"
+                    " env steps per run | train time per run | env steps/s |"),
+            std::string::npos)
+      << md;
+  EXPECT_NE(md.find("| rgbd | 0.650 ± 0.071 | 2/2 | 0.450 ± 0.071 | 13.0 ± 1.4 | 200 (1/2 seeds) | 200 | 2 s | 130 |"),
+            std::string::npos)
+      << md;
+  EXPECT_NE(md.find("| oracle policy | 1.000 (s.e. 0.000) | — | 0.790 | 9.8 | no training | — | — | — |"),
+            std::string::npos)
+      << md;
+  EXPECT_EQ(md.find("other"), std::string::npos) << md;
+  const std::string dat = read_file(dir_ / "rep" / "spl_nav.dat");
+  EXPECT_NE(dat.find("200 0.60000 0.60000 0.60000"), std::string::npos) << dat;
+  const std::string csv = read_file(dir_ / "rep" / "summary.csv");
+  EXPECT_NE(csv.find("nav,oracle,,,,,1.0000,0.0000,100,0.7900,9.75,,,"), std::string::npos) << csv;
+  EXPECT_NE(csv.find("nav,rgbd,1,200,2.0,0.9500,0.6000,0.0100,100,0.4000,12.00,120.0,200,"), std::string::npos) << csv;
+  expect_one_line_error(run("report " + (dir_ / "sw").string() + " --out " + (dir_ / "rep").string() +
+                            " --sr-mark 1.5"),
+                        "--sr-mark");
 }
 
 TEST_F(SweepCli, ReportFollowsTheReferencesOrderOfSettingsAndModels) {
