@@ -1,6 +1,10 @@
 // Policy throughput on the 2D task with 0-75 distractors: training samples/s
 // (forward + backward + Adam step), inference samples/s, and HGT forward +
-// backward time against graph size. Uses every core (torch threads = cores).
+// backward time against graph size. BM_Train3D / BM_Infer3D: the same on 3D
+// observations (64 x 64 RGB-D, 4 distractors, graphs grown over a few steps)
+// with the default image encoder (cnn:0) and the benchmark's 64-px one
+// (cnn:1, widths 16,32,64, one block per stage, 2 x 2 grid). Uses every core
+// (torch threads = cores).
 //   build/bench/bench_policy
 #include <benchmark/benchmark.h>
 
@@ -11,6 +15,7 @@
 #include "policy/hgt.h"
 #include "policy/trainer.h"
 #include "sim/task2d/env_2d.h"
+#include "sim/task3d/env_3d.h"
 
 namespace relnav {
 namespace {
@@ -61,12 +66,13 @@ struct ModelCase {
   PolicyModel model;
 };
 
-void BM_Train(benchmark::State& state) {
-  ModelCase c(state);
-  PolicyModel& model = c.model;
-  torch::optim::Adam opt(model->parameters(), torch::optim::AdamOptions(1e-4));
+// Forward + backward + Adam step over the case's batch; Case is ModelCase or ModelCase3D.
+template <class Case>
+void BM_TrainCase(benchmark::State& state) {
+  Case c(state);
+  torch::optim::Adam opt(c.model->parameters(), torch::optim::AdamOptions(1e-4));
   for (auto _ : state) {
-    const PolicyOutput out = model->forward(model->make_input(c.ptrs));
+    const PolicyOutput out = c.model->forward(c.model->make_input(c.ptrs));
     const auto loss = out.logits.logsumexp(-1).mean() + out.value.pow(2).mean();
     opt.zero_grad();
     loss.backward();
@@ -75,13 +81,17 @@ void BM_Train(benchmark::State& state) {
   c.report(state);
 }
 
-void BM_Infer(benchmark::State& state) {
-  ModelCase c(state);
+template <class Case>
+void BM_InferCase(benchmark::State& state) {
+  Case c(state);
   c.model->eval();
   torch::NoGradGuard ng;
   for (auto _ : state) benchmark::DoNotOptimize(c.model->forward(c.model->make_input(c.ptrs)).logits.data_ptr());
   c.report(state);
 }
+
+void BM_Train(benchmark::State& state) { BM_TrainCase<ModelCase>(state); }
+void BM_Infer(benchmark::State& state) { BM_InferCase<ModelCase>(state); }
 
 void model_args(benchmark::internal::Benchmark* b) {
   b->ArgNames({"model", "batch"});
@@ -91,6 +101,71 @@ void model_args(benchmark::internal::Benchmark* b) {
 }
 BENCHMARK(BM_Train)->Apply(model_args);
 BENCHMARK(BM_Infer)->Apply(model_args);
+
+const std::vector<std::string> kModels3D = {"sg_td", "rgbd", "rgbd_sg_td"};
+
+// Observations as a 3D rollout sees them: each episode a few steps in, so the
+// graphs hold what the agent has seen so far.
+std::vector<Observation> observations_3d(int n) {
+  Env3DConfig cfg;
+  cfg.scene.width = cfg.scene.height = 64;
+  cfg.scene.num_distractors = 4;
+  Env3D env(cfg);
+  std::vector<Observation> out;
+  for (int i = 0; i < n; ++i) {
+    env.reset(static_cast<uint64_t>(i));
+    for (int k = 0; k < i % 4; ++k) env.step(kActTurnLeft);
+    out.push_back(env.observation());
+  }
+  return out;
+}
+
+struct ModelCase3D {
+  explicit ModelCase3D(const benchmark::State& state)
+      : name(kModels3D[static_cast<size_t>(state.range(0))]),
+        compact(state.range(1) != 0),
+        batch(static_cast<int>(state.range(2))),
+        obs(observations_3d(batch)),
+        ptrs(pointers(obs)) {
+    TrainConfig cfg;
+    cfg.task.kind = TaskKind::k3D;
+    cfg.task.width = cfg.task.height = 64;
+    cfg.model = name;
+    if (compact) {
+      cfg.net.resnet.widths = {16, 32, 64};
+      cfg.net.resnet.blocks_per_stage = 1;
+      cfg.net.resnet.pool_grid = 2;
+    }
+    model = build_model(cfg);
+    set_torch_threads(0);
+  }
+  void report(benchmark::State& state) const {
+    state.SetLabel(name + (compact ? " (64-px cnn)" : ""));
+    state.counters["samples/s"] =
+        benchmark::Counter(static_cast<double>(state.iterations()) * batch, benchmark::Counter::kIsRate);
+  }
+  std::string name;
+  bool compact;
+  int batch;
+  std::vector<Observation> obs;
+  std::vector<const Observation*> ptrs;
+  PolicyModel model{nullptr};
+};
+
+void BM_Train3D(benchmark::State& state) { BM_TrainCase<ModelCase3D>(state); }
+void BM_Infer3D(benchmark::State& state) { BM_InferCase<ModelCase3D>(state); }
+
+void model_args_3d(benchmark::internal::Benchmark* b) {
+  b->ArgNames({"model", "cnn", "batch"});
+  for (int m = 0; m < static_cast<int>(kModels3D.size()); ++m)
+    for (int compact : {0, 1}) {
+      if (m == 0 && compact) continue;  // sg_td has no image encoder
+      for (int batch : {16, 128}) b->Args({m, compact, batch});
+    }
+  b->Unit(benchmark::kMillisecond)->UseRealTime()->MinTime(2.0);
+}
+BENCHMARK(BM_Train3D)->Apply(model_args_3d);
+BENCHMARK(BM_Infer3D)->Apply(model_args_3d);
 
 // One graph of `nodes` nodes (room, 2 planes, 2 circles, distractors), in a
 // batch of `graphs` copies, through the 3-layer HGT of the default model.

@@ -15,6 +15,11 @@ fi
 runs=bench/results/train_speed_runs
 nav3d="task=3d distractors=4 width=64 height=64 num_envs=8 num_steps=64 num_minibatches=4 lr=2.5e-4
   max_episode_steps=60 failure_penalty=1 timeout_penalty=1 curriculum_start_prob=0.5 threads=2 steps=2048"
+# The benchmark's 3D settings (bench/benchmark_3d_sweep.json): 16 envs x 32
+# steps and the image encoder sized for 64 px.
+bench3d="task=3d distractors=4 width=64 height=64 num_envs=16 num_steps=32 num_minibatches=4 lr=2.5e-4
+  max_episode_steps=60 failure_penalty=1 timeout_penalty=1 curriculum_start_prob=0.5 threads=2 steps=2048
+  cnn_widths=16,32,64 cnn_blocks=1 cnn_pool_grid=2"
 declare -A cases=(
   ["2d_rgb_sg_td"]="task=2d model=rgb_sg_td distractors=0:75 threads=1 steps=2048"
   ["2d_rgb_sg_td_2threads"]="task=2d model=rgb_sg_td distractors=0:75 threads=2 steps=2048"
@@ -23,8 +28,12 @@ declare -A cases=(
   ["3d_rgbd_gru"]="$nav3d model=rgbd memory=gru"
   ["3d_rgbd_sg_td"]="$nav3d model=rgbd_sg_td"
   ["3d_rgbd_sg_td_gru"]="$nav3d model=rgbd_sg_td memory=gru"
+  ["3d_bench_rgbd"]="$bench3d model=rgbd"
+  ["3d_bench_rgbd_sg_td"]="$bench3d model=rgbd_sg_td"
+  ["3d_bench_rgbd_sg_td_gru"]="$bench3d model=rgbd_sg_td memory=gru"
 )
-order=(2d_rgb_sg_td 2d_rgb_sg_td_2threads 3d_sg_td 3d_rgbd 3d_rgbd_gru 3d_rgbd_sg_td 3d_rgbd_sg_td_gru)
+order=(2d_rgb_sg_td 2d_rgb_sg_td_2threads 3d_sg_td 3d_rgbd 3d_rgbd_gru 3d_rgbd_sg_td 3d_rgbd_sg_td_gru
+  3d_bench_rgbd 3d_bench_rgbd_sg_td 3d_bench_rgbd_sg_td_gru)
 mkdir -p "$runs/$label"
 for name in "${order[@]}"; do
   out="$runs/$label/$name"
@@ -38,7 +47,8 @@ import csv, json, os, platform, subprocess, sys
 out, label, name, settings = sys.argv[1:5]
 rows = list(csv.DictReader(open(f"{out}/metrics.csv")))
 cpu = next((l.split(":", 1)[1].strip() for l in open("/proc/cpuinfo") if l.startswith("model name")), platform.machine())
-json.dump({"label": label, "case": name, "settings": " ".join(settings.split()),
+split = {k: sum(float(r[k]) for r in rows) for k in ("env_s", "infer_s", "learn_s") if k in rows[-1]}
+json.dump({"label": label, "case": name, "settings": " ".join(settings.split()), "split": split,
            "steps_per_s": float(rows[-1]["steps_per_s"]), "env_steps": int(rows[-1]["env_steps"]),
            "wall_s": float(rows[-1]["wall_s"]), "cores": os.cpu_count(), "cpu": cpu},
           open(f"{out}/speed.json.tmp", "w"))
@@ -55,15 +65,29 @@ labels = sorted(data, key=lambda l: min(os.path.getmtime(f) for f in glob.glob(f
 cases = sorted({c for l in data.values() for c in l}, key=lambda c: (not c.startswith("2d"), c))
 print("# Training speed: env steps/s end to end\n")
 print("Produced by `bench/train_speed.sh LABEL` (one short run per case, `steps_per_s` of the last metrics.csv row;"
-      " the 3D cases use the benchmark's 3D settings: 64 x 64, 4 distractors, 8 envs x 64 steps, 4 minibatches,"
-      " 2 threads). Columns are labels, measured on the machine named below each.\n")
-print("| case | settings | " + " | ".join(labels) + " |")
-print("| --- | --- | " + " | ".join("---:" for _ in labels) + " |")
-for c in cases:
+      " the `3d_*` cases: 64 x 64, 4 distractors, 8 envs x 64 steps, 4 minibatches, 2 threads; the `3d_bench_*`"
+      " cases: the 2D-vs-3D benchmark's 3D settings, 16 envs x 32 steps and the image encoder sized for 64 px)."
+      " Columns are labels, measured on the machine named below each.\n")
+def table(head, rows):
+    print("| " + " | ".join(head) + " |")
+    print("| " + " | ".join("---" for _ in head) + " |")
+    for r in rows:
+        print("| " + " | ".join(r) + " |")
+    print()
+def speed_row(c):
     any_d = next(data[l][c] for l in labels if c in data[l])
-    cells = [f"{data[l][c]['steps_per_s']:.0f}" if c in data[l] else "" for l in labels]
-    print(f"| {c} | `{any_d['settings']}` | " + " | ".join(cells) + " |")
-print()
+    return [c, f"`{any_d['settings']}`"] + [f"{data[l][c]['steps_per_s']:.0f}" if c in data[l] else "" for l in labels]
+table(["case", "settings"] + labels, [speed_row(c) for c in cases])
+def split_cell(l, c):
+    sp = data[l].get(c, {}).get("split")
+    tot = sum(sp.values()) if sp else 0
+    return " / ".join(f"{100 * sp[k] / tot:.0f}%" for k in ("env_s", "infer_s", "learn_s")) if tot else ""
+split_labels = [l for l in labels if any(d.get("split") for d in data[l].values())]
+if split_labels:
+    print("Where the time went (metrics.csv's env_s / infer_s / learn_s summed over the run, as shares of their total):"
+          " stepping the envs (3D: resets with the solvability witness included), the rollout's forward passes,"
+          " the PPO epochs.\n")
+    table(["case"] + split_labels, [[c] + [split_cell(l, c) for l in split_labels] for c in cases])
 for l in labels:
     d = next(iter(data[l].values()))
     print(f"- `{l}`: {d['cores']} cores, {d['cpu']}")

@@ -459,7 +459,7 @@ ReportFiles write_report(const std::vector<RunRecord>& runs, const ReportOptions
     }
   }
   // Pictures and episode videos found in the sweep folder, embedded so the page stands alone.
-  std::set<fs::path> video_set, picture_set;
+  std::set<fs::path> video_set, picture_set, scene_set;
   for (const fs::path& root : {opts.out, opts.videos_from}) {
     if (root.empty()) continue;
     for (const auto& e : fs::recursive_directory_iterator(root)) {
@@ -467,12 +467,24 @@ ReportFiles write_report(const std::vector<RunRecord>& runs, const ReportOptions
       const fs::path p = fs::weakly_canonical(e.path());
       if (p.extension() == ".mp4") video_set.insert(p);
       if (p.filename() == "attention_evolution.png") picture_set.insert(p);
+      // A scene folder as `env2d` and `scene3d` write them.
+      if (p.filename() == "graph.png" && fs::exists(p.parent_path() / "rgb.png")) scene_set.insert(p.parent_path());
     }
   }
   const std::vector<fs::path> videos(video_set.begin(), video_set.end()), pictures(picture_set.begin(), picture_set.end());
   for (const fs::path& p : pictures)
     html += "<h2>Learned attention over training</h2>\n<p><img src=\"data:image/png;base64," + base64(read_file(p)) +
             "\"></p>\n";
+  if (!scene_set.empty()) html += "<h2>Scenes and their scene graphs</h2>\n";
+  for (const fs::path& d : scene_set) {
+    html += "<h3>" + html_escape(fs::relative(d, fs::weakly_canonical(opts.videos_from.empty() ? opts.out : opts.videos_from)).string()) +
+            "</h3>\n<p>";
+    for (const char* f : {"rgb.png", "depth.png", "topdown.png", "graph.png"})
+      if (fs::exists(d / f))
+        html += "<img style=\"max-height:320px;margin-right:8px\" alt=\"" + std::string(f) +
+                "\" src=\"data:image/png;base64," + base64(read_file(d / f)) + "\">";
+    html += "</p>\n";
+  }
   uintmax_t embedded = 0;
   if (!videos.empty()) html += "<h2>Episode videos</h2>\n";
   for (const fs::path& v : videos) {

@@ -1,21 +1,31 @@
 #!/usr/bin/env bash
 # The main job, end to end and small: set up and build; train the task-driven
 # model on the 2D task with 0-75 distractors (4,000 env steps, all cores);
-# evaluate it on 1,000 held-out episodes; record an episode video; write the
-# report (table, SR plot, one HTML page with the video) and a few episodes
-# with their scene-graph pictures. About 3 minutes on 2 cores.
+# evaluate it on 1,000 held-out episodes; record an episode video; the same
+# for the 3D task (a short sg_td run, 60,000 env steps, evaluated on 200
+# held-out episodes from the standard start, a video); render a 3D scene and a
+# few 2D episodes with their scene-graph pictures; write the report (tables,
+# SR and SPL plots, one HTML page with the videos and the scenes). About 8
+# minutes on 2 cores.
 set -euo pipefail
 cd "$(dirname "${BASH_SOURCE[0]}")/.."
 scripts/setup.sh build
 out="runs/main"
 build/relnav sweep scripts/main_sweep.json --out "$out"
+build/relnav sweep scripts/main_sweep_3d.json --out "$out"
 run="$out/distractors_0_75/rgb_sg_td/seed1"
+run3d="$out/nav3d/sg_td/seed1"
 build/relnav record --checkpoint "$run/checkpoint.pt" --episodes 6 --out "$out/episodes.mp4"
+build/relnav record --task 3d --checkpoint "$run3d/checkpoint.pt" --episodes 3 --seed 0 --out "$out/episodes_3d.mp4"
 build/relnav attention --run "$run" --out "$out/attention_evolution.png" --panels 5
-build/relnav report "$out" --name report
 build/relnav env2d --seed 0 --count 4 --distractors 0:75 --out "$out/episodes"
+build/relnav scene3d --seed 0 --count 1 --distractors 4 --out "$out/scene3d"
+build/relnav report "$out" --name report
 echo "evaluation: $(tr -d '\n' < "$run/eval.json")"
-echo "video:      $(pwd)/$out/episodes.mp4"
-echo "plots:      $(pwd)/$out/sr_distractors_0_75.png, $(pwd)/$out/attention_evolution.png"
-echo "report:     $(pwd)/$out/report.html (tables, plot and video in one page), $(pwd)/$out/report.md"
+echo "3D eval:    $(tr -d '\n' < "$run3d/eval.json")"
+echo "videos:     $(pwd)/$out/episodes.mp4, $(pwd)/$out/episodes_3d.mp4"
+echo "plots:      $(pwd)/$out/sr_distractors_0_75.png, $(pwd)/$out/sr_nav3d.png, $(pwd)/$out/spl_nav3d.png,"
+echo "            $(pwd)/$out/attention_evolution.png"
+echo "report:     $(pwd)/$out/report.html (tables, plots, videos and scenes in one page), $(pwd)/$out/report.md"
 echo "episodes:   $(pwd)/$out/episodes/<seed>/{rgb.png,graph.png,graph.json,episode.json}"
+echo "3D scene:   $(pwd)/$out/scene3d/0/{rgb.png,depth.png,topdown.png,graph.png,state.json}"

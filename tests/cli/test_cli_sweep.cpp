@@ -269,8 +269,16 @@ TEST_F(SweepCli, ReportShowsSplSpeedAndScriptedPolicies) {
                          {"spl", 0.79}, {"episode_length", 9.75}}.dump());
   fs::create_directories(dir_ / "sw" / "nav" / "other");  // an eval.json of no scripted policy: not a row
   write_file_atomic(dir_ / "sw" / "nav" / "other" / "eval.json", json{{"success_rate", 1.0}}.dump());
+  fs::create_directories(dir_ / "sw" / "scene3d" / "0");  // a scene folder as scene3d writes it
+  for (const char* f : {"rgb.png", "graph.png"})
+    cv::imwrite((dir_ / "sw" / "scene3d" / "0" / f).string(), cv::Mat(4, 4, CV_8UC3, cv::Scalar(0, 0, 255)));
   const Result r = run("report " + (dir_ / "sw").string() + " --out " + (dir_ / "rep").string() + " --name t");
   ASSERT_EQ(r.code, 0) << r.err;
+  const std::string html = read_file(dir_ / "rep" / "t.html");
+  const size_t scenes = html.find("Scenes and their scene graphs");
+  ASSERT_NE(scenes, std::string::npos);
+  EXPECT_NE(html.find("<h3>scene3d/0</h3>", scenes), std::string::npos);
+  EXPECT_NE(html.find("alt=\"graph.png\" src=\"data:image/png;base64,", scenes), std::string::npos);
   const std::string md = read_file(dir_ / "rep" / "t.md");
   EXPECT_NE(md.find("| model | SR (ours) | seeds | SPL | episode length | env steps to training SR 0.9 |"
                     " env steps per run | train time per run | env steps/s |"),
