@@ -76,6 +76,9 @@ TEST_F(Cli, TrainAndEvalRefuseBadInputInOneLine) {
   expect_one_line_error(run("train --task 4d --steps 10 --out " + out), "unknown task '4d'");
   expect_one_line_error(run("train --task 3d --steps 10 --out " + out + " curriculum_start_prob=2"),
                         "curriculum_start_prob must be in [0, 1]");
+  expect_one_line_error(run("train --steps 10 --out " + out + " memory=lstm"), "'memory'");
+  expect_one_line_error(run("train --steps 10 --out " + out + " memory=gru num_envs=5 num_minibatches=2"),
+                        "divide num_envs");
   write_file_atomic(dir_ / "bad.json", std::string("{not json"));
   expect_one_line_error(run("train --config " + (dir_ / "bad.json").string() + " --out " + out), "not valid JSON");
   EXPECT_FALSE(fs::exists(out));

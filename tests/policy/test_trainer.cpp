@@ -6,6 +6,7 @@
 #include <filesystem>
 #include <cmath>
 #include <fstream>
+#include <memory>
 #include <sstream>
 
 #include "sim/env/batched_env.h"
@@ -234,6 +235,20 @@ std::vector<std::string> untimed_rows(const fs::path& csv) {
   return rows;
 }
 
+TrainOptions quiet_run_in(const fs::path& dir) {
+  TrainOptions o;
+  o.out_dir = dir;
+  o.progress = false;
+  return o;
+}
+
+// `o`, stopped (as by SIGINT) after its `updates`-th update.
+TrainOptions stopping_after(TrainOptions o, int updates) {
+  auto polls = std::make_shared<int>(0);
+  o.should_stop = [polls, updates] { return ++*polls == updates; };
+  return o;
+}
+
 // The same trainer drives the multi-step 3D task: episodes span updates, the
 // depth model reads RGB-D, evaluation plays every episode to its end.
 TEST_F(TrainerTest, ThreeDTaskTrainsChecksAndEvaluates) {
@@ -288,15 +303,10 @@ TEST_F(TrainerTest, StoppedAndResumedRunEndsLikeAnUninterruptedOne) {
   cfg.num_envs = 8;
   cfg.threads = 1;
   cfg.checkpoint_every = 0;
-  TrainOptions whole;
-  whole.out_dir = dir_ / "whole";
-  whole.progress = false;
+  const TrainOptions whole = quiet_run_in(dir_ / "whole");
   const TrainResult a = train(cfg, whole);
 
-  TrainOptions split = whole;
-  split.out_dir = dir_ / "split";
-  int polls = 0;
-  split.should_stop = [&] { return ++polls == 13; };
+  TrainOptions split = stopping_after(quiet_run_in(dir_ / "split"), 13);
   const TrainResult first = train(cfg, split);
   ASSERT_TRUE(first.stopped);
   EXPECT_EQ(first.counters.updates, 13);
@@ -378,14 +388,9 @@ TEST_F(TrainerTest, RecurrentUnrollRecomputesTheRolloutLogProbs) {
 // so the resumed run is the uninterrupted one.
 TEST_F(TrainerTest, RecurrentRunResumedMidEpisodeEndsLikeAnUninterruptedOne) {
   const TrainConfig cfg = recurrent_3d({"num_envs=2", "num_steps=5", "num_minibatches=2", "steps=80"});
-  TrainOptions whole;
-  whole.out_dir = dir_ / "whole";
-  whole.progress = false;
+  const TrainOptions whole = quiet_run_in(dir_ / "whole");
   const TrainResult a = train(cfg, whole);
-  TrainOptions split = whole;
-  split.out_dir = dir_ / "split";
-  int polls = 0;
-  split.should_stop = [&] { return ++polls == 3; };
+  TrainOptions split = stopping_after(quiet_run_in(dir_ / "split"), 3);
   ASSERT_TRUE(train(cfg, split).stopped);
   const BatchedEnvState st = [&] {
     const auto j = read_checkpoint_meta(split.out_dir / "checkpoint.pt").extra.at("envs");
