@@ -356,6 +356,7 @@ ReportFiles write_report(const std::vector<RunRecord>& runs, const ReportOptions
       has_speed |= r.steps_per_s > 0;
       has_spl_curve |= !r.spl_curve.empty();
     }
+    has_spl_curve &= has_spl;  // 2D logs an SPL that is its SR
     std::vector<std::string> head = {"model", "SR (ours)", "seeds"};
     if (has_ref) head.push_back("SR (report)");
     if (has_spl) head.insert(head.end(), {"SPL", "episode length"});
