@@ -208,6 +208,7 @@ std::vector<RunRecord> collect_runs(const fs::path& dir) {
     const fs::path rel = fs::relative(run_dir, dir);
     const std::vector<fs::path> parts(rel.begin(), rel.end());
     r.setting = parts.size() >= 3 ? parts[parts.size() - 3].string() : "runs";
+    if (parts.size() >= 3) r.model = parts[parts.size() - 2].string();  // a sweep variant's name, not its model's
     read_metrics(run_dir / "metrics.csv", &r);
     if (fs::exists(run_dir / "eval.json")) read_eval(run_dir / "eval.json", &r);
     runs.push_back(std::move(r));

@@ -211,6 +211,12 @@ TEST_F(SweepCli, AVariantTrainsItsModelWithItsOwnKeysInItsOwnFolder) {
   EXPECT_EQ(variant["model"], "sg");
   EXPECT_EQ(variant["memory"], "gru");
   EXPECT_TRUE(fs::exists(dir_ / "runs/default/sg_gru/seed1/eval.json"));
+  // The report keeps the variant apart from its model.
+  const Result rep = run("report " + (dir_ / "runs").string() + " --no-plots");
+  ASSERT_EQ(rep.code, 0) << rep.err;
+  const std::string md = read_file(dir_ / "runs" / "summary.md");
+  EXPECT_NE(md.find("| sg | "), std::string::npos) << md;
+  EXPECT_NE(md.find("| sg_gru | "), std::string::npos) << md;
 }
 
 // Three hand-written runs of one model: SR 0.9, 0.8, 1.0 -> 0.900 +- 0.100.
