@@ -363,26 +363,20 @@ ReportFiles write_report(const std::vector<RunRecord>& runs, const ReportOptions
     if (has_spl) head.insert(head.end(), {"SPL", "episode length"});
     head.insert(head.end(), {"env steps to training SR " + mark_text, "env steps per run", "train time per run"});
     if (has_speed) head.push_back("env steps/s");
-    auto add_row = [&](const std::vector<std::string>& cells) {
+    auto add_row = [&](const std::vector<std::string>& cells, const std::string& tag = "td") {
       md += "|";
       html += "<tr>";
       for (const std::string& c : cells) {
         md += " " + c + " |";
-        html += "<td>" + html_escape(c) + "</td>";
+        html += "<" + tag + ">" + html_escape(c) + "</" + tag + ">";
       }
       md += "\n";
       html += "</tr>\n";
     };
+    add_row(head, "th");
     md += "|";
-    html += "<tr>";
-    for (const std::string& h : head) {
-      md += " " + h + " |";
-      html += "<th>" + html_escape(h) + "</th>";
-    }
-    md += "\n|";
     for (size_t c = 0; c < head.size(); ++c) md += " --- |";
     md += "\n";
-    html += "</tr>\n";
     auto mean_std = [](const Stats& st, const char* f) { return fmt(f, st.mean) + " ± " + fmt(f, st.std); };
     std::vector<std::pair<std::string, BandCurve>> curves, spl_curves;
     for (const std::string& m : models) {

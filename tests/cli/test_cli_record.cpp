@@ -159,12 +159,20 @@ TEST_F(CliTest, Record3DRandomPolicyIsDeterministic) {
   EXPECT_GE(h, 256);
 }
 
-TEST_F(CliTest, Record3DPlaysA3DCheckpointAndRefusesTheOtherTask) {
+class Record3DCli : public CliTest {
+ protected:
+  // Two updates of sg_td on the 3D task at 64 x 64: a checkpoint to play.
+  void train_tiny_3d(const fs::path& out, const std::string& extra = "") {
+    const CliResult r = run("train --task 3d --model sg_td --steps 8 --seed 1 --out " + out.string() +
+                            " num_envs=2 num_steps=4 num_minibatches=2 update_epochs=1 max_episode_steps=4 "
+                            "width=64 height=64 threads=1" + extra);
+    ASSERT_EQ(r.code, 0) << r.err;
+  }
+};
+
+TEST_F(Record3DCli, PlaysA3DCheckpointAndRefusesTheOtherTask) {
   const fs::path runp = dir_ / "run3d";
-  const CliResult t = run("train --task 3d --model sg_td --steps 8 --seed 1 --out " + runp.string() +
-                          " num_envs=2 num_steps=4 num_minibatches=2 update_epochs=1 max_episode_steps=4 "
-                          "width=64 height=64 threads=1");
-  ASSERT_EQ(t.code, 0) << t.err;
+  ASSERT_NO_FATAL_FAILURE(train_tiny_3d(runp));
   const std::string ck = (runp / "checkpoint.pt").string();
   const CliResult r = run("record --task 3d --checkpoint " + ck + " --episodes 1 --max-steps 4 --fps 10 --hold 0.1 --out " +
                           (dir_ / "ck.mp4").string());
@@ -181,12 +189,9 @@ TEST_F(CliTest, Record3DPlaysA3DCheckpointAndRefusesTheOtherTask) {
 
 // A checkpoint trained with the curriculum start (every episode) still plays
 // the standard start: its first view is the random policy's on that episode.
-TEST_F(CliTest, Record3DFromACheckpointPlaysTheStandardStart) {
+TEST_F(Record3DCli, FromACheckpointPlaysTheStandardStart) {
   const fs::path runp = dir_ / "cur3d";
-  const CliResult t = run("train --task 3d --model sg_td --steps 8 --seed 1 --out " + runp.string() +
-                          " num_envs=2 num_steps=4 num_minibatches=2 update_epochs=1 max_episode_steps=4 "
-                          "width=64 height=64 threads=1 curriculum_start_prob=1");
-  ASSERT_EQ(t.code, 0) << t.err;
+  ASSERT_NO_FATAL_FAILURE(train_tiny_3d(runp, " curriculum_start_prob=1"));
   auto first_view = [&](const std::string& policy, const std::string& name) {
     const fs::path frames = dir_ / name;
     const CliResult r = run("record --task 3d " + policy + " --episodes 1 --seed 3 --max-steps 2 --fps 10 --hold 0.1"
