@@ -13,6 +13,11 @@ set(CMAKE_POSITION_INDEPENDENT_CODE ON)
 option(RELNAV_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(RELNAV_BUILD_TESTS "Build the test suite" ON)
 option(RELNAV_BUILD_BENCH "Build the benchmarks" ON)
+# A sanitized module would need the sanitizer runtime preloaded into Python.
+option(RELNAV_BUILD_PYTHON "Build the relnav Python package (pybind11)" ON)
+if(RELNAV_SANITIZE)
+  set(RELNAV_BUILD_PYTHON OFF)
+endif()
 
 # Warnings apply to our targets only; third-party headers come in as SYSTEM.
 add_library(relnav_warnings INTERFACE)
@@ -33,6 +38,16 @@ find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs videoio)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(GVC REQUIRED IMPORTED_TARGET libgvc)
 find_package(Torch REQUIRED)
+if(RELNAV_BUILD_PYTHON)
+  # Debian's interpreter, the one its python3-numpy / python3-torch belong
+  # to, unless Python_EXECUTABLE names another.
+  if(NOT DEFINED Python_EXECUTABLE AND EXISTS /usr/bin/python3)
+    set(Python_EXECUTABLE /usr/bin/python3)
+  endif()
+  set(PYBIND11_FINDPYTHON ON)
+  find_package(Python 3 REQUIRED COMPONENTS Interpreter Development.Module)
+  find_package(pybind11 2.6 CONFIG REQUIRED)
+endif()
 
 add_subdirectory(graph)
 add_subdirectory(sim)
@@ -40,6 +55,9 @@ add_subdirectory(assets)
 add_subdirectory(policy)
 add_subdirectory(experiments)
 add_subdirectory(cli)
+if(RELNAV_BUILD_PYTHON)
+  add_subdirectory(python)
+endif()
 
 if(RELNAV_BUILD_BENCH)
   find_package(benchmark REQUIRED)

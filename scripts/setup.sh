@@ -6,14 +6,16 @@ cd "$(dirname "${BASH_SOURCE[0]}")/.."
 
 # libopenblas0-openmp: LibTorch's BLAS calls otherwise land in the reference
 # libblas (measured: 6x slower training); the OpenMP build shares LibTorch's
-# OpenMP runtime. python3: the bench/ scripts' result tables.
+# OpenMP runtime. python3: the bench/ scripts' result tables; pybind11-dev,
+# python3-numpy: the Python package; python3-pytest, python3-torch: its tests
+# and examples.
 packages=(
   build-essential cmake pkg-config
   libgtest-dev libgmock-dev libbenchmark-dev
   libtorch-dev libopenblas0-openmp libopencv-dev libcli11-dev nlohmann-json3-dev
   libgraphviz-dev graphviz fonts-dejavu-core gnuplot-nox
   libbullet-dev libosmesa6-dev libeigen3-dev libassimp-dev
-  python3
+  python3 python3-dev pybind11-dev python3-numpy python3-pytest python3-torch
 )
 missing=()
 for p in "${packages[@]}"; do

@@ -65,3 +65,14 @@ target_link_libraries(relnav_policy_tests PRIVATE relnav_policy GTest::gtest_mai
 target_precompile_headers(relnav_policy_tests PRIVATE ${PROJECT_SOURCE_DIR}/policy/pch.h)
 target_compile_definitions(relnav_policy_tests PRIVATE RELNAV_SANITIZED=$<BOOL:${RELNAV_SANITIZE}>)
 gtest_discover_tests(relnav_policy_tests DISCOVERY_TIMEOUT 120)
+
+# The Python package (pytest), one test per file, run by the interpreter the
+# module was built for, against the build tree's package and relnav binary.
+if(RELNAV_BUILD_PYTHON)
+  foreach(name env vector_env graph examples install)
+    add_test(NAME python_${name} COMMAND ${Python_EXECUTABLE} -m pytest -q -p no:cacheprovider
+      ${CMAKE_CURRENT_SOURCE_DIR}/python/test_${name}.py)
+    set_tests_properties(python_${name} PROPERTIES ENVIRONMENT
+      "PYTHONPATH=${PROJECT_BINARY_DIR}/python;RELNAV_BIN=$<TARGET_FILE:relnav>;RELNAV_BUILD_DIR=${PROJECT_BINARY_DIR};PYTHONDONTWRITEBYTECODE=1")
+  endforeach()
+endif()

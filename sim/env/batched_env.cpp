@@ -30,11 +30,15 @@ void BatchedEnv::step_one(size_t i, int action) {
   results_[i] = envs_[i]->step(action);
   actions_[i].push_back(action);
   if (results_[i].done && options_.autoreset) start_episode(i);
+  done_with(i);
 }
 
 void BatchedEnv::reset() {
   pool_.parallel_for(size(), [this](int b, int e) {
-    for (int i = b; i < e; ++i) start_episode(static_cast<size_t>(i));
+    for (int i = b; i < e; ++i) {
+      start_episode(static_cast<size_t>(i));
+      done_with(static_cast<size_t>(i));
+    }
   });
 }
 
@@ -60,6 +64,7 @@ void BatchedEnv::reset(const std::vector<int>& env_ids, const std::vector<uint64
       episode_seeds_[i] = seeds[static_cast<size_t>(k)];
       actions_[i].clear();
       envs_[i]->reset(episode_seeds_[i]);
+      done_with(i);
     }
   });
 }
@@ -71,6 +76,36 @@ void BatchedEnv::step(const std::vector<int>& env_ids, const std::vector<int>& a
       step_one(static_cast<size_t>(env_ids[static_cast<size_t>(k)]), actions[static_cast<size_t>(k)]);
     }
   });
+}
+
+const std::vector<StepOutput>& BatchedEnv::step_or_restart(const std::vector<int>& actions,
+                                                           const std::vector<uint8_t>& restart) {
+  if (static_cast<int>(actions.size()) != size() || static_cast<int>(restart.size()) != size())
+    throw std::invalid_argument("BatchedEnv::step_or_restart: " + std::to_string(actions.size()) + " actions and " +
+                                std::to_string(restart.size()) + " restart flags for " + std::to_string(size()) +
+                                " envs");
+  pool_.parallel_for(size(), [&](int b, int e) {
+    for (int i = b; i < e; ++i) {
+      const auto k = static_cast<size_t>(i);
+      if (!restart[k]) {
+        step_one(k, actions[k]);
+        continue;
+      }
+      start_episode(k);
+      results_[k] = StepOutput{};
+      results_[k].observation = &envs_[k]->observation();
+      results_[k].info.episode_seed = episode_seeds_[k];
+      done_with(k);
+    }
+  });
+  return results_;
+}
+
+void BatchedEnv::reseed(const std::vector<uint64_t>& rng_seeds) {
+  if (rng_seeds.size() != envs_.size())
+    throw std::invalid_argument("BatchedEnv::reseed: " + std::to_string(rng_seeds.size()) + " seeds for " +
+                                std::to_string(envs_.size()) + " envs");
+  for (size_t i = 0; i < envs_.size(); ++i) rngs_[i].reseed(rng_seeds[i]);
 }
 
 std::vector<const Observation*> BatchedEnv::observations() const {

@@ -9,6 +9,7 @@
 #include <cstdint>
 #include <functional>
 #include <memory>
+#include <utility>
 #include <vector>
 
 #include "sim/env/env.h"
@@ -59,6 +60,18 @@ class BatchedEnv {
   // Steps only env env_ids[k], with actions[k]; output(id) is its result
   // (the others' outputs are left as they were).
   void step(const std::vector<int>& env_ids, const std::vector<int>& actions);
+  // Gymnasium's next-step autoreset, for a batch made with autoreset off: env
+  // i with restart[i] != 0 starts a fresh episode from its RNG (its action is
+  // ignored and its output reads reward 0, not done), the others step.
+  const std::vector<StepOutput>& step_or_restart(const std::vector<int>& actions,
+                                                 const std::vector<uint8_t>& restart);
+  // Env i's RNG reseeded with rng_seeds[i] (the constructor uses
+  // derive_seed(seed, i)); the envs' episodes are left alone.
+  void reseed(const std::vector<uint64_t>& rng_seeds);
+  // Runs on the worker thread right after env i is reset or stepped by any
+  // call above (restore aside): where to copy its observation out in parallel.
+  void set_after_each(std::function<void(int env)> fn) { after_each_ = std::move(fn); }
+
   const StepOutput& output(int i) const { return results_[static_cast<size_t>(i)]; }
 
   const Observation& observation(int i) const { return envs_[static_cast<size_t>(i)]->observation(); }
@@ -77,6 +90,9 @@ class BatchedEnv {
  private:
   void start_episode(size_t i);
   void step_one(size_t i, int action);
+  void done_with(size_t i) {
+    if (after_each_) after_each_(static_cast<int>(i));
+  }
   void check_ids(const char* what, const std::vector<int>& env_ids, size_t n) const;
 
   BatchedEnvOptions options_;
@@ -86,6 +102,7 @@ class BatchedEnv {
   std::vector<uint64_t> episode_seeds_;
   std::vector<std::vector<int>> actions_;  // of each env's current episode
   std::vector<StepOutput> results_;
+  std::function<void(int)> after_each_;
   ThreadPool pool_;
 };
 

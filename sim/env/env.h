@@ -33,6 +33,8 @@ struct EnvSpec {
   std::vector<std::string> action_names;  // index = action id
   Vocabulary vocabulary;                  // node categories
   int max_episode_steps = 1;
+  // Bounds on any observation's scene graph (padded arrays, Python spaces).
+  int max_nodes = 0, max_edges = 0;
   int num_actions() const { return static_cast<int>(action_names.size()); }
 };
 

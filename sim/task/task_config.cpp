@@ -91,4 +91,16 @@ const std::vector<ConfigKey<TaskConfig>>& task_config_keys() {
   return kKeys;
 }
 
+void set_task_config_value(TaskConfig* cfg, const std::string& key, const std::string& value) {
+  std::string known;
+  for (const auto& k : task_config_keys()) {
+    if (key == k.key) {
+      k.set(*cfg, key, value);
+      return;
+    }
+    known += (known.empty() ? "" : ", ") + std::string(k.key);
+  }
+  throw std::invalid_argument("unknown config key '" + key + "' (known: " + known + ")");
+}
+
 }  // namespace relnav

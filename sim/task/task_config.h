@@ -44,5 +44,9 @@ struct TaskConfig {
 // The task keys in their documented order: task, distractors, dummy_types,
 // width, height, then the 3D keys.
 const std::vector<ConfigKey<TaskConfig>>& task_config_keys();
+// Sets one task key from text; throws std::invalid_argument "unknown config
+// key 'K' (known: ...)" for a key outside task_config_keys(), or what the
+// key's parser throws.
+void set_task_config_value(TaskConfig* cfg, const std::string& key, const std::string& value);
 
 }  // namespace relnav

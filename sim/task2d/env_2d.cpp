@@ -15,6 +15,11 @@ EnvSpec env_2d_spec(const Env2DConfig& cfg) {
   s.action_names = {"left", "right"};
   s.vocabulary = vocabulary_2d();
   s.max_episode_steps = 1;
+  // The room, two planes, two circles and the distractors; each shape is in
+  // the room, and each non-plane shape relates to at most both planes.
+  const int shapes = 4 + cfg.max_distractors;
+  s.max_nodes = 1 + shapes;
+  s.max_edges = shapes + 2 * (shapes - 2);
   return s;
 }
 

@@ -110,6 +110,11 @@ EnvSpec env_3d_spec(const Env3DConfig& cfg) {
   s.action_names = {"move_forward", "turn_left", "turn_right", "choose"};
   s.vocabulary = vocabulary_3d();
   s.max_episode_steps = cfg.max_episode_steps;
+  // The room, two furniture copies, target, twin and distractors; each body
+  // is in the room, each object relates to at most both copies.
+  const int objects = 2 + cfg.scene.num_distractors;
+  s.max_nodes = 3 + objects;
+  s.max_edges = (2 + objects) + 2 * objects;
   return s;
 }
 

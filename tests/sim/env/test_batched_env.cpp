@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <atomic>
 #include <set>
 
 #include "sim/env/episode_loop.h"
@@ -166,6 +167,61 @@ TEST(EpisodeLoop, StopEndsAnEpisodeUnplayed) {
   play_episodes(batch, 4, [](int64_t k) { return static_cast<uint64_t>(k); }, hooks);
   EXPECT_EQ(steps, 2);  // episodes 1 and 3; 0 and 2 stopped before a step
   EXPECT_THROW(play_episodes(batch, 1, [](int64_t) { return 0u; }, EpisodeHooks{}), std::invalid_argument);
+}
+
+TEST(BatchedEnv, StepOrRestartIsNextStepAutoreset) {
+  // Next-step autoreset plays the same episodes as same-step autoreset, one
+  // restart call later.
+  BatchedEnv same(3, factory_2d(5), 42, 2);
+  BatchedEnv next(3, factory_2d(5), 42, 2, kManualReset);
+  same.reset();
+  next.reset();
+  const std::vector<int> actions = {0, 1, 0};
+  for (int t = 0; t < 3; ++t) {
+    same.step(actions);
+    const auto& out = next.step_or_restart(actions, {0, 0, 0});
+    for (int i = 0; i < 3; ++i) ASSERT_TRUE(out[static_cast<size_t>(i)].done);  // 2D: one step per episode
+    const auto& restarted = next.step_or_restart({9, 9, 9}, {1, 1, 1});  // actions ignored
+    for (int i = 0; i < 3; ++i) {
+      const StepOutput& r = restarted[static_cast<size_t>(i)];
+      EXPECT_FALSE(r.done);
+      EXPECT_EQ(r.reward, 0.f);
+      EXPECT_EQ(r.info.episode_seed, same.episode_seed(i));
+      EXPECT_EQ(next.episode_seed(i), same.episode_seed(i));
+      EXPECT_TRUE(next.observation(i).rgb == same.observation(i).rgb);
+    }
+  }
+  EXPECT_THROW(next.step_or_restart({0, 0}, {0, 0, 0}), std::invalid_argument);
+  EXPECT_THROW(next.step_or_restart({0, 0, 0}, {0}), std::invalid_argument);
+}
+
+TEST(BatchedEnv, ReseedEqualsAFreshBatch) {
+  BatchedEnv a(4, factory_2d(5), 7, 2, kManualReset);
+  a.reset();
+  a.reseed({derive_seed(11, 0), derive_seed(11, 1), derive_seed(11, 2), derive_seed(11, 3)});
+  a.reset();
+  BatchedEnv b(4, factory_2d(5), 11, 1, kManualReset);
+  b.reset();
+  for (int i = 0; i < 4; ++i) EXPECT_EQ(a.episode_seed(i), b.episode_seed(i));
+  // Env 2 reseeded as env 0 of seed 5 plays env 0's episodes.
+  a.reseed({1, 2, derive_seed(5, 0), 4});
+  a.reset();
+  BatchedEnv c(1, factory_2d(5), 5, 1);
+  c.reset();
+  EXPECT_EQ(a.episode_seed(2), c.episode_seed(0));
+  EXPECT_NE(a.episode_seed(1), c.episode_seed(0));
+  EXPECT_THROW(a.reseed({1}), std::invalid_argument);
+}
+
+TEST(BatchedEnv, AfterEachRunsOncePerEnvAndCall) {
+  BatchedEnv batch(5, factory_2d(2), 1, 2, kManualReset);
+  std::vector<std::atomic<int>> calls(5);
+  batch.set_after_each([&](int i) { calls[static_cast<size_t>(i)]++; });
+  batch.reset();
+  batch.step_or_restart({0, 1, 0, 1, 0}, {0, 0, 0, 0, 0});
+  batch.step_or_restart({0, 0, 0, 0, 0}, {1, 1, 1, 1, 1});
+  batch.step_or_restart({0, 1, 0, 0, 0}, {0, 0, 1, 1, 1});
+  for (int i = 0; i < 5; ++i) EXPECT_EQ(calls[static_cast<size_t>(i)].load(), 4);
 }
 
 }  // namespace

@@ -7,11 +7,7 @@
 namespace relnav {
 namespace {
 
-void set(TaskConfig* c, const std::string& key, const std::string& value) {
-  for (const auto& k : task_config_keys())
-    if (key == k.key) return k.set(*c, key, value);
-  FAIL() << "no key " << key;
-}
+void set(TaskConfig* c, const std::string& key, const std::string& value) { set_task_config_value(c, key, value); }
 
 TEST(TaskConfig, SharedKeysReachEitherTasksEnvFromOnePlace) {
   TaskConfig c;
@@ -48,6 +44,17 @@ TEST(TaskConfig, BadTaskNamesAndRangesAreRefusedByKey) {
   set(&c, "task", "3d");
   set(&c, "distractors", "2:6");
   EXPECT_THROW(c.validate(), std::invalid_argument);
+}
+
+TEST(TaskConfig, UnknownKeysAreNamedWithTheKnownOnes) {
+  TaskConfig c;
+  try {
+    set(&c, "lr", "0.1");  // a training key, not a task key
+    FAIL();
+  } catch (const std::invalid_argument& e) {
+    EXPECT_EQ(std::string(e.what()).rfind("unknown config key 'lr' (known: task, distractors, dummy_types, width", 0), 0u)
+        << e.what();
+  }
 }
 
 }  // namespace

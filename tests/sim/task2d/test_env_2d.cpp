@@ -74,6 +74,19 @@ TEST(Env2D, GoalsAndSidesAreBalanced) {
   EXPECT_NEAR(left_correct, kN / 2, 130);
 }
 
+TEST(Env2D, GraphsStayWithinTheSpecBounds) {
+  const Env2DConfig cfg = with_distractors(0, 30, 3);
+  Env2D env(cfg);
+  int most_nodes = 0;
+  for (uint64_t seed = 0; seed < 400; ++seed) {
+    const SceneGraph& g = env.reset(seed).graph;
+    ASSERT_LE(g.num_nodes(), env.spec().max_nodes);
+    ASSERT_LE(g.num_edges(), env.spec().max_edges);
+    most_nodes = std::max(most_nodes, g.num_nodes());
+  }
+  EXPECT_EQ(most_nodes, env.spec().max_nodes);  // the bound is tight
+}
+
 TEST(Env2D, DistractorCountsAreUniformOverTheRange) {
   Env2D env(with_distractors(0, 75, 3));
   constexpr int kBins = 76, kPerBin = 200;

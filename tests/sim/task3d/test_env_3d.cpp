@@ -212,6 +212,17 @@ TEST(Env3D, PartialGraphGrowsAndHoldsEverythingInView) {
   EXPECT_LE(static_cast<int>(before.size()), env.full_graph().num_nodes() - 1);
 }
 
+TEST(Env3D, FullGraphsStayWithinTheSpecBounds) {
+  // The full graph is what a partial graph can grow to.
+  Env3D env(config("random", 8));
+  for (uint64_t seed = 0; seed < 12; ++seed) {
+    env.reset(seed);
+    const SceneGraph& g = env.full_graph();
+    ASSERT_EQ(g.num_nodes(), env.spec().max_nodes);
+    ASSERT_LE(g.num_edges(), env.spec().max_edges);
+  }
+}
+
 TEST(Env3D, PartialGraphIsInTheAgentFrame) {
   Env3D env(config());
   env.reset(6);
