@@ -6,6 +6,7 @@
 #include <string>
 
 #include "cli/commands.h"
+#include "cli/number_flags.h"
 #include "experiments/attention.h"
 
 namespace relnav::cli {
@@ -39,10 +40,10 @@ void add_attention_command(CLI::App& app) {
   CLI::App* c = app.add_subcommand("attention", "Draw how a run's node attention on one episode changed over training");
   c->add_option("--run", a->run, "Training run folder (checkpoint.pt, snapshots/)")->required();
   c->add_option("--out", a->out, "PNG file to write")->required();
-  c->add_option("--seed", a->seed, "Evaluation seed of the episode");
-  c->add_option("--episode", a->episode, "Episode index within that seed");
-  c->add_option("--panels", a->panels, "Checkpoints to show, evenly spaced (first and last always)");
-  c->add_option("--scale", a->scale, "Pixel scale of each picture");
+  add_number_option(c, "--seed", &a->seed, "Evaluation seed of the episode");
+  add_number_option(c, "--episode", &a->episode, "Episode index within that seed");
+  add_number_option(c, "--panels", &a->panels, "Checkpoints to show, evenly spaced (first and last always)");
+  add_number_option(c, "--scale", &a->scale, "Pixel scale of each picture");
   c->callback([a] { run_attention(*a); });
 }
 

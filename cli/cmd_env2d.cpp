@@ -8,6 +8,7 @@
 #include <string>
 
 #include "cli/commands.h"
+#include "cli/number_flags.h"
 #include "sim/task2d/env_2d.h"
 #include "sim/io/episode_io_2d.h"
 #include "sim/io/file_io.h"
@@ -57,13 +58,13 @@ void run_env2d(const Env2DArgs& a) {
 void add_env2d_command(CLI::App& app) {
   auto args = std::make_shared<Env2DArgs>();
   CLI::App* c = app.add_subcommand("env2d", "Generate 2D relational choice episodes with pictures");
-  c->add_option("--seed", args->seed, "First episode seed (episodes use SEED, SEED+1, ...)");
-  c->add_option("--count", args->count, "Number of episodes");
+  add_number_option(c, "--seed", &args->seed, "First episode seed (episodes use SEED, SEED+1, ...)");
+  add_number_option(c, "--count", &args->count, "Number of episodes");
   c->add_option("--distractors", args->distractors, "Distractor count range MIN:MAX (or N)");
   c->add_option("--dummy-types", args->dummy_types,
                 "Number of distractor shapes (1-6) or a list such as triangle,star");
-  c->add_option("--width", args->width, "Image width in pixels");
-  c->add_option("--height", args->height, "Image height in pixels");
+  add_number_option(c, "--width", &args->width, "Image width in pixels");
+  add_number_option(c, "--height", &args->height, "Image height in pixels");
   c->add_option("--out", args->out, "Output directory")->required();
   c->callback([args] { run_env2d(*args); });
 }

@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "cli/commands.h"
+#include "cli/number_flags.h"
 #include "cli/scene3d_flags.h"
 #include "experiments/play_3d.h"
 #include "sim/env/episode_loop.h"
@@ -148,7 +149,7 @@ void run_env3d(const Env3DArgs& a) {
 void add_env3d_command(CLI::App& app) {
   auto args = std::make_shared<Env3DArgs>();
   CLI::App* c = app.add_subcommand("env3d", "Play one 3D navigate-and-choose episode and write its frames");
-  c->add_option("--seed", args->seed, "Episode seed");
+  add_number_option(c, "--seed", &args->seed, "Episode seed");
   c->add_option("--out", args->out, "Episode folder (step_###/ frames, episode.json)")->required();
   c->add_option_function<std::string>(
       "--actions",
@@ -160,10 +161,10 @@ void add_env3d_command(CLI::App& app) {
   c->add_flag("--interactive", args->interactive, "Read w/a/d/c/q commands from stdin, one per line");
   c->add_flag("--oracle", args->oracle, "Let the privileged oracle play");
   c->add_option("--furniture", args->furniture, "shelf, cabinet, table or random");
-  c->add_option("--distractors", args->distractors, "Number of distractor objects");
-  c->add_option("--width", args->width, "Image width in pixels");
-  c->add_option("--height", args->height, "Image height in pixels");
-  c->add_option("--max-steps", args->max_steps, "Step limit of the episode");
+  add_number_option(c, "--distractors", &args->distractors, "Number of distractor objects");
+  add_number_option(c, "--width", &args->width, "Image width in pixels");
+  add_number_option(c, "--height", &args->height, "Image height in pixels");
+  add_number_option(c, "--max-steps", &args->max_steps, "Step limit of the episode");
   c->callback([args] { run_env3d(*args); });
 }
 

@@ -8,6 +8,7 @@
 #include <utility>
 
 #include "cli/commands.h"
+#include "cli/number_flags.h"
 #include "cli/scene3d_flags.h"
 #include "experiments/record.h"
 #include "policy/checkpoint.h"
@@ -148,16 +149,16 @@ void add_record_command(CLI::App& app) {
   c->add_option("--task", a->task, "Task: 2d or 3d");
   c->add_option("--checkpoint", a->checkpoint, "checkpoint.pt of a training run");
   c->add_option("--policy", a->policy, "Instead of a checkpoint: random or oracle");
-  c->add_option("--seed", a->seed, "Evaluation seed of the episodes");
-  c->add_option("--episodes", a->episodes, "Number of episodes");
-  c->add_option("--fps", a->fps, "Frame rate (3D: one frame per step)");
-  c->add_option("--hold", a->hold, "Seconds each state is shown (3D: the first and last of each episode)");
+  add_number_option(c, "--seed", &a->seed, "Evaluation seed of the episodes");
+  add_number_option(c, "--episodes", &a->episodes, "Number of episodes");
+  add_number_option(c, "--fps", &a->fps, "Frame rate (3D: one frame per step)");
+  add_number_option(c, "--hold", &a->hold, "Seconds each state is shown (3D: the first and last of each episode)");
   c->add_option("--distractors", a->distractors, "Override the distractors: 2D a range MIN:MAX, 3D a count N");
   c->add_option("--dummy-types", a->dummy_types, "2D: override the dummy types");
   c->add_option("--furniture", a->furniture, "3D: shelf, cabinet, table or random");
-  c->add_option("--width", a->width, "3D: image width in pixels (a checkpoint keeps its own)");
-  c->add_option("--height", a->height, "3D: image height in pixels (a checkpoint keeps its own)");
-  c->add_option("--max-steps", a->max_steps, "3D: step limit of an episode");
+  add_number_option(c, "--width", &a->width, "3D: image width in pixels (a checkpoint keeps its own)");
+  add_number_option(c, "--height", &a->height, "3D: image height in pixels (a checkpoint keeps its own)");
+  add_number_option(c, "--max-steps", &a->max_steps, "3D: step limit of an episode");
   c->add_option("--frames-dir", a->frames_dir, "Also write every frame as a PNG here");
   c->add_option("--out", a->out, "Video file (.mp4)")->required();
   c->callback([a, c] {

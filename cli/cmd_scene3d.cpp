@@ -8,6 +8,7 @@
 #include <string>
 
 #include "cli/commands.h"
+#include "cli/number_flags.h"
 #include "cli/scene3d_flags.h"
 #include "sim/io/episode_io_3d.h"
 #include "sim/io/file_io.h"
@@ -72,13 +73,13 @@ void run_scene3d(const Scene3DArgs& a) {
 void add_scene3d_command(CLI::App& app) {
   auto args = std::make_shared<Scene3DArgs>();
   CLI::App* c = app.add_subcommand("scene3d", "Generate standard 3D relational scenes with images and state");
-  c->add_option("--seed", args->seed, "First scene seed (scenes use SEED, SEED+1, ...)");
-  c->add_option("--count", args->count, "Number of scenes");
+  add_number_option(c, "--seed", &args->seed, "First scene seed (scenes use SEED, SEED+1, ...)");
+  add_number_option(c, "--count", &args->count, "Number of scenes");
   c->add_option("--furniture", args->furniture, "shelf, cabinet, table or random");
-  c->add_option("--distractors", args->distractors, "Number of distractor objects");
-  c->add_option("--width", args->width, "Image width in pixels");
-  c->add_option("--height", args->height, "Image height in pixels");
-  c->add_option("--hfov", args->hfov, "Horizontal field of view in degrees");
+  add_number_option(c, "--distractors", &args->distractors, "Number of distractor objects");
+  add_number_option(c, "--width", &args->width, "Image width in pixels");
+  add_number_option(c, "--height", &args->height, "Image height in pixels");
+  add_number_option(c, "--hfov", &args->hfov, "Horizontal field of view in degrees");
   c->add_option("--out", args->out, "Output directory")->required();
   c->callback([args] { run_scene3d(*args); });
 }

@@ -5,6 +5,7 @@
 #include <string>
 
 #include "cli/commands.h"
+#include "cli/number_flags.h"
 #include "experiments/report.h"
 #include "experiments/sweep.h"
 
@@ -65,7 +66,7 @@ void add_sweep_command(CLI::App& app) {
   CLI::App* c = app.add_subcommand("sweep", "Run a grid of training runs in parallel processes (resumable)");
   c->add_option("file", a->file, "Sweep file (JSON, see README)")->required();
   c->add_option("--out", a->out, "Folder of the runs (default: the file's \"out\")");
-  c->add_option("--jobs", a->jobs, "Runs at once (default: the file's, else one per core)");
+  add_number_option(c, "--jobs", &a->jobs, "Runs at once (default: the file's, else one per core)");
   c->add_flag("--dry-run", a->dry_run, "Print each run and its config, run nothing");
   c->callback([a] {
     const int rc = run_sweep_command(*a);
@@ -81,7 +82,7 @@ void add_report_command(CLI::App& app) {
   c->add_option("--name", a->name, "Name of the Markdown file");
   c->add_option("--reference", a->reference, "JSON of published numbers to show beside ours");
   c->add_flag("--no-plots", a->no_plots, "Skip the gnuplot pictures");
-  c->add_option("--sr-mark", a->sr_mark, "Training SR whose first crossing the tables report (default 0.9)");
+  add_number_option(c, "--sr-mark", &a->sr_mark, "Training SR whose first crossing the tables report (default 0.9)");
   c->callback([a] { run_report_command(*a); });
 }
 

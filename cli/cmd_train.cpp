@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "cli/commands.h"
+#include "cli/number_flags.h"
 #include "experiments/scripted_eval.h"
 #include "sim/env/thread_pool.h"
 #include "policy/checkpoint.h"
@@ -207,9 +208,9 @@ void add_train_command(CLI::App& app) {
   a->o_model = c->add_option("--model", a->model, "rgb, rgb_sg, rgb_sg_td, rgb_sg_ln, sg, sg_td, sg_ln");
   a->o_distractors = c->add_option("--distractors", a->distractors, "Distractor count range MIN:MAX");
   a->o_dummy = c->add_option("--dummy-types", a->dummy_types, "Distractor shape count or names");
-  a->o_steps = c->add_option("--steps", a->steps, "Environment steps");
-  a->o_seed = c->add_option("--seed", a->seed, "Run seed");
-  a->o_threads = c->add_option("--threads", a->threads, "LibTorch threads (0 = all cores)");
+  a->o_steps = add_number_option(c, "--steps", &a->steps, "Environment steps");
+  a->o_seed = add_number_option(c, "--seed", &a->seed, "Run seed");
+  a->o_threads = add_number_option(c, "--threads", &a->threads, "LibTorch threads (0 = all cores)");
   c->add_option("--out", a->out, "Run directory")->required();
   c->add_flag("--resume", a->resume, "Continue the run in --out from its checkpoint.pt");
   c->add_option("overrides", a->overrides, "key=value config overrides (applied last)");
@@ -221,11 +222,11 @@ void add_eval_command(CLI::App& app) {
   CLI::App* c = app.add_subcommand("eval", "Evaluate a checkpoint or a scripted 3D policy on held-out episodes; prints JSON");
   c->add_option("--checkpoint", a->checkpoint, "checkpoint.pt of a training run");
   c->add_option("--policy", a->policy, "Instead of a checkpoint, a scripted 3D policy: random or oracle");
-  c->add_option("--episodes", a->episodes, "Number of episodes");
-  c->add_option("--seed", a->seed, "Evaluation seed (episodes never seen in training)");
+  add_number_option(c, "--episodes", &a->episodes, "Number of episodes");
+  add_number_option(c, "--seed", &a->seed, "Evaluation seed (episodes never seen in training)");
   a->o_distractors = c->add_option("--distractors", a->distractors, "Override the trained distractor range");
   a->o_dummy = c->add_option("--dummy-types", a->dummy_types, "Override the trained dummy types");
-  c->add_option("--threads", a->threads, "LibTorch threads (0 = all cores)");
+  add_number_option(c, "--threads", &a->threads, "LibTorch threads (0 = all cores)");
   c->add_flag("--sample", a->sample, "Sample actions instead of taking the most likely");
   c->add_option("overrides", a->overrides, "With --policy: task key=value settings (task=3d furniture=shelf ...)");
   c->callback([a] { run_eval(*a); });

@@ -1,8 +1,11 @@
 #include "experiments/report.h"
 
+#include "sim/task/config_values.h"
+
 #include <sys/wait.h>
 
 #include <algorithm>
+#include <cctype>
 #include <cmath>
 #include <cstdio>
 #include <fstream>
@@ -289,6 +292,15 @@ BandCurve band_curve(const std::vector<const RunRecord*>& runs, int points,
 
 ReportFiles write_report(const std::vector<RunRecord>& runs, const ReportOptions& opts) {
   if (runs.empty()) throw std::runtime_error("no runs to report (no folder with config.json and metrics.csv)");
+  // The name becomes file names in opts.out: nothing that could leave it.
+  const std::string& name = opts.name;
+  const bool plain = !name.empty() && name != "." && name != ".." &&
+                     std::all_of(name.begin(), name.end(), [](char c) {
+                       return std::isalnum(static_cast<unsigned char>(c)) || c == '_' || c == '-' || c == '.';
+                     });
+  if (!plain)
+    throw std::invalid_argument("report name '" + printable(name) +
+                                "' may hold only letters, digits, '_', '-' and '.' (it names files in the output folder)");
   // Ordered: the reference's order of settings and models is the tables' order.
   using ordered = nlohmann::ordered_json;
   ordered ref = ordered::object();

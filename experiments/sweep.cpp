@@ -96,6 +96,13 @@ SweepSpec load_sweep(const fs::path& file, const fs::path& out_override) {
       bad(file, "models must be a non-empty list of model names");
     if (!j.contains("seeds") || !j.at("seeds").is_array() || j.at("seeds").empty())
       bad(file, "seeds must be a non-empty list of run seeds");
+    // Two equal entries would be one run folder trained twice.
+    for (const char* list : {"models", "seeds"}) {
+      const json& items = j.at(list);
+      for (size_t a = 0; a < items.size(); ++a)
+        for (size_t b = a + 1; b < items.size(); ++b)
+          if (items[a] == items[b]) bad(file, std::string(list) + ": " + items[a].dump() + " is listed twice");
+    }
     json settings = j.value("settings", json::object({{"default", json::object()}}));
     if (!settings.is_object() || settings.empty()) bad(file, "settings must be an object of named setting objects");
     const json per_model = j.value("per_model", json::object());

@@ -12,6 +12,7 @@
 #include <limits>
 #include <map>
 #include <memory>
+#include <mutex>
 #include <optional>
 #include <stdexcept>
 #include <string>
@@ -216,6 +217,18 @@ void check_action(const EnvSpec& spec, int64_t action, const std::string& where)
                                 std::to_string(spec.num_actions() - 1) + " (" + spec.task + " task actions)");
 }
 
+// One call at a time per env: the GIL is released while envs step, so a
+// second Python thread could otherwise enter the same env.
+class OneCallAtATime {
+ public:
+  explicit OneCallAtATime(std::mutex* m) : lock_(*m, std::try_to_lock) {
+    if (!lock_.owns_lock()) throw std::runtime_error("the env is busy in another thread's call");
+  }
+
+ private:
+  std::unique_lock<std::mutex> lock_;
+};
+
 // Copies each env's observation into `arrays` as its worker finishes it, for
 // the guard's lifetime.
 class FillWhileStepping {
@@ -243,6 +256,7 @@ class PyEnv {
   std::string config_json() const { return task_config_json(); }
 
   py::tuple reset(std::optional<uint64_t> seed) {
+    OneCallAtATime guard(&busy_);
     if (!seed && !started_) seed = 0;
     started_ = true;
     if (seed) rng_.reseed(derive_seed(*seed, 0));
@@ -259,6 +273,7 @@ class PyEnv {
   }
 
   py::tuple step(int64_t action) {
+    OneCallAtATime guard(&busy_);
     check_action(env_->spec(), action, "");
     ObservationArrays arrays(env_->spec(), 1, false);
     StepOutput out;
@@ -290,6 +305,7 @@ class PyEnv {
   TaskConfig cfg_;
   std::unique_ptr<Env> env_;
   Rng rng_;
+  std::mutex busy_;
   bool started_ = false;
   uint64_t episode_seed_ = 0;
 };
@@ -328,6 +344,7 @@ class PyVecEnv {
   }
 
   py::tuple reset(const std::vector<uint64_t>& seeds) {
+    OneCallAtATime guard(&busy_);
     const int n = num_envs();
     if (static_cast<int>(seeds.size()) != n)
       throw std::invalid_argument(std::to_string(seeds.size()) + " seeds for " + std::to_string(n) + " envs");
@@ -348,6 +365,7 @@ class PyVecEnv {
 
   // Every env starts its next episode from its own stream.
   py::tuple reset_streams() {
+    OneCallAtATime guard(&busy_);
     const ObservationArrays& arrays = next_arrays();
     {
       py::gil_scoped_release nogil;
@@ -359,6 +377,7 @@ class PyVecEnv {
   }
 
   py::tuple step(py::array_t<int64_t, py::array::c_style | py::array::forcecast> actions) {
+    OneCallAtATime guard(&busy_);
     const int n = num_envs();
     if (actions.ndim() != 1 || actions.shape(0) != n)
       throw std::invalid_argument("actions must have shape (" + std::to_string(n) + ",), not " + shape_text(actions));
@@ -467,6 +486,7 @@ class PyVecEnv {
   TaskConfig cfg_;
   std::unique_ptr<BatchedEnv> batch_;
   std::vector<std::unique_ptr<ObservationArrays>> kept_;
+  std::mutex busy_;
   std::vector<uint8_t> restart_;
   std::vector<int> actions_;
 };

@@ -1,7 +1,6 @@
 #include "sim/task/config_values.h"
 
-#include <cerrno>
-#include <cstdlib>
+#include <cstdio>
 #include <stdexcept>
 
 namespace relnav {
@@ -9,25 +8,36 @@ namespace relnav {
 namespace {
 
 [[noreturn]] void bad_value(const std::string& key, const std::string& v, const char* want) {
-  throw std::invalid_argument("config key '" + key + "': '" + v + "' is not " + want);
+  throw std::invalid_argument("config key '" + printable(key) + "': '" + printable(v) + "' is not " + want);
 }
 
 }  // namespace
 
+std::string printable(const std::string& text) {
+  std::string out;
+  for (const char ch : text) {
+    const auto c = static_cast<unsigned char>(ch);
+    if (c == '\n') {
+      out += "\\n";
+    } else if (c == '\t') {
+      out += "\\t";
+    } else if (c < 0x20 || c == 0x7f) {
+      char buf[8];
+      std::snprintf(buf, sizeof buf, "\\x%02x", c);
+      out += buf;
+    } else {
+      out += ch;
+    }
+  }
+  return out;
+}
+
 int64_t parse_int_value(const std::string& key, const std::string& v) {
-  char* end = nullptr;
-  errno = 0;
-  const long long x = std::strtoll(v.c_str(), &end, 10);
-  if (v.empty() || errno != 0 || *end != '\0') bad_value(key, v, "an integer");
-  return x;
+  return parse_number<int64_t>("config key '" + printable(key) + "'", v);
 }
 
 double parse_double_value(const std::string& key, const std::string& v) {
-  char* end = nullptr;
-  errno = 0;
-  const double x = std::strtod(v.c_str(), &end);
-  if (v.empty() || errno != 0 || *end != '\0') bad_value(key, v, "a number");
-  return x;
+  return parse_number<double>("config key '" + printable(key) + "'", v);
 }
 
 bool parse_bool_value(const std::string& key, const std::string& v) {
@@ -41,7 +51,7 @@ std::vector<int> parse_int_list_value(const std::string& key, const std::string&
   size_t start = 0;
   while (start <= v.size()) {
     const size_t comma = v.find(',', start);
-    out.push_back(static_cast<int>(parse_int_value(key, v.substr(start, comma - start))));
+    out.push_back(parse_number<int>("config key '" + printable(key) + "'", v.substr(start, comma - start)));
     if (comma == std::string::npos) break;
     start = comma + 1;
   }

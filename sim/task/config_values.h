@@ -2,8 +2,12 @@
 // Python keywords), each error naming the key.
 #pragma once
 
+#include <charconv>
+#include <cmath>
 #include <cstdint>
 #include <functional>
+#include <limits>
+#include <stdexcept>
 #include <string>
 #include <type_traits>
 #include <vector>
@@ -11,6 +15,31 @@
 #include <nlohmann/json.hpp>
 
 namespace relnav {
+
+// Text for an error message: control characters escaped (\n, \xNN), so that
+// a message stays on one line whatever the user typed.
+std::string printable(const std::string& text);
+
+// All of `text` as a T: an integer in T's range, or a finite number. Never
+// wrapped, clamped, truncated or defaulted (an empty text is an error).
+// Throws std::invalid_argument "<what>: '<text>' is not an integer in LO..HI"
+// or "... is not a finite number".
+template <typename T>
+T parse_number(const std::string& what, const std::string& text) {
+  static_assert(std::is_arithmetic_v<T> && !std::is_same_v<T, bool>);
+  T value{};
+  const char* end = text.data() + text.size();
+  const auto [ptr, ec] = std::from_chars(text.data(), end, value);
+  if (ec == std::errc() && ptr == end && (std::is_integral_v<T> || std::isfinite(static_cast<double>(value))))
+    return value;
+  if constexpr (std::is_integral_v<T>) {
+    throw std::invalid_argument(what + ": '" + printable(text) + "' is not an integer in " +
+                                std::to_string(std::numeric_limits<T>::min()) + ".." +
+                                std::to_string(std::numeric_limits<T>::max()));
+  } else {
+    throw std::invalid_argument(what + ": '" + printable(text) + "' is not a finite number");
+  }
+}
 
 int64_t parse_int_value(const std::string& key, const std::string& v);
 double parse_double_value(const std::string& key, const std::string& v);
@@ -22,10 +51,8 @@ template <typename T>
 T parse_value(const std::string& key, const std::string& v) {
   if constexpr (std::is_same_v<T, bool>) {
     return parse_bool_value(key, v);
-  } else if constexpr (std::is_integral_v<T>) {
-    return static_cast<T>(parse_int_value(key, v));
   } else {
-    return static_cast<T>(parse_double_value(key, v));
+    return parse_number<T>("config key '" + printable(key) + "'", v);
   }
 }
 

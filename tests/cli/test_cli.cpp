@@ -59,6 +59,32 @@ TEST_F(Cli, BadInputIsOneLineErrorAndWritesNothing) {
   EXPECT_FALSE(fs::exists(out));
 }
 
+TEST_F(Cli, NumbersAreParsedWhole_InRange_NeverWrapped) {
+  const std::string out = (dir_ / "never").string();
+  const std::string u64 = "is not an integer in 0..18446744073709551615";
+  expect_one_line_error(run("env2d --seed -1 --out " + out), "--seed: '-1' " + u64);
+  expect_one_line_error(run("env2d --seed 99999999999999999999 --out " + out), u64);
+  expect_one_line_error(run("env2d --seed '' --out " + out), "--seed: '' " + u64);
+  expect_one_line_error(run("env2d --seed 5x --out " + out), "--seed: '5x'");
+  expect_one_line_error(run("env2d --count ' 3' --out " + out), "--count: ' 3' is not an integer in -2147483648..");
+  expect_one_line_error(run("env2d --width 4294967360 --out " + out), "--width: '4294967360'");
+  expect_one_line_error(run("scene3d --hfov nan --out " + out), "--hfov: 'nan' is not a finite number");
+  expect_one_line_error(run("record --task 2d --policy random --fps inf --out " + out + ".mp4"),
+                        "--fps: 'inf' is not a finite number");
+  const std::string run_dir = (dir_ / "run").string();
+  expect_one_line_error(run("train --steps 10 --out " + run_dir + " num_envs=4294967304"),
+                        "config key 'num_envs': '4294967304' is not an integer in -2147483648..2147483647");
+  expect_one_line_error(run("train --steps 10 --out " + run_dir + " seed=-1"),
+                        "config key 'seed': '-1' " + u64);
+  expect_one_line_error(run("train --steps 10 --out " + run_dir + " lr=inf"), "config key 'lr': 'inf' is not a finite number");
+  expect_one_line_error(run("train --steps 10 --out " + run_dir + " ent_coef=nan"), "'nan' is not a finite number");
+  expect_one_line_error(run("train --steps 10 --out " + run_dir + " width=64.0"), "config key 'width': '64.0'");
+  // A control character in what the user typed stays escaped on the one line.
+  expect_one_line_error(run("train --steps 10 --out " + run_dir + " \"width=$(printf '6\\n4')\""), "'6\\n4'");
+  EXPECT_FALSE(fs::exists(out));
+  EXPECT_FALSE(fs::exists(run_dir));
+}
+
 TEST_F(Cli, UnwritableOutputIsOneLineError) {
   write_file_atomic(dir_ / "plainfile", std::string("x"));
   expect_one_line_error(run("env2d --out " + (dir_ / "plainfile" / "sub").string()), "plainfile");
@@ -71,7 +97,7 @@ TEST_F(Cli, TrainAndEvalRefuseBadInputInOneLine) {
   expect_one_line_error(run("train --model cnn --steps 10 --out " + out), "unknown model");
   expect_one_line_error(run("train --steps 10 --out " + out + " learning_rate=1"),
                         "unknown config key 'learning_rate'");
-  expect_one_line_error(run("train --steps 10 --out " + out + " lr=fast"), "'fast' is not a number");
+  expect_one_line_error(run("train --steps 10 --out " + out + " lr=fast"), "'fast' is not a finite number");
   expect_one_line_error(run("train --distractors 5:1 --steps 10 --out " + out), "MIN > MAX");
   expect_one_line_error(run("train --task 4d --steps 10 --out " + out), "unknown task '4d'");
   expect_one_line_error(run("train --task 3d --steps 10 --out " + out + " curriculum_start_prob=2"),

@@ -193,6 +193,8 @@ TEST_F(SweepCli, BadSweepFilesAreOneLineErrorsAndStartNothing) {
         "per_model.v.model must be a model name");
   check(R"({"out": "runs", "models": ["v"], "seeds": [1], "per_model": {"v": {"memory": "gru"}}})",
         "unknown model 'v'");
+  check(R"({"out": "runs", "models": ["sg"], "seeds": [1, 2, 1]})", "seeds: 1 is listed twice");
+  check(R"({"out": "runs", "models": ["sg", "sg"], "seeds": [1]})", "models: \"sg\" is listed twice");
   expect_one_line_error(run("sweep " + (dir_ / "none.json").string()), "none.json");
 }
 
@@ -253,6 +255,13 @@ TEST_F(SweepCli, ReportAggregatesRunsIntoCsvMarkdownAndPlots) {
 
   fs::create_directories(dir_ / "empty");
   expect_one_line_error(run("report " + (dir_ / "empty").string()), "no runs to report");
+  // A name that would leave --out is refused before anything is written.
+  for (const std::string name : {"../../x/y", "a/b", "..", ""}) {
+    expect_one_line_error(run("report " + (dir_ / "sw").string() + " --out " + (dir_ / "named").string() +
+                              " --name '" + name + "'"),
+                          "report name '" + name + "' may hold only");
+    EXPECT_FALSE(fs::exists(dir_ / "named")) << name;
+  }
 }
 
 // A 3D setting: SPL and episode length from eval.json, training speed and

@@ -139,3 +139,31 @@ def test_bad_vector_calls_raise():
         envs.step(np.zeros(3, dtype=np.int64))
     with pytest.raises(relnav.ClosedEnvError):
         envs.reset(seed=0)
+
+
+def test_a_second_thread_in_the_same_env_is_refused_not_raced():
+    import threading
+    envs = relnav.make_vec("3d", num_envs=2, num_threads=1, distractors=4, width=64, height=64)
+    envs.reset(seed=0)
+    errors, done = [], threading.Event()
+
+    def hammer():
+        while not done.is_set():
+            try:
+                envs.step(np.array([1, 1]))
+            except RuntimeError as e:
+                errors.append(str(e))
+            except relnav.ResetNeeded:
+                pass
+
+    t = threading.Thread(target=hammer)
+    t.start()
+    for _ in range(30):
+        try:
+            envs.step(np.array([2, 2]))
+        except RuntimeError as e:
+            errors.append(str(e))
+    done.set()
+    t.join()
+    assert all(e == "the env is busy in another thread's call" for e in errors)
+    assert errors, "the two threads never met inside a step (3D steps take milliseconds)"
