@@ -138,7 +138,16 @@ void TrainConfig::validate() const {
   if (sr_window < 1) fail("config key 'sr_window' must be at least 1");
   if (snapshot_every < 0) fail("config key 'snapshot_every' must be >= 0");
   if (checkpoint_every < 0) fail("config key 'checkpoint_every' must be >= 0");
-  net.resnet.validate();
+  // The model as build_model() will make it, checked here so that a bad
+  // model key fails before anything touches the disk.
+  ModelConfig filled = net;
+  const ModelConfig from_task = model_config_for(task.spec());
+  filled.vocab_size = from_task.vocab_size;
+  filled.num_actions = from_task.num_actions;
+  filled.image_height = from_task.image_height;
+  filled.image_width = from_task.image_width;
+  filled.has_depth = from_task.has_depth;
+  filled.validate();
 }
 
 }  // namespace relnav

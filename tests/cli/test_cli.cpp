@@ -85,6 +85,15 @@ TEST_F(Cli, NumbersAreParsedWhole_InRange_NeverWrapped) {
   EXPECT_FALSE(fs::exists(run_dir));
 }
 
+TEST_F(Cli, BadModelKeysFailBeforeTheRunFolderExists) {
+  const std::string out = (dir_ / "run").string();
+  for (const char* kv : {"node_dim=0", "gnn_hidden=63", "gnn_heads=0", "goal_dim=-1", "ln_hidden=33", "head_hidden=0"}) {
+    const std::string key = std::string(kv).substr(0, std::string(kv).find('='));
+    expect_one_line_error(run("train --model rgb_sg_td --steps 10 --out " + out + " " + kv), key);
+    EXPECT_FALSE(fs::exists(out)) << kv;
+  }
+}
+
 TEST_F(Cli, UnwritableOutputIsOneLineError) {
   write_file_atomic(dir_ / "plainfile", std::string("x"));
   expect_one_line_error(run("env2d --out " + (dir_ / "plainfile" / "sub").string()), "plainfile");
