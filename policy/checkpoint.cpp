@@ -89,16 +89,7 @@ CheckpointMeta read_meta(torch::serialize::InputArchive& ar, const fs::path& pat
 
 }  // namespace
 
-PolicyModel build_model(const TrainConfig& cfg) {
-  ModelConfig net = cfg.net;
-  const ModelConfig task = model_config_for(cfg.task.spec());
-  net.vocab_size = task.vocab_size;
-  net.num_actions = task.num_actions;
-  net.image_height = task.image_height;
-  net.image_width = task.image_width;
-  net.has_depth = task.has_depth;
-  return PolicyModel(cfg.model, net);
-}
+PolicyModel build_model(const TrainConfig& cfg) { return PolicyModel(cfg.model, cfg.filled_net()); }
 
 void save_checkpoint(const fs::path& path, PolicyModel& model, torch::optim::Optimizer* opt,
                      const torch::Tensor& generator_state, const CheckpointMeta& meta) {

@@ -140,6 +140,10 @@ void TrainConfig::validate() const {
   if (checkpoint_every < 0) fail("config key 'checkpoint_every' must be >= 0");
   // The model as build_model() will make it, checked here so that a bad
   // model key fails before anything touches the disk.
+  filled_net().validate();
+}
+
+ModelConfig TrainConfig::filled_net() const {
   ModelConfig filled = net;
   const ModelConfig from_task = model_config_for(task.spec());
   filled.vocab_size = from_task.vocab_size;
@@ -147,7 +151,7 @@ void TrainConfig::validate() const {
   filled.image_height = from_task.image_height;
   filled.image_width = from_task.image_width;
   filled.has_depth = from_task.has_depth;
-  filled.validate();
+  return filled;
 }
 
 }  // namespace relnav

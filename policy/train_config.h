@@ -41,6 +41,9 @@ struct TrainConfig {
   int64_t batch_size() const { return static_cast<int64_t>(num_envs) * num_steps; }
   // Throws std::invalid_argument naming the key at fault.
   void validate() const;
+  // net with the task's fields (vocabulary, actions, image size, depth)
+  // filled in: the model build_model() makes.
+  ModelConfig filled_net() const;
 };
 
 // Sets one key from its text form; throws std::invalid_argument for an unknown

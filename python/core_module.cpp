@@ -315,14 +315,13 @@ class PyEnv {
 // ignored. Sub-env i seeded with s plays what PyEnv seeded with s plays.
 class PyVecEnv {
  public:
-  PyVecEnv(const std::map<std::string, std::string>& config, int num_envs, int num_threads)
-      : cfg_(task_config_from(config)) {
+  PyVecEnv(const std::map<std::string, std::string>& config, int num_envs, int num_threads) {
+    const TaskConfig cfg = task_config_from(config);
     if (num_envs < 1 || num_envs > 4096)
       throw std::invalid_argument("num_envs must be 1..4096, not " + std::to_string(num_envs));
     if (num_threads < 0 || num_threads > 256)
       throw std::invalid_argument("num_threads must be 0..256 (0: one per core), not " +
                                   std::to_string(num_threads));
-    const TaskConfig cfg = cfg_;
     batch_ = std::make_unique<BatchedEnv>(
         num_envs, [cfg](int) { return cfg.make_env(); }, 0, num_threads, kManualReset);
     restart_.assign(static_cast<size_t>(num_envs), 0);
@@ -483,7 +482,6 @@ class PyVecEnv {
   }
 
   static constexpr size_t kKept = 3;
-  TaskConfig cfg_;
   std::unique_ptr<BatchedEnv> batch_;
   std::vector<std::unique_ptr<ObservationArrays>> kept_;
   std::mutex busy_;

@@ -8,7 +8,7 @@ namespace relnav {
 namespace {
 
 [[noreturn]] void bad_value(const std::string& key, const std::string& v, const char* want) {
-  throw std::invalid_argument("config key '" + printable(key) + "': '" + printable(v) + "' is not " + want);
+  throw std::invalid_argument(config_key_text(key) + ": '" + printable(v) + "' is not " + want);
 }
 
 }  // namespace
@@ -32,14 +32,6 @@ std::string printable(const std::string& text) {
   return out;
 }
 
-int64_t parse_int_value(const std::string& key, const std::string& v) {
-  return parse_number<int64_t>("config key '" + printable(key) + "'", v);
-}
-
-double parse_double_value(const std::string& key, const std::string& v) {
-  return parse_number<double>("config key '" + printable(key) + "'", v);
-}
-
 bool parse_bool_value(const std::string& key, const std::string& v) {
   if (v == "true" || v == "1") return true;
   if (v == "false" || v == "0") return false;
@@ -51,7 +43,7 @@ std::vector<int> parse_int_list_value(const std::string& key, const std::string&
   size_t start = 0;
   while (start <= v.size()) {
     const size_t comma = v.find(',', start);
-    out.push_back(parse_number<int>("config key '" + printable(key) + "'", v.substr(start, comma - start)));
+    out.push_back(parse_number<int>(config_key_text(key), v.substr(start, comma - start)));
     if (comma == std::string::npos) break;
     start = comma + 1;
   }

@@ -20,6 +20,9 @@ namespace relnav {
 // a message stays on one line whatever the user typed.
 std::string printable(const std::string& text);
 
+// "config key 'K'", K printable: how errors name a config key.
+inline std::string config_key_text(const std::string& key) { return "config key '" + printable(key) + "'"; }
+
 // All of `text` as a T: an integer in T's range, or a finite number. Never
 // wrapped, clamped, truncated or defaulted (an empty text is an error).
 // Throws std::invalid_argument "<what>: '<text>' is not an integer in LO..HI"
@@ -41,8 +44,6 @@ T parse_number(const std::string& what, const std::string& text) {
   }
 }
 
-int64_t parse_int_value(const std::string& key, const std::string& v);
-double parse_double_value(const std::string& key, const std::string& v);
 bool parse_bool_value(const std::string& key, const std::string& v);
 std::vector<int> parse_int_list_value(const std::string& key, const std::string& v);
 std::string int_list_text(const std::vector<int>& v);
@@ -52,7 +53,7 @@ T parse_value(const std::string& key, const std::string& v) {
   if constexpr (std::is_same_v<T, bool>) {
     return parse_bool_value(key, v);
   } else {
-    return parse_number<T>("config key '" + printable(key) + "'", v);
+    return parse_number<T>(config_key_text(key), v);
   }
 }
 
