@@ -24,3 +24,8 @@ add_executable(bench_env_3d bench_env_3d.cpp)
 target_include_directories(bench_env_3d PRIVATE ${PROJECT_SOURCE_DIR})
 target_link_libraries(bench_env_3d PRIVATE relnav_sim benchmark::benchmark relnav_exe_defaults relnav_warnings)
 set_target_properties(bench_env_3d PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bench)
+
+add_executable(bench_file_io bench_file_io.cpp)
+target_include_directories(bench_file_io PRIVATE ${PROJECT_SOURCE_DIR})
+target_link_libraries(bench_file_io PRIVATE relnav_sim benchmark::benchmark relnav_exe_defaults relnav_warnings)
+set_target_properties(bench_file_io PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bench)

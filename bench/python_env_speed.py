@@ -1,8 +1,9 @@
 #!/usr/bin/env python3
 """The Python vector env against the same loop in C++: env steps/s of
 relnav.make_vec (arrays filled in C++ and handed to Python, random actions
-drawn in NumPy) and of BatchedEnv.step_or_restart driven from C++ with no
-arrays (relnav._core.batched_steps_per_second), on the 2D task (64 envs, 0-75
+drawn in NumPy; with copy=True, fresh arrays the caller owns, and with
+copy=False, the same read-only arrays rewritten in place) and of
+BatchedEnv.step_or_restart driven from C++ with no arrays (relnav._core.batched_steps_per_second), on the 2D task (64 envs, 0-75
 distractors) and the 3D task (8 envs, 4 distractors, 64x64). Repeats
 alternate the two and the table shows medians.
 
@@ -24,8 +25,8 @@ CASES = [
 ]
 
 
-def python_steps_per_second(task, n, threads, config, steps):
-    envs = relnav.make_vec(task, num_envs=n, num_threads=threads, **config)
+def python_steps_per_second(task, n, threads, config, steps, copy):
+    envs = relnav.make_vec(task, num_envs=n, num_threads=threads, copy=copy, **config)
     envs.reset(seed=0)
     rng = np.random.default_rng(0)
     k = envs.single_action_space.n
@@ -42,16 +43,19 @@ def main():
     args = p.parse_args()
     if args.repeats < 1 or any(t < 1 for t in args.threads):
         p.error("--repeats and --threads must be at least 1")
-    print("| task | envs | threads | C++ BatchedEnv steps/s | Python make_vec steps/s | Python / C++ |")
-    print("| --- | --- | --- | --- | --- | --- |")
+    print("| task | envs | threads | C++ BatchedEnv steps/s | make_vec steps/s | / C++ "
+          "| make_vec(copy=False) steps/s | / C++ |")
+    print("| --- | --- | --- | --- | --- | --- | --- | --- |")
     for task, n, config, steps in CASES:
         for threads in args.threads:
-            cpp, py = [], []
+            cpp, owned, shared = [], [], []
             for r in range(args.repeats):
                 cpp.append(_core.batched_steps_per_second(dict(config, task=task), n, threads, steps, 0))
-                py.append(python_steps_per_second(task, n, threads, config, steps))
-            c, q = statistics.median(cpp), statistics.median(py)
-            print(f"| {task} | {n} | {threads} | {c:,.0f} | {q:,.0f} | {q / c:.3f} |", flush=True)
+                owned.append(python_steps_per_second(task, n, threads, config, steps, True))
+                shared.append(python_steps_per_second(task, n, threads, config, steps, False))
+            c, q, v = (statistics.median(x) for x in (cpp, owned, shared))
+            print(f"| {task} | {n} | {threads} | {c:,.0f} | {q:,.0f} | {q / c:.3f} | {v:,.0f} | {v / c:.3f} |",
+                  flush=True)
 
 
 if __name__ == "__main__":

@@ -42,11 +42,12 @@ void run_env2d(const Env2DArgs& a) {
   for (int k = 0; k < a.count; ++k) {
     const uint64_t seed = a.seed + static_cast<uint64_t>(k);
     env.reset(seed);
-    write_episode_2d(env, seed, dir);
+    write_episode_2d(env, seed, dir, Sync::kByCaller);
     if (tty || (k + 1) % 100 == 0 || k + 1 == a.count)
       std::fprintf(stderr, "%s[env2d] %d/%d episodes%s", tty ? "\r" : "", k + 1, a.count,
                    tty && k + 1 < a.count ? "" : "\n");
   }
+  sync_filesystem(dir);  // once for all the episode folders
   std::printf("wrote %d episodes (seeds %llu..%llu) to %s\n", a.count,
               static_cast<unsigned long long>(a.seed),
               static_cast<unsigned long long>(a.seed + static_cast<uint64_t>(a.count) - 1),
@@ -59,7 +60,7 @@ void add_env2d_command(CLI::App& app) {
   auto args = std::make_shared<Env2DArgs>();
   CLI::App* c = app.add_subcommand("env2d", "Generate 2D relational choice episodes with pictures");
   add_number_option(c, "--seed", &args->seed, "First episode seed (episodes use SEED, SEED+1, ...)");
-  add_number_option(c, "--count", &args->count, "Number of episodes");
+  add_number_option(c, "--count", &args->count, 1, static_cast<int>(kMaxFileEpisodes), "Number of episodes");
   c->add_option("--distractors", args->distractors, "Distractor count range MIN:MAX (or N)");
   c->add_option("--dummy-types", args->dummy_types,
                 "Number of distractor shapes (1-6) or a list such as triangle,star");

@@ -150,7 +150,7 @@ void add_record_command(CLI::App& app) {
   c->add_option("--checkpoint", a->checkpoint, "checkpoint.pt of a training run");
   c->add_option("--policy", a->policy, "Instead of a checkpoint: random or oracle");
   add_number_option(c, "--seed", &a->seed, "Evaluation seed of the episodes");
-  add_number_option(c, "--episodes", &a->episodes, "Number of episodes");
+  add_number_option(c, "--episodes", &a->episodes, 1, static_cast<int>(kMaxRecordEpisodes), "Number of episodes");
   add_number_option(c, "--fps", &a->fps, "Frame rate (3D: one frame per step)");
   add_number_option(c, "--hold", &a->hold, "Seconds each state is shown (3D: the first and last of each episode)");
   c->add_option("--distractors", a->distractors, "Override the distractors: 2D a range MIN:MAX, 3D a count N");

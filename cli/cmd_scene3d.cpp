@@ -60,10 +60,11 @@ void run_scene3d(const Scene3DArgs& a) {
     const Scene3D& sc = env.scene();
     renderer.render(*sc.world, sc.camera, &view);
     sc.world->build_graph(sc.agent, &graph);
-    write_scene_3d(sc, view, graph, dir);
+    write_scene_3d(sc, view, graph, dir, Sync::kByCaller);
     std::printf("seed %llu: %s (%s %s, attempts %d)\n", static_cast<unsigned long long>(seed),
                 sc.goal.text.c_str(), sc.target_left ? "left" : "right", sc.furniture.c_str(), sc.attempts);
   }
+  sync_filesystem(dir);  // once for all the scene folders
   std::printf("wrote %d scene%s to %s\n", a.count, a.count == 1 ? "" : "s",
               std::filesystem::absolute(dir).c_str());
 }
@@ -74,7 +75,7 @@ void add_scene3d_command(CLI::App& app) {
   auto args = std::make_shared<Scene3DArgs>();
   CLI::App* c = app.add_subcommand("scene3d", "Generate standard 3D relational scenes with images and state");
   add_number_option(c, "--seed", &args->seed, "First scene seed (scenes use SEED, SEED+1, ...)");
-  add_number_option(c, "--count", &args->count, "Number of scenes");
+  add_number_option(c, "--count", &args->count, 1, static_cast<int>(kMaxFileEpisodes), "Number of scenes");
   c->add_option("--furniture", args->furniture, "shelf, cabinet, table or random");
   add_number_option(c, "--distractors", &args->distractors, "Number of distractor objects");
   add_number_option(c, "--width", &args->width, "Image width in pixels");

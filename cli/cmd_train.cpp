@@ -11,6 +11,7 @@
 #include "cli/commands.h"
 #include "cli/number_flags.h"
 #include "experiments/scripted_eval.h"
+#include "sim/env/json_strict.h"
 #include "sim/env/thread_pool.h"
 #include "policy/checkpoint.h"
 #include "policy/trainer.h"
@@ -38,9 +39,9 @@ TrainConfig read_config_file(const std::string& file) {
   TrainConfig cfg;
   nlohmann::json j;
   try {
-    j = nlohmann::json::parse(read_file(file));
-  } catch (const nlohmann::json::exception& e) {
-    throw std::invalid_argument("config " + file + ": not valid JSON (" + e.what() + ")");
+    j = parse_json_strict(read_file(file));
+  } catch (const std::invalid_argument& e) {
+    throw std::invalid_argument("config " + file + ": " + e.what());
   }
   try {
     apply_json(&cfg, j);
@@ -210,7 +211,7 @@ void add_train_command(CLI::App& app) {
   a->o_dummy = c->add_option("--dummy-types", a->dummy_types, "Distractor shape count or names");
   a->o_steps = add_number_option(c, "--steps", &a->steps, "Environment steps");
   a->o_seed = add_number_option(c, "--seed", &a->seed, "Run seed");
-  a->o_threads = add_number_option(c, "--threads", &a->threads, "LibTorch threads (0 = all cores)");
+  a->o_threads = add_number_option(c, "--threads", &a->threads, 0, kMaxThreadsFlag, "LibTorch threads (0 = all cores)");
   c->add_option("--out", a->out, "Run directory")->required();
   c->add_flag("--resume", a->resume, "Continue the run in --out from its checkpoint.pt");
   c->add_option("overrides", a->overrides, "key=value config overrides (applied last)");
@@ -222,11 +223,11 @@ void add_eval_command(CLI::App& app) {
   CLI::App* c = app.add_subcommand("eval", "Evaluate a checkpoint or a scripted 3D policy on held-out episodes; prints JSON");
   c->add_option("--checkpoint", a->checkpoint, "checkpoint.pt of a training run");
   c->add_option("--policy", a->policy, "Instead of a checkpoint, a scripted 3D policy: random or oracle");
-  add_number_option(c, "--episodes", &a->episodes, "Number of episodes");
+  add_number_option(c, "--episodes", &a->episodes, 1LL, kMaxEvalEpisodes, "Number of episodes");
   add_number_option(c, "--seed", &a->seed, "Evaluation seed (episodes never seen in training)");
   a->o_distractors = c->add_option("--distractors", a->distractors, "Override the trained distractor range");
   a->o_dummy = c->add_option("--dummy-types", a->dummy_types, "Override the trained dummy types");
-  add_number_option(c, "--threads", &a->threads, "LibTorch threads (0 = all cores)");
+  add_number_option(c, "--threads", &a->threads, 0, kMaxThreadsFlag, "LibTorch threads (0 = all cores)");
   c->add_flag("--sample", a->sample, "Sample actions instead of taking the most likely");
   c->add_option("overrides", a->overrides, "With --policy: task key=value settings (task=3d furniture=shelf ...)");
   c->callback([a] { run_eval(*a); });

@@ -48,12 +48,12 @@ void write_frames(const Env3D& env, const fs::path& dir, int step) {
   ImageF32 depth = obs.depth;
   for (float& v : depth.data)
     if (!std::isfinite(v)) v = 0.f;
-  write_file_atomic(d / "rgb.png", encode_png_rgb(obs.rgb));
-  write_file_atomic(d / "depth.png", encode_png_u16(depth_to_millimetres(depth)));
-  write_file_atomic(d / "seg.png", encode_png_u16(env.segmentation()));
-  write_file_atomic(d / "graph.json", graph_to_json(obs.graph, vocabulary_3d()).dump(1) + "\n");
-  write_file_atomic(d / "graph.png", render_graph_png(obs.graph, vocabulary_3d()));
-  write_file_atomic(d / "topdown.png", encode_png_rgb(render_topdown_3d(env.scene())));
+  write_file_atomic(d / "rgb.png", encode_png_rgb(obs.rgb), Sync::kByCaller);
+  write_file_atomic(d / "depth.png", encode_png_u16(depth_to_millimetres(depth)), Sync::kByCaller);
+  write_file_atomic(d / "seg.png", encode_png_u16(env.segmentation()), Sync::kByCaller);
+  write_file_atomic(d / "graph.json", graph_to_json(obs.graph, vocabulary_3d()).dump(1) + "\n", Sync::kByCaller);
+  write_file_atomic(d / "graph.png", render_graph_png(obs.graph, vocabulary_3d()), Sync::kByCaller);
+  write_file_atomic(d / "topdown.png", encode_png_rgb(render_topdown_3d(env.scene())), Sync::kByCaller);
 }
 
 }  // namespace
@@ -69,7 +69,7 @@ void play_episode_3d(const PlayOptions3D& o) {
   hooks.on_start = [&](int, int64_t) {
     staged = std::make_unique<StagedDir>(o.dir);
     const fs::path& p = staged->path();
-    write_file_atomic(p / "state.json", scene_3d_state_json(env.scene()).dump(1) + "\n");
+    write_file_atomic(p / "state.json", scene_3d_state_json(env.scene()).dump(1) + "\n", Sync::kByCaller);
     write_frames(env, p, 0);
     json ids0 = json::array();
     std::printf("seed %llu: %s (%s); actions: w/f forward, a/l left, d/r right, c choose%s\n",
@@ -139,7 +139,7 @@ void play_episode_3d(const PlayOptions3D& o) {
       {"shortest_path", r4(env.shortest_path())},
       {"path_length", r4(env.path_length())},
       {"steps", steps}};
-  write_file_atomic(staged->path() / "episode.json", episode.dump(1) + "\n");
+  write_file_atomic(staged->path() / "episode.json", episode.dump(1) + "\n", Sync::kByCaller);
   staged->commit();
   std::printf("wrote %d step%s to %s\n", env.episode_steps() + 1, env.episode_steps() == 0 ? "" : "s",
               fs::absolute(o.dir).c_str());

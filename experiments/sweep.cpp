@@ -10,6 +10,7 @@
 #include <cctype>
 #include <chrono>
 #include <csignal>
+#include <cmath>
 #include <cstdio>
 #include <cstring>
 #include <fstream>
@@ -20,6 +21,7 @@
 
 #include "policy/train_config.h"
 #include "sim/io/file_io.h"
+#include "sim/env/json_strict.h"
 #include "sim/env/thread_pool.h"
 
 extern char** environ;
@@ -33,6 +35,21 @@ namespace {
 
 [[noreturn]] void bad(const fs::path& file, const std::string& what) {
   throw std::invalid_argument("sweep " + file.string() + ": " + what);
+}
+
+// j[key] (or `fallback` when absent) as an integer in lo..hi: a JSON number
+// outside int's range would otherwise be truncated.
+long long bounded_int(const fs::path& file, const json& j, const std::string& key, long long fallback, long long lo,
+                      long long hi, const std::string& where) {
+  if (!j.contains(key)) return fallback;
+  const json& v = j.at(key);
+  const bool whole = v.is_number_integer() || (v.is_number_float() && std::floor(v.get<double>()) == v.get<double>());
+  const double d = v.is_number() ? v.get<double>() : 0;
+  if (!whole || d < static_cast<double>(lo) || d > static_cast<double>(hi) ||
+      (v.is_number_unsigned() && v.get<unsigned long long>() > static_cast<unsigned long long>(hi)))
+    bad(file, where + " must be an integer in " + std::to_string(lo) + ".." + std::to_string(hi) + ", not " +
+                  printable(v.dump()));
+  return v.is_number_unsigned() ? static_cast<long long>(v.get<unsigned long long>()) : v.get<long long>();
 }
 
 // Merges the keys of `layer` over `base`; both must be objects of config keys.
@@ -56,9 +73,9 @@ std::string folder_name_problem(const std::string& what, const std::string& s) {
 SweepSpec load_sweep(const fs::path& file, const fs::path& out_override) {
   json j;
   try {
-    j = json::parse(read_file(file));
-  } catch (const json::exception& e) {
-    bad(file, std::string("not valid JSON (") + e.what() + ")");
+    j = parse_json_strict(read_file(file));
+  } catch (const std::invalid_argument& e) {
+    bad(file, e.what());
   } catch (const std::runtime_error& e) {
     throw std::invalid_argument(e.what());
   }
@@ -80,17 +97,16 @@ SweepSpec load_sweep(const fs::path& file, const fs::path& out_override) {
       spec.out = base / j.at("out").get<std::string>();
     else
       bad(file, "no \"out\" folder (give one in the file or with --out)");
-    spec.jobs = j.value("jobs", 0);
-    spec.threads_per_run = j.value("threads_per_run", 1);
-    if (spec.jobs < 0) bad(file, "jobs must be >= 0");
-    if (spec.threads_per_run < 0) bad(file, "threads_per_run must be >= 0 (0 = all cores)");
+    spec.jobs = static_cast<int>(bounded_int(file, j, "jobs", 0, 0, 256, "jobs (0: one per core)"));
+    spec.threads_per_run =
+        static_cast<int>(bounded_int(file, j, "threads_per_run", 1, 0, 256, "threads_per_run (0: all cores)"));
     if (j.contains("eval")) {
       const json& e = j.at("eval");
       if (!e.is_object()) bad(file, "eval must be an object {\"episodes\": N, \"seed\": S}");
-      spec.eval_episodes = e.value("episodes", spec.eval_episodes);
-      spec.eval_seed = e.value("seed", spec.eval_seed);
-      if (spec.eval_episodes < 1) bad(file, "eval.episodes must be >= 1");
-      if (spec.eval_seed < 0 || spec.eval_seed >= (1ll << 31)) bad(file, "eval.seed must be in 0..2^31-1");
+      spec.eval_episodes = static_cast<decltype(spec.eval_episodes)>(
+          bounded_int(file, e, "episodes", spec.eval_episodes, 1, 10'000'000, "eval.episodes"));
+      spec.eval_seed = static_cast<decltype(spec.eval_seed)>(
+          bounded_int(file, e, "seed", spec.eval_seed, 0, (1ll << 31) - 1, "eval.seed"));
     }
     if (!j.contains("models") || !j.at("models").is_array() || j.at("models").empty())
       bad(file, "models must be a non-empty list of model names");

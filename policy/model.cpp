@@ -101,15 +101,21 @@ void ModelConfig::validate() const {
             std::string("ModelConfig: ") + field + " must be >= 1, got " + std::to_string(v));
   };
   resnet.validate();
-  positive(node_dim, "node_dim");
-  positive(gnn_hidden, "gnn_hidden");
-  positive(gnn_layers, "gnn_layers");
-  positive(gnn_heads, "gnn_heads");
-  positive(ln_hidden, "ln_hidden");
-  positive(ln_layers, "ln_layers");
-  positive(ln_heads, "ln_heads");
-  positive(goal_dim, "goal_dim");
-  positive(head_hidden, "head_hidden");
+  // Each width and depth bounded, so that even the largest model is built
+  // (and its size checked against kMaxModelParameters) in well under a GB.
+  auto within = [](int v, const char* field, int hi) {
+    require(v >= 1 && v <= hi, std::string("ModelConfig: ") + field + " must be 1.." + std::to_string(hi) +
+                                   ", got " + std::to_string(v));
+  };
+  within(node_dim, "node_dim", 1024);
+  within(gnn_hidden, "gnn_hidden", 1024);
+  within(gnn_layers, "gnn_layers", 8);
+  within(gnn_heads, "gnn_heads", 64);
+  within(ln_hidden, "ln_hidden", 1024);
+  within(ln_layers, "ln_layers", 8);
+  within(ln_heads, "ln_heads", 64);
+  within(goal_dim, "goal_dim", 1024);
+  within(head_hidden, "head_hidden", 1024);
   positive(vocab_size, "vocab_size");
   positive(num_actions, "num_actions");
   require(gnn_hidden % gnn_heads == 0, "ModelConfig: gnn_hidden must be divisible by gnn_heads");
@@ -117,7 +123,7 @@ void ModelConfig::validate() const {
   require(image_height >= 0 && image_width >= 0, "ModelConfig: negative image size");
   require(max_depth > 0.f, "ModelConfig: max_depth must be > 0");
   require(memory == "none" || memory == "gru", "ModelConfig: memory must be none or gru, got '" + memory + "'");
-  positive(memory_dim, "memory_dim");
+  within(memory_dim, "memory_dim", 4096);
 }
 
 ModelConfig model_config_for(const EnvSpec& spec) {

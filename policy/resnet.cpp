@@ -31,13 +31,18 @@ torch::nn::Conv2d conv(int in, int out, int kernel, int stride) {
 
 void ResNetConfig::validate() const {
   auto fail = [](const std::string& m) { throw std::invalid_argument("ResNetConfig: " + m); };
-  if (in_channels < 1) fail("in_channels must be >= 1");
-  if (widths.empty()) fail("widths must not be empty");
+  if (in_channels < 1 || in_channels > 16) fail("in_channels must be 1..16");
+  if (widths.empty() || widths.size() > 6) fail("widths must list 1..6 stage widths");
   for (int w : widths)
-    if (w < 1) fail("widths must be >= 1");
-  if (blocks_per_stage < 1) fail("blocks_per_stage must be >= 1");
-  if (pool_grid < 1) fail("pool_grid must be >= 1");
-  if (out_dim < 1) fail("out_dim must be >= 1");
+    if (w < 1 || w > 512) fail("widths must be 1..512");
+  if (blocks_per_stage < 1 || blocks_per_stage > 8) fail("blocks_per_stage must be 1..8");
+  if (pool_grid < 1 || pool_grid > 16) fail("pool_grid must be 1..16");
+  if (out_dim < 1 || out_dim > 4096) fail("out_dim must be 1..4096");
+  // The final linear layer, pool_grid^2 * width -> out_dim, is the one that can grow without bound.
+  const int64_t head = int64_t{pool_grid} * pool_grid * widths.back() * out_dim;
+  if (head > 16'000'000)
+    fail("pool_grid^2 x last width x out_dim = " + std::to_string(head) +
+         " weights in the final linear layer, over 16,000,000 (lower cnn_pool_grid or cnn_out)");
 }
 
 int64_t resnet_flops(const ResNetConfig& cfg, int h, int w) {

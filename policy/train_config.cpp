@@ -129,12 +129,14 @@ void TrainConfig::validate() const {
   if (net.memory != "none" && num_envs % num_minibatches != 0)
     fail("config key 'num_minibatches' must divide num_envs with memory=" + net.memory + " (minibatches of whole envs)");
   if (net.memory_dim < 1 || net.memory_dim > 4096) fail("config key 'memory_dim' must be 1..4096");
-  if (!(lr > 0)) fail("config key 'lr' must be positive");
+  if (!(lr > 0 && lr <= 1)) fail("config key 'lr' must be in (0, 1]");
+  if (!(ppo.ent_coef >= 0 && ppo.ent_coef <= 10)) fail("config key 'ent_coef' must be in [0, 10]");
+  if (!(ppo.vf_coef >= 0 && ppo.vf_coef <= 10)) fail("config key 'vf_coef' must be in [0, 10]");
   if (!(ppo.gamma >= 0 && ppo.gamma <= 1)) fail("config key 'gamma' must be in [0, 1]");
   if (!(ppo.gae_lambda >= 0 && ppo.gae_lambda <= 1)) fail("config key 'gae_lambda' must be in [0, 1]");
   if (!(ppo.clip_coef > 0)) fail("config key 'clip_coef' must be positive");
   if (!(ppo.max_grad_norm > 0)) fail("config key 'max_grad_norm' must be positive");
-  if (threads < 0) fail("config key 'threads' must be >= 0");
+  if (threads < 0 || threads > 256) fail("config key 'threads' must be 0..256 (0: one per core)");
   if (sr_window < 1) fail("config key 'sr_window' must be at least 1");
   if (snapshot_every < 0) fail("config key 'snapshot_every' must be >= 0");
   if (checkpoint_every < 0) fail("config key 'checkpoint_every' must be >= 0");

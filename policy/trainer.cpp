@@ -146,14 +146,26 @@ std::string metrics_rows_upto(const fs::path& path, const std::string& header, i
 
 }  // namespace
 
+void check_update_finite(const torch::Tensor& loss, PolicyModel& model, int64_t update, const fs::path& ck_path) {
+  bool finite = std::isfinite(loss.item<double>());
+  for (const auto& p : model->parameters()) finite = finite && torch::isfinite(p).all().item<bool>();
+  if (!finite)
+    throw std::runtime_error("training diverged at update " + std::to_string(update) +
+                             " (a loss or weight became NaN or infinite; lower lr): " +
+                             (fs::exists(ck_path) ? ck_path.string() + " holds the last good state"
+                                                  : std::string("no checkpoint was written yet")));
+}
+
 TrainResult train(const TrainConfig& cfg, const TrainOptions& opts) {
   cfg.validate();
   set_torch_threads(cfg.threads);
+  torch::manual_seed(cfg.seed);
+  // Built before the folder exists: a model over the size budget is refused there.
+  PolicyModel model = opts.resume ? PolicyModel{nullptr} : build_model(cfg);
   ensure_writable_dir(opts.out_dir);
   const fs::path ck_path = opts.out_dir / "checkpoint.pt";
   const fs::path metrics_path = opts.out_dir / "metrics.csv";
 
-  torch::manual_seed(cfg.seed);
   at::Generator gen = at::make_generator<at::CPUGeneratorImpl>(derive_seed(cfg.seed, 7));
   const int N = cfg.num_envs, T = cfg.num_steps;
   const int env_threads = std::min(N, num_cores());
@@ -164,7 +176,6 @@ TrainResult train(const TrainConfig& cfg, const TrainOptions& opts) {
   std::deque<bool> window;
   std::deque<float> window_spl;  // the same episodes' SPL
   int window_hits = 0;
-  PolicyModel model{nullptr};
   nlohmann::json saved_memory;  // a resumed run's recurrent state
   if (opts.resume) {
     LoadedCheckpoint ck = load_checkpoint(ck_path);
@@ -185,8 +196,6 @@ TrainResult train(const TrainConfig& cfg, const TrainOptions& opts) {
       for (float v : ck.meta.extra.at("window_spl").get<std::vector<float>>()) window_spl.push_back(v);
     counters = ck.meta.counters;
     if (ck.meta.extra.contains("memory")) saved_memory = ck.meta.extra.at("memory");
-  } else {
-    model = build_model(cfg);
   }
   // With memory: each env's recurrent state, and which envs stand at an
   // episode's first observation (their state is zeroed before the step).
@@ -361,6 +370,7 @@ TrainResult train(const TrainConfig& cfg, const TrainOptions& opts) {
         opt.step();
       }
     }
+    check_update_finite(last.loss, model, update, ck_path);
     counters.updates = update;
     const double learn_s = seconds_since(t_learn);
 

@@ -34,6 +34,12 @@ struct TrainResult {
 // the sampling generator, each env's RNG and episode, the SR window), so a
 // run stopped and resumed ends with the same weights and metrics rows
 // (timings aside) as one never stopped.
+// Throws std::runtime_error unless the update's loss and every weight are
+// finite, naming the update and whether ck_path holds the last good state
+// (train() calls it after each update, before anything is saved).
+void check_update_finite(const torch::Tensor& loss, PolicyModel& model, int64_t update,
+                         const std::filesystem::path& ck_path);
+
 TrainResult train(const TrainConfig& cfg, const TrainOptions& opts);
 
 struct EvalResult {

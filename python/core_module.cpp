@@ -93,13 +93,31 @@ class ObservationArrays {
     p_.edge_mask = data_of(edge_mask_);
   }
 
+  // Asks each env of `batch` to draw its frames straight into its slot of
+  // rgb (Env::set_rgb_target); fill() leaves the slots of those that do.
+  void draw_into(BatchedEnv* batch) {
+    drawn_.assign(static_cast<size_t>(batch->size()), 0);
+    for (int i = 0; i < batch->size(); ++i) drawn_[static_cast<size_t>(i)] = batch->env(i).set_rgb_target(rgb_slot(i));
+  }
+  // The arrays, once handed out, are not for the caller to write.
+  void set_read_only() {
+    for (py::array a : {py::array(rgb_), py::array(goal_), py::array(node_category_), py::array(node_type_),
+                        py::array(node_features_), py::array(node_mask_), py::array(edge_index_),
+                        py::array(edge_type_), py::array(edge_mask_)})
+      a.attr("setflags")(py::arg("write") = false);
+    if (spec_.has_depth) depth_.attr("setflags")(py::arg("write") = false);
+  }
+  uint8_t* rgb_slot(int i) const { return p_.rgb + static_cast<size_t>(i) * static_cast<size_t>(h_ * w_ * 3); }
+
   // Writes observation o into slot i; every element, padding included.
   void fill(int i, const Observation& o) const {
     const size_t k = static_cast<size_t>(i);
     const size_t pixels = static_cast<size_t>(h_) * static_cast<size_t>(w_);
-    if (o.rgb.height != h_ || o.rgb.width != w_ || o.rgb.channels != 3)
-      throw std::logic_error("observation image is not the spec's size");
-    std::memcpy(p_.rgb + k * pixels * 3, o.rgb.data.data(), pixels * 3);
+    if (k >= drawn_.size() || !drawn_[k]) {
+      if (o.rgb.height != h_ || o.rgb.width != w_ || o.rgb.channels != 3)
+        throw std::logic_error("observation image is not the spec's size");
+      std::memcpy(rgb_slot(i), o.rgb.data.data(), pixels * 3);
+    }
     if (p_.depth) {
       if (o.depth.data.size() != pixels) throw std::logic_error("observation depth is not the spec's size");
       std::memcpy(p_.depth + k * pixels, o.depth.data.data(), pixels * sizeof(float));
@@ -193,6 +211,7 @@ class ObservationArrays {
   py::array_t<int64_t> edge_index_, edge_type_;
   py::array_t<bool> edge_mask_;
   Pointers p_{};
+  std::vector<uint8_t> drawn_;  // env i draws its frames into its rgb slot
 };
 
 // What an episode's end reports (Gymnasium's info), as Python scalars.
@@ -315,7 +334,9 @@ class PyEnv {
 // ignored. Sub-env i seeded with s plays what PyEnv seeded with s plays.
 class PyVecEnv {
  public:
-  PyVecEnv(const std::map<std::string, std::string>& config, int num_envs, int num_threads) {
+  // copy=false: every call returns the same read-only arrays, rewritten in
+  // place by the next call, with frames drawn straight into them.
+  PyVecEnv(const std::map<std::string, std::string>& config, int num_envs, int num_threads, bool copy) {
     const TaskConfig cfg = task_config_from(config);
     if (num_envs < 1 || num_envs > 4096)
       throw std::invalid_argument("num_envs must be 1..4096, not " + std::to_string(num_envs));
@@ -326,6 +347,11 @@ class PyVecEnv {
         num_envs, [cfg](int) { return cfg.make_env(); }, 0, num_threads, kManualReset);
     restart_.assign(static_cast<size_t>(num_envs), 0);
     actions_.assign(static_cast<size_t>(num_envs), 0);
+    if (!copy) {
+      views_ = std::make_unique<ObservationArrays>(batch_->spec(), num_envs, true);
+      views_->draw_into(batch_.get());
+      views_->set_read_only();
+    }
   }
 
   int num_envs() const { return batch_->size(); }
@@ -335,6 +361,7 @@ class PyVecEnv {
   // Arrays for the next observation batch: a set from an earlier call that
   // the caller no longer holds, else a new one (at most kKept are kept).
   const ObservationArrays& next_arrays() {
+    if (views_) return *views_;
     for (auto& a : kept_)
       if (a->unshared()) return *a;
     kept_.insert(kept_.begin(), std::make_unique<ObservationArrays>(batch_->spec(), num_envs(), true));
@@ -415,8 +442,15 @@ class PyVecEnv {
 
   py::list render() const {
     py::list frames;
+    const EnvSpec& spec = batch_->spec();
     for (int i = 0; i < num_envs(); ++i) {
       const ImageU8& rgb = batch_->observation(i).rgb;
+      if (views_ && rgb.empty()) {  // drawn into the views
+        py::array_t<uint8_t> a({spec.height, spec.width, 3});
+        std::memcpy(a.mutable_data(), views_->rgb_slot(i), a.nbytes());
+        frames.append(a);
+        continue;
+      }
       py::array_t<uint8_t> a({rgb.height, rgb.width, 3});
       std::memcpy(a.mutable_data(), rgb.data.data(), rgb.data.size());
       frames.append(a);
@@ -484,6 +518,7 @@ class PyVecEnv {
   static constexpr size_t kKept = 3;
   std::unique_ptr<BatchedEnv> batch_;
   std::vector<std::unique_ptr<ObservationArrays>> kept_;
+  std::unique_ptr<ObservationArrays> views_;  // copy=false
   std::mutex busy_;
   std::vector<uint8_t> restart_;
   std::vector<int> actions_;
@@ -528,8 +563,8 @@ PYBIND11_MODULE(_core, m) {
       .def("step", &PyEnv::step, py::arg("action"))
       .def("render", &PyEnv::render);
   py::class_<PyVecEnv>(m, "VecEnv")
-      .def(py::init<const std::map<std::string, std::string>&, int, int>(), py::arg("config"), py::arg("num_envs"),
-           py::arg("num_threads"))
+      .def(py::init<const std::map<std::string, std::string>&, int, int, bool>(), py::arg("config"), py::arg("num_envs"),
+           py::arg("num_threads"), py::arg("copy") = true)
       .def_property_readonly("num_envs", &PyVecEnv::num_envs)
       .def_property_readonly("num_threads", &PyVecEnv::num_threads)
       .def("spec", &PyVecEnv::spec)

@@ -14,6 +14,7 @@ add_executable(relnav_core_tests
   sim/task2d/test_raster_2d.cpp
   sim/task2d/test_env_2d.cpp
   sim/env/test_batched_env.cpp
+  sim/env/test_json_strict.cpp
   sim/io/test_file_io.cpp
   sim/nav/test_nav_grid.cpp
   sim/task/test_task_config.cpp)

@@ -36,9 +36,11 @@ def make(task, **config):
     return RelnavEnv(task, **config)
 
 
-def make_vec(task, num_envs=1, num_threads=1, **config):
-    """num_envs envs of one task stepped in C++ on num_threads threads (0: one per core)."""
-    return RelnavVectorEnv(task, num_envs=num_envs, num_threads=num_threads, **config)
+def make_vec(task, num_envs=1, num_threads=1, copy=True, **config):
+    """num_envs envs of one task stepped in C++ on num_threads threads (0: one
+    per core). copy=False returns the same read-only arrays from every call,
+    rewritten in place (RelnavVectorEnv)."""
+    return RelnavVectorEnv(task, num_envs=num_envs, num_threads=num_threads, copy=copy, **config)
 
 
 def task_keys():

@@ -128,20 +128,27 @@ class RelnavVectorEnv(_VectorEnvBase):
     step() starts its next episode in the next step() (its action ignored,
     reward 0, not terminated). reset(seed=S) seeds env i with S + i, and
     reset(seed=[S0, S1, ...]) env i with Si, each as RelnavEnv.reset(seed=Si)
-    would; without a seed, the first reset uses 0. Each call returns fresh
-    arrays the caller owns."""
+    would; without a seed, the first reset uses 0.
+
+    copy=True (the default): each call returns fresh arrays the caller owns.
+    copy=False: each call returns the same read-only arrays, rewritten in
+    place by the next step() or reset(), and the 2D task draws its frames
+    straight into them (no copy at all); copy what must outlive a step."""
 
     metadata = {"render_modes": ["rgb_array"], "autoreset_mode": "NextStep"}
 
-    def __init__(self, task, num_envs=1, num_threads=1, render_mode="rgb_array", **config):
+    def __init__(self, task, num_envs=1, num_threads=1, render_mode="rgb_array", copy=True, **config):
         for name, v in (("num_envs", num_envs), ("num_threads", num_threads)):
             if isinstance(v, (bool, np.bool_)) or not isinstance(v, numbers.Integral):
                 raise TypeError(f"{name} must be an int, not {type(v).__name__}")
+        if not isinstance(copy, (bool, np.bool_)):
+            raise TypeError(f"copy must be True or False, not {type(copy).__name__}")
         if render_mode not in (None, "rgb_array"):
             raise ValueError(f"render_mode must be 'rgb_array' or None, not {render_mode!r}")
         if _spaces.HAVE_GYMNASIUM and hasattr(_gym_vector, "AutoresetMode"):
             self.metadata = dict(self.metadata, autoreset_mode=_gym_vector.AutoresetMode.NEXT_STEP)
-        self._env = _core.VecEnv(_config(task, config), int(num_envs), int(num_threads))
+        self._env = _core.VecEnv(_config(task, config), int(num_envs), int(num_threads), bool(copy))
+        self.copy = bool(copy)
         self.num_envs = self._env.num_envs
         self.render_mode = render_mode
         self.spec_info = self._env.spec()

@@ -16,6 +16,8 @@
 
 #include <nlohmann/json.hpp>
 
+#include "sim/env/json_strict.h"
+
 #ifndef RELNAV_ASSETS_DIR
 #define RELNAV_ASSETS_DIR "assets"
 #endif
@@ -313,9 +315,9 @@ AssetCatalog load_asset_catalog(const fs::path& catalog_json) {
   if (!read_text(catalog_json, &text)) fail(catalog_json, "cannot open asset catalog");
   json root;
   try {
-    root = json::parse(text);
-  } catch (const json::exception& e) {
-    fail(catalog_json, std::string("not valid JSON: ") + e.what());
+    root = parse_json_strict(text);
+  } catch (const std::invalid_argument& e) {
+    fail(catalog_json, e.what());
   }
   const Reader rd{catalog_json};
   if (!root.is_object()) fail(catalog_json, "expected a JSON object");

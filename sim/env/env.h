@@ -69,6 +69,15 @@ class Env {
   // when called before reset or after the episode ended.
   virtual StepOutput step(int action) = 0;
   virtual const Observation& observation() const = 0;
+  // Where the env draws its RGB frames from its next reset on: height x width
+  // x 3 bytes the caller owns (a slot of a batch array), drawn there instead of
+  // into observation().rgb, which stays empty; nullptr: back to its own buffer
+  // from the next reset. Returns false, changing nothing, where the env
+  // cannot.
+  virtual bool set_rgb_target(uint8_t* rgb) {
+    (void)rgb;
+    return false;
+  }
 };
 
 }  // namespace relnav

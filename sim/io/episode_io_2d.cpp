@@ -65,14 +65,14 @@ std::vector<uint8_t> encode_png_rgb(const ImageU8& img) {
   return png;
 }
 
-void write_episode_2d(const Env2D& env, uint64_t seed, const std::filesystem::path& dir) {
+void write_episode_2d(const Env2D& env, uint64_t seed, const std::filesystem::path& dir, Sync sync) {
   StagedDir staged(dir / std::to_string(seed));
   const Observation& obs = env.observation();
-  write_file_atomic(staged.path() / "rgb.png", encode_png_rgb(obs.rgb));
-  write_file_atomic(staged.path() / "graph.json", graph_to_json(obs.graph, vocabulary_2d()).dump(1) + "\n");
-  write_file_atomic(staged.path() / "graph.png", render_graph_png(obs.graph, vocabulary_2d()));
-  write_file_atomic(staged.path() / "episode.json", episode_2d_json(env, seed).dump(1) + "\n");
-  staged.commit();
+  write_file_atomic(staged.path() / "rgb.png", encode_png_rgb(obs.rgb), Sync::kByCaller);
+  write_file_atomic(staged.path() / "graph.json", graph_to_json(obs.graph, vocabulary_2d()).dump(1) + "\n", Sync::kByCaller);
+  write_file_atomic(staged.path() / "graph.png", render_graph_png(obs.graph, vocabulary_2d()), Sync::kByCaller);
+  write_file_atomic(staged.path() / "episode.json", episode_2d_json(env, seed).dump(1) + "\n", Sync::kByCaller);
+  staged.commit(sync);
 }
 
 }  // namespace relnav

@@ -7,6 +7,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "sim/io/file_io.h"
 #include "sim/task2d/env_2d.h"
 
 namespace relnav {
@@ -19,6 +20,6 @@ std::vector<uint8_t> encode_png_rgb(const ImageU8& img);
 
 // Writes DIR/<seed>/{rgb.png,graph.json,graph.png,episode.json} for the
 // episode `env` was last reset to, all or nothing.
-void write_episode_2d(const Env2D& env, uint64_t seed, const std::filesystem::path& dir);
+void write_episode_2d(const Env2D& env, uint64_t seed, const std::filesystem::path& dir, Sync sync = Sync::kNow);
 
 }  // namespace relnav

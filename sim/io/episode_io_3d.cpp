@@ -257,17 +257,17 @@ ImageU8 render_topdown_3d(const Scene3D& sc, int size, const std::vector<Vec3f>&
 }
 
 void write_scene_3d(const Scene3D& sc, const RenderOutput& view, const SceneGraph& graph,
-                    const std::filesystem::path& dir) {
+                    const std::filesystem::path& dir, Sync sync) {
   StagedDir staged(dir / std::to_string(sc.seed));
   const std::filesystem::path& p = staged.path();
-  write_file_atomic(p / "rgb.png", encode_png_rgb(view.rgb));
-  write_file_atomic(p / "depth.png", encode_png_u16(depth_to_millimetres(view.depth)));
-  write_file_atomic(p / "seg.png", encode_png_u16(view.seg));
-  write_file_atomic(p / "graph.json", graph_to_json(graph, vocabulary_3d()).dump(1) + "\n");
-  write_file_atomic(p / "graph.png", render_graph_png(graph, vocabulary_3d()));
-  write_file_atomic(p / "topdown.png", encode_png_rgb(render_topdown_3d(sc)));
-  write_file_atomic(p / "state.json", scene_3d_state_json(sc).dump(1) + "\n");
-  staged.commit();
+  write_file_atomic(p / "rgb.png", encode_png_rgb(view.rgb), Sync::kByCaller);
+  write_file_atomic(p / "depth.png", encode_png_u16(depth_to_millimetres(view.depth)), Sync::kByCaller);
+  write_file_atomic(p / "seg.png", encode_png_u16(view.seg), Sync::kByCaller);
+  write_file_atomic(p / "graph.json", graph_to_json(graph, vocabulary_3d()).dump(1) + "\n", Sync::kByCaller);
+  write_file_atomic(p / "graph.png", render_graph_png(graph, vocabulary_3d()), Sync::kByCaller);
+  write_file_atomic(p / "topdown.png", encode_png_rgb(render_topdown_3d(sc)), Sync::kByCaller);
+  write_file_atomic(p / "state.json", scene_3d_state_json(sc).dump(1) + "\n", Sync::kByCaller);
+  staged.commit(sync);
 }
 
 }  // namespace relnav

@@ -7,6 +7,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "sim/io/file_io.h"
 #include "sim/render/render_gl.h"
 #include "sim/task3d/scene_3d.h"
 
@@ -32,6 +33,6 @@ ImageU8 render_topdown_3d(const Scene3D& scene, int size = 512, const std::vecto
 // topdown.png, state.json}, all or nothing. `view` is the agent camera's
 // render of the scene, `graph` its scene graph.
 void write_scene_3d(const Scene3D& scene, const RenderOutput& view, const SceneGraph& graph,
-                    const std::filesystem::path& dir);
+                    const std::filesystem::path& dir, Sync sync = Sync::kNow);
 
 }  // namespace relnav

@@ -22,9 +22,19 @@ std::string unique_suffix() {
 [[noreturn]] void fail(const std::string& what, const fs::path& p, int err) {
   throw std::runtime_error("cannot " + what + " " + p.string() + ": " + std::strerror(err));
 }
+// Makes a rename or a new entry in `dir` durable. Filesystems that cannot sync
+// a folder (EINVAL) are left as they are.
+void sync_dir(const fs::path& dir) {
+  const int fd = ::open(dir.empty() ? "." : dir.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);
+  if (fd < 0) fail("sync directory", dir, errno);
+  const int rc = ::fsync(fd);
+  const int err = errno;
+  ::close(fd);
+  if (rc != 0 && err != EINVAL) fail("sync directory", dir, err);
+}
 }  // namespace
 
-void write_file_atomic(const fs::path& path, const void* data, size_t size) {
+void write_file_atomic(const fs::path& path, const void* data, size_t size, Sync sync) {
   const fs::path tmp = path.string() + unique_suffix();
   const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
   if (fd < 0) fail("write", path, errno);
@@ -42,6 +52,12 @@ void write_file_atomic(const fs::path& path, const void* data, size_t size) {
     p += n;
     left -= static_cast<size_t>(n);
   }
+  if (sync == Sync::kNow && ::fsync(fd) != 0) {
+    const int err = errno;
+    ::close(fd);
+    ::unlink(tmp.c_str());
+    fail("write", path, err);
+  }
   if (::close(fd) != 0) {
     const int err = errno;
     ::unlink(tmp.c_str());
@@ -52,14 +68,15 @@ void write_file_atomic(const fs::path& path, const void* data, size_t size) {
     ::unlink(tmp.c_str());
     fail("write", path, err);
   }
+  if (sync == Sync::kNow) sync_dir(path.parent_path());
 }
 
-void write_file_atomic(const fs::path& path, const std::string& text) {
-  write_file_atomic(path, text.data(), text.size());
+void write_file_atomic(const fs::path& path, const std::string& text, Sync sync) {
+  write_file_atomic(path, text.data(), text.size(), sync);
 }
 
-void write_file_atomic(const fs::path& path, const std::vector<uint8_t>& bytes) {
-  write_file_atomic(path, bytes.data(), bytes.size());
+void write_file_atomic(const fs::path& path, const std::vector<uint8_t>& bytes, Sync sync) {
+  write_file_atomic(path, bytes.data(), bytes.size(), sync);
 }
 
 std::string read_file(const fs::path& path) {
@@ -96,7 +113,17 @@ StagedDir::~StagedDir() {
   fs::remove_all(staging_, ec);
 }
 
-void StagedDir::commit() {
+void sync_filesystem(const fs::path& path) {
+  const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
+  if (fd < 0) fail("sync", path, errno);
+  const int rc = ::syncfs(fd);
+  const int err = errno;
+  ::close(fd);
+  if (rc != 0) fail("sync", path, err);
+}
+
+void StagedDir::commit(Sync sync) {
+  if (sync == Sync::kNow) sync_filesystem(staging_);
   std::error_code ec;
   fs::path old;
   if (fs::exists(final_, ec)) {
@@ -112,6 +139,7 @@ void StagedDir::commit() {
                              ec.message());
   }
   committed_ = true;
+  if (sync == Sync::kNow) sync_dir(final_.parent_path());
   if (!old.empty()) fs::remove_all(old, ec);
 }
 

@@ -41,12 +41,21 @@ const Observation& Env2D::reset(uint64_t seed) {
   episode_seed_ = seed;
   rng_.reseed(seed);
   generate_scene_2d(cfg_, &rng_, &scene_);
-  render_scene_2d(scene_, &obs_.rgb);
+  if (rgb_target_)
+    render_scene_2d(scene_, ImageSpan<uint8_t>{rgb_target_, cfg_.height, cfg_.width, 3});
+  else
+    render_scene_2d(scene_, &obs_.rgb);
   build_graph_2d(scene_, &obs_.graph);
   if (obs_.goal.text.empty() || obs_.goal.relation != scene_.goal_relation)
     obs_.goal = goal_2d(scene_.goal_relation);
   active_ = true;
   return obs_;
+}
+
+bool Env2D::set_rgb_target(uint8_t* rgb) {
+  rgb_target_ = rgb;
+  obs_.rgb = ImageU8{};
+  return true;
 }
 
 StepOutput Env2D::step(int action) {

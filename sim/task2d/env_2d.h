@@ -15,6 +15,7 @@ class Env2D final : public Env {
   const Observation& reset(uint64_t seed) override;
   StepOutput step(int action) override;
   const Observation& observation() const override { return obs_; }
+  bool set_rgb_target(uint8_t* rgb) override;
 
   const Env2DConfig& config() const { return cfg_; }
   const Scene2D& scene() const { return scene_; }
@@ -25,6 +26,7 @@ class Env2D final : public Env {
   Scene2D scene_;
   Observation obs_;
   Rng rng_;
+  uint8_t* rgb_target_ = nullptr;
   uint64_t episode_seed_ = 0;
   bool active_ = false;
 };

@@ -141,7 +141,7 @@ ConvexPart convex_part(const std::array<float, 2>* pts, int n) {
   return p;
 }
 
-void fill_parts(ImageU8* img, const ConvexPart* parts, int num_parts, const std::array<uint8_t, 3>& rgb) {
+void fill_parts(ImageSpan<uint8_t> img, const ConvexPart* parts, int num_parts, const std::array<uint8_t, 3>& rgb) {
   if (num_parts <= 0) return;
   float bx0 = parts[0].x0, by0 = parts[0].y0, bx1 = parts[0].x1, by1 = parts[0].y1;
   for (int q = 1; q < num_parts; ++q) {
@@ -150,7 +150,7 @@ void fill_parts(ImageU8* img, const ConvexPart* parts, int num_parts, const std:
     bx1 = std::max(bx1, parts[q].x1);
     by1 = std::max(by1, parts[q].y1);
   }
-  const int W = img->width, H = img->height;
+  const int W = img.width, H = img.height;
   const int ylo = std::max(0, fast_ceil(by0 - 0.5f));
   const int yhi = std::min(H - 1, fast_floor(by1 + 0.5f));
   const float xmin = std::max(0.f, bx0 - 0.5f), xmax = std::min(static_cast<float>(W - 1), bx1 + 0.5f);
@@ -162,7 +162,7 @@ void fill_parts(ImageU8* img, const ConvexPart* parts, int num_parts, const std:
   float* tmp = tmp_buf.data();
   float k[ConvexPart::kMaxEdges];
   for (int y = ylo; y <= yhi; ++y) {
-    uint8_t* row = img->at(y, 0);
+    uint8_t* row = img.at(y, 0);
     if (num_parts == 1) {
       const ConvexPart& p = parts[0];
       for (int i = 0; i < p.num_edges; ++i) k[i] = p.b[i] * static_cast<float>(y) + p.c[i];
@@ -202,8 +202,8 @@ void fill_parts(ImageU8* img, const ConvexPart* parts, int num_parts, const std:
   }
 }
 
-void fill_circle(ImageU8* img, float cx, float cy, float radius, const std::array<uint8_t, 3>& rgb) {
-  const int W = img->width, H = img->height;
+void fill_circle(ImageSpan<uint8_t> img, float cx, float cy, float radius, const std::array<uint8_t, 3>& rgb) {
+  const int W = img.width, H = img.height;
   const float ro = radius + 0.5f, ri = radius - 0.5f;
   const int ylo = std::max(0, fast_ceil((cy - ro)));
   const int yhi = std::min(H - 1, fast_floor((cy + ro)));
@@ -216,7 +216,7 @@ void fill_circle(ImageU8* img, float cx, float cy, float radius, const std::arra
     const float wi = wi2 > 0 ? std::sqrt(wi2) : -1.f;
     const int lo = std::max(0, fast_ceil((cx - wo)));
     const int hi = std::min(W - 1, fast_floor((cx + wo)));
-    uint8_t* row = img->at(y, 0);
+    uint8_t* row = img.at(y, 0);
     for (int x = lo; x <= hi; ++x) {
       const float dx = static_cast<float>(x) - cx;
       float cov;
@@ -229,16 +229,16 @@ void fill_circle(ImageU8* img, float cx, float cy, float radius, const std::arra
   }
 }
 
-void fill_background(ImageU8* img, const std::array<uint8_t, 3>& rgb) {
-  if (img->empty()) return;
-  uint8_t* p = img->data.data();
-  const size_t row = static_cast<size_t>(img->width) * 3;
+void fill_background(ImageSpan<uint8_t> img, const std::array<uint8_t, 3>& rgb) {
+  if (img.empty()) return;
+  uint8_t* p = img.data;
+  const size_t row = static_cast<size_t>(img.width) * 3;
   for (size_t x = 0; x < row; x += 3) {
     p[x] = rgb[0];
     p[x + 1] = rgb[1];
     p[x + 2] = rgb[2];
   }
-  for (int y = 1; y < img->height; ++y) std::memcpy(p + y * row, p, row);
+  for (int y = 1; y < img.height; ++y) std::memcpy(p + y * row, p, row);
 }
 
 }  // namespace relnav

@@ -28,10 +28,18 @@ ConvexPart convex_part(const std::array<float, 2>* pts, int n);
 
 // Fills the union of `parts` (which should overlap where they meet, so that no
 // seam shows) with `rgb`. The image must have 3 channels.
-void fill_parts(ImageU8* img, const ConvexPart* parts, int num_parts, const std::array<uint8_t, 3>& rgb);
+void fill_parts(ImageSpan<uint8_t> img, const ConvexPart* parts, int num_parts, const std::array<uint8_t, 3>& rgb);
 
-void fill_circle(ImageU8* img, float cx, float cy, float radius, const std::array<uint8_t, 3>& rgb);
+void fill_circle(ImageSpan<uint8_t> img, float cx, float cy, float radius, const std::array<uint8_t, 3>& rgb);
 
-void fill_background(ImageU8* img, const std::array<uint8_t, 3>& rgb);
+void fill_background(ImageSpan<uint8_t> img, const std::array<uint8_t, 3>& rgb);
+
+inline void fill_parts(ImageU8* img, const ConvexPart* parts, int num_parts, const std::array<uint8_t, 3>& rgb) {
+  fill_parts(img->span(), parts, num_parts, rgb);
+}
+inline void fill_circle(ImageU8* img, float cx, float cy, float radius, const std::array<uint8_t, 3>& rgb) {
+  fill_circle(img->span(), cx, cy, radius, rgb);
+}
+inline void fill_background(ImageU8* img, const std::array<uint8_t, 3>& rgb) { fill_background(img->span(), rgb); }
 
 }  // namespace relnav

@@ -56,14 +56,9 @@ int shape_parts(const Shape2D& s, ConvexPart out[6]) {
   }
 }
 
-void render_scene_2d(const Scene2D& scene, ImageU8* out) { render_scene_2d(scene, nullptr, kBackground2D, out); }
-
-void render_scene_2d(const Scene2D& scene, const std::vector<std::array<uint8_t, 3>>* colours,
-                     const std::array<uint8_t, 3>& background, ImageU8* out) {
-  if (colours && colours->size() != scene.shapes.size())
-    throw std::invalid_argument("render_scene_2d: " + std::to_string(colours->size()) + " colours for " +
-                                std::to_string(scene.shapes.size()) + " shapes");
-  out->resize(scene.height, scene.width, 3);
+namespace {
+void draw_scene(const Scene2D& scene, const std::vector<std::array<uint8_t, 3>>* colours,
+                const std::array<uint8_t, 3>& background, ImageSpan<uint8_t> out) {
   fill_background(out, background);
   ConvexPart parts[6];
   for (size_t i = 0; i < scene.shapes.size(); ++i) {
@@ -75,6 +70,26 @@ void render_scene_2d(const Scene2D& scene, const std::vector<std::array<uint8_t,
       fill_parts(out, parts, shape_parts(s, parts), rgb);
     }
   }
+}
+}  // namespace
+
+void render_scene_2d(const Scene2D& scene, ImageU8* out) { render_scene_2d(scene, nullptr, kBackground2D, out); }
+
+void render_scene_2d(const Scene2D& scene, const std::vector<std::array<uint8_t, 3>>* colours,
+                     const std::array<uint8_t, 3>& background, ImageU8* out) {
+  if (colours && colours->size() != scene.shapes.size())
+    throw std::invalid_argument("render_scene_2d: " + std::to_string(colours->size()) + " colours for " +
+                                std::to_string(scene.shapes.size()) + " shapes");
+  out->resize(scene.height, scene.width, 3);
+  draw_scene(scene, colours, background, out->span());
+}
+
+void render_scene_2d(const Scene2D& scene, ImageSpan<uint8_t> out) {
+  if (out.empty() || out.height != scene.height || out.width != scene.width || out.channels != 3)
+    throw std::invalid_argument("render_scene_2d: a " + std::to_string(out.height) + "x" + std::to_string(out.width) +
+                                "x" + std::to_string(out.channels) + " target for a " + std::to_string(scene.height) +
+                                "x" + std::to_string(scene.width) + " scene");
+  draw_scene(scene, nullptr, kBackground2D, out);
 }
 
 namespace {

@@ -14,6 +14,9 @@ void render_scene_2d(const Scene2D& scene, ImageU8* out);
 // unless there is one colour per shape.
 void render_scene_2d(const Scene2D& scene, const std::vector<std::array<uint8_t, 3>>* colours,
                      const std::array<uint8_t, 3>& background, ImageU8* out);
+// Draws into pixels the caller owns, which must be the scene's size with 3
+// channels (std::invalid_argument otherwise).
+void render_scene_2d(const Scene2D& scene, ImageSpan<uint8_t> out);
 
 // The same picture drawn with OpenCV's LINE_AA primitives: the reference the
 // fast renderer is tested against, and a row in bench_env_2d.

@@ -85,6 +85,45 @@ TEST_F(Cli, NumbersAreParsedWhole_InRange_NeverWrapped) {
   EXPECT_FALSE(fs::exists(run_dir));
 }
 
+TEST_F(Cli, ResourceBoundsAndHostileJsonAreRefusedBeforeAnythingStarts) {
+  const std::string run_dir = (dir_ / "run").string(), out = (dir_ / "never").string();
+  const std::string ck = (dir_ / "none.pt").string();
+  expect_one_line_error(run("eval --checkpoint " + ck + " --threads 99999"), "--threads: '99999' is not an integer in 0..256");
+  expect_one_line_error(run("eval --checkpoint " + ck + " --threads -1"), "--threads: '-1' is not an integer in 0..256");
+  expect_one_line_error(run("eval --checkpoint " + ck + " --episodes 99999999999"),
+                        "--episodes: '99999999999' is not an integer in 1..10000000");
+  expect_one_line_error(run("train --threads 99999 --steps 10 --out " + run_dir), "--threads: '99999' is not an integer in 0..256");
+  expect_one_line_error(run("train --steps 10 --out " + run_dir + " threads=99999"), "config key 'threads' must be 0..256");
+  expect_one_line_error(run("env2d --count 2000000 --out " + out), "--count: '2000000' is not an integer in 1..1000000");
+  expect_one_line_error(run("record --task 2d --policy random --episodes 100000 --out " + out + ".mp4"),
+                        "--episodes: '100000' is not an integer in 1..10000");
+  // Model size: each width bounded, the ResNet's final layer and the whole model budgeted.
+  expect_one_line_error(run("train --steps 10 --out " + run_dir + " cnn_pool_grid=100"), "pool_grid must be 1..16");
+  expect_one_line_error(run("train --steps 10 --out " + run_dir + " cnn_pool_grid=16 cnn_out=4096"),
+                        "weights in the final linear layer, over 16,000,000");
+  expect_one_line_error(run("train --model sg_td --steps 10 --out " + run_dir + " gnn_hidden=1024 gnn_layers=8"),
+                        "parameters, over the budget of 50000000");
+  // JSON nested without end, or with a key given twice, is refused in one line.
+  std::string deep;
+  for (int i = 0; i < 100000; ++i) deep += "{\"a\": ";
+  deep += "1" + std::string(100000, '}');
+  write_file_atomic(dir_ / "deep.json", deep);
+  expect_one_line_error(run("train --config " + (dir_ / "deep.json").string() + " --out " + run_dir),
+                        "nested deeper than 64 levels");
+  expect_one_line_error(run("sweep " + (dir_ / "deep.json").string() + " --dry-run --out " + out), "nested deeper than 64 levels");
+  write_file_atomic(dir_ / "twice.json", std::string(R"({"steps": 10, "lr": 0.1, "lr": 0.2})"));
+  expect_one_line_error(run("train --config " + (dir_ / "twice.json").string() + " --out " + run_dir),
+                        "key \"lr\" appears twice in one object");
+  write_file_atomic(dir_ / "jobs.json",
+                    std::string(R"({"name": "j", "out": "o", "jobs": 1000000000000, "models": ["rgb"], "seeds": [1]})"));
+  expect_one_line_error(run("sweep " + (dir_ / "jobs.json").string() + " --dry-run"),
+                        "jobs (0: one per core) must be an integer in 0..256, not 1000000000000");
+  expect_one_line_error(run("sweep " + (dir_ / "twice.json").string() + " --jobs 0"), "--jobs: '0' is not an integer in 1..256");
+  EXPECT_FALSE(fs::exists(out));
+  EXPECT_FALSE(fs::exists(run_dir));
+  EXPECT_FALSE(fs::exists(dir_ / "o"));
+}
+
 TEST_F(Cli, BadModelKeysFailBeforeTheRunFolderExists) {
   const std::string out = (dir_ / "run").string();
   for (const char* kv : {"node_dim=0", "gnn_hidden=63", "gnn_heads=0", "goal_dim=-1", "ln_hidden=33", "head_hidden=0"}) {

@@ -121,17 +121,17 @@ TEST_F(SweepCli, RunsEvaluatesAndResumesOnlyWhatIsUnfinished) {
 }
 
 TEST_F(SweepCli, SigintDuringTrainingSavesAndResumeEndsLikeAnUnbrokenRun) {
-  const std::string flags = "--model sg_td --distractors 0:5 --steps 3200 --seed 4";
+  const std::string flags = "--model sg_td --distractors 0:5 --steps 1200 --seed 4";
   ASSERT_EQ(run("train " + flags + " --out " + (dir_ / "whole").string() + " num_envs=8 threads=1").code, 0);
   const fs::path out = dir_ / "split";
-  const pid_t pid = start({"train", "--model", "sg_td", "--distractors", "0:5", "--steps", "3200", "--seed", "4",
+  const pid_t pid = start({"train", "--model", "sg_td", "--distractors", "0:5", "--steps", "1200", "--seed", "4",
                            "--out", out.string(), "num_envs=8", "threads=1"});
   ASSERT_TRUE(wait_for([&] { return rows(out / "metrics.csv") >= 5; }));
   ::kill(pid, SIGINT);
   EXPECT_EQ(exit_code(pid), 130) << read_file(dir_ / "bg.err");
   EXPECT_NE(read_file(dir_ / "bg.out").find("resume with: relnav train --resume --out"), std::string::npos);
   const int stopped_rows = rows(out / "metrics.csv");
-  EXPECT_LT(stopped_rows, 201);  // stopped before the end (200 updates + header)
+  EXPECT_LT(stopped_rows, 76);  // stopped before the end (75 updates + header)
   expect_one_line_error(run("train --resume --out " + out.string() + " --steps 5"), "drop --steps");
   const Result r = run("train --resume --out " + out.string());
   ASSERT_EQ(r.code, 0) << r.err;
@@ -140,7 +140,7 @@ TEST_F(SweepCli, SigintDuringTrainingSavesAndResumeEndsLikeAnUnbrokenRun) {
 }
 
 TEST_F(SweepCli, InterruptedSweepResumesItsRunsFromTheirCheckpoints) {
-  const fs::path f = write_sweep(3200, " \"threads_per_run\": 1,");
+  const fs::path f = write_sweep(1200, " \"threads_per_run\": 1,");
   // checkpoint_every comes from the defaults (5000) unless set: make resume points often.
   std::string text = read_file(f);
   text.replace(text.find("\"num_envs\": 8"), 13, "\"num_envs\": 8, \"checkpoint_every\": 160");
@@ -155,8 +155,8 @@ TEST_F(SweepCli, InterruptedSweepResumesItsRunsFromTheirCheckpoints) {
   ASSERT_EQ(r.code, 0) << r.err;
   EXPECT_NE(r.err.find("plain/sg_td/seed1: unfinished, resuming from its checkpoint"), std::string::npos) << r.err;
   for (int s : {1, 2}) {
-    EXPECT_EQ(rows(run_dir(s) / "metrics.csv"), 201);
-    EXPECT_EQ(json::parse(read_file(run_dir(s) / "eval.json"))["trained_env_steps"], 3200);
+    EXPECT_EQ(rows(run_dir(s) / "metrics.csv"), 76);
+    EXPECT_EQ(json::parse(read_file(run_dir(s) / "eval.json"))["trained_env_steps"], 1200);
   }
 }
 

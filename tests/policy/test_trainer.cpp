@@ -7,6 +7,7 @@
 #include <cmath>
 #include <fstream>
 #include <memory>
+#include <random>
 #include <sstream>
 
 #include "sim/env/batched_env.h"
@@ -80,6 +81,40 @@ TEST(TrainConfig, BadKeysAndValuesAreRefusedByName) {
   apply_override(&bad_furniture, "task=3d");
   apply_override(&bad_furniture, "furniture=sofa");
   EXPECT_THROW(bad_furniture.validate(), std::invalid_argument);
+  // Finite but out of its documented range.
+  for (const char* kv : {"vf_coef=-1", "ent_coef=-0.5", "lr=2", "lr=0", "vf_coef=11", "threads=257"}) {
+    TrainConfig r;
+    apply_override(&r, kv);
+    const std::string key = std::string(kv).substr(0, std::string(kv).find('='));
+    try {
+      r.validate();
+      ADD_FAILURE() << kv << " accepted";
+    } catch (const std::invalid_argument& e) {
+      EXPECT_NE(std::string(e.what()).find("'" + key + "' must be"), std::string::npos) << e.what();
+    }
+  }
+}
+
+TEST_F(TrainerTest, ADivergedUpdateIsRefusedNamingTheLastGoodCheckpoint) {
+  TrainConfig cfg;
+  cfg.model = "sg";
+  PolicyModel m = build_model(cfg);
+  const fs::path ck = dir_ / "checkpoint.pt";
+  EXPECT_NO_THROW(check_update_finite(torch::tensor(0.5), m, 3, ck));
+  auto message = [&](const torch::Tensor& loss) {
+    try {
+      check_update_finite(loss, m, 3, ck);
+    } catch (const std::runtime_error& e) {
+      return std::string(e.what());
+    }
+    return std::string("no error");
+  };
+  EXPECT_NE(message(torch::tensor(NAN)).find("diverged at update 3"), std::string::npos);
+  EXPECT_NE(message(torch::tensor(INFINITY)).find("no checkpoint was written yet"), std::string::npos);
+  write_file_atomic(ck, std::string("x"));
+  { torch::NoGradGuard no_grad; m->parameters().back().index_put_({0}, NAN); }
+  const std::string e = message(torch::tensor(0.5));
+  EXPECT_NE(e.find(ck.string() + " holds the last good state"), std::string::npos) << e;
 }
 
 TEST(TrainConfig, ThreeDKeysReachTheEnvAndRoundTrip) {
@@ -174,6 +209,74 @@ TEST_F(TrainerTest, MissingCorruptAndMismatchedCheckpointsAreClearErrors) {
   const std::string bytes = read_file(dir_ / "good.pt");
   write_file_atomic(dir_ / "cut.pt", bytes.substr(0, bytes.size() / 2));
   EXPECT_NE(message(dir_ / "cut.pt").find("cut.pt"), std::string::npos);
+}
+
+// Bit flips, truncations, zeroed and random ranges over a whole checkpoint:
+// each mutant is refused with one line naming the file, or (a change the
+// archive's layout ignores) loads exactly the saved weights and state.
+TEST_F(TrainerTest, MutatedCheckpointsAreRefusedOrLoadExactlyWhatWasSaved) {
+  TrainConfig cfg;
+  cfg.model = "sg_td";
+  PolicyModel m = build_model(cfg);
+  torch::optim::Adam opt(m->parameters(), torch::optim::AdamOptions(1e-3));
+  Env2D env(cfg.task.env_2d());
+  const Observation obs = env.reset(3);
+  m->forward(m->make_input({&obs})).logits.sum().backward();
+  opt.step();
+  const fs::path good = dir_ / "good.pt";
+  save_checkpoint(good, m, &opt, torch::arange(5), CheckpointMeta{cfg, {}, {}});
+  const std::string bytes = read_file(good);
+  const size_t n = bytes.size();
+  std::vector<std::pair<std::string, std::string>> mutants;
+  for (size_t i = 0; i < 97; ++i) {
+    std::string b = bytes;
+    const size_t at = (i * 7919 + 13) % n;
+    b[at] = static_cast<char>(b[at] ^ (1 << (i % 8)));
+    mutants.emplace_back("flip@" + std::to_string(at), b);
+  }
+  for (size_t k = 1; k <= 9; ++k) mutants.emplace_back("cut@" + std::to_string(n * k / 10), bytes.substr(0, n * k / 10));
+  std::mt19937 rng(5);
+  for (size_t k = 0; k < 12; ++k) {
+    std::string z = bytes, r = bytes;
+    const size_t at = (k * n) / 12;
+    for (size_t q = at; q < std::min(n, at + 64); ++q) {
+      z[q] = 0;
+      r[q] = static_cast<char>(rng());
+    }
+    mutants.emplace_back("zero@" + std::to_string(at), z);
+    mutants.emplace_back("random@" + std::to_string(at), r);
+  }
+  int refused = 0, same = 0;
+  for (const auto& [what, b] : mutants) {
+    const fs::path p = dir_ / "mutant.pt";
+    write_file_atomic(p, b);
+    try {
+      LoadedCheckpoint ck = load_checkpoint(p);
+      torch::optim::Adam opt2(ck.model->parameters(), torch::optim::AdamOptions(1e-3));
+      load_optimizer_state(p, &opt2);
+      for (const auto& q : m->named_parameters())
+        ASSERT_TRUE(torch::equal(q.value(), ck.model->named_parameters()[q.key()])) << what << " changed " << q.key();
+      ASSERT_TRUE(torch::equal(ck.generator_state, torch::arange(5))) << what;
+      ++same;
+    } catch (const std::runtime_error& e) {
+      const std::string msg = e.what();
+      EXPECT_NE(msg.find("mutant.pt"), std::string::npos) << what << ": " << msg;
+      EXPECT_EQ(msg.find('\n'), std::string::npos) << what << ": " << msg;
+      ++refused;
+    }
+  }
+  std::printf("%zu mutants: %d refused, %d loaded exactly the saved state\n", mutants.size(), refused, same);
+  EXPECT_GT(refused, static_cast<int>(mutants.size()) * 3 / 4) << same << " loaded unchanged";
+
+  // Weights of NaN are refused, though the file itself is intact.
+  { torch::NoGradGuard no_grad; m->parameters()[0].fill_(NAN); }
+  save_checkpoint(dir_ / "nan.pt", m, nullptr, torch::Tensor(), CheckpointMeta{cfg, {}, {}});
+  try {
+    load_checkpoint(dir_ / "nan.pt");
+    ADD_FAILURE() << "NaN weights loaded";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("holds NaN or infinity"), std::string::npos) << e.what();
+  }
 }
 
 TEST(Evaluate, UsesSeedsTrainingNeverDraws) {

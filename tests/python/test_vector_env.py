@@ -114,6 +114,37 @@ def test_returned_arrays_belong_to_the_caller():
     assert np.array_equal(tensors[0][0].numpy(), tensors[0][1])
 
 
+@pytest.mark.parametrize("task,config", [
+    ("2d", dict(distractors="0:8", width=64, height=64)),
+    ("3d", dict(distractors=4, width=64, height=64)),
+])
+def test_copy_false_gives_the_same_observations_in_read_only_arrays_reused(task, config):
+    """copy=False: the same arrays every call, read-only, rewritten in place,
+    with the same contents as copy=True (2D frames are drawn straight into
+    them; 3D frames are copied in)."""
+    owned = relnav.make_vec(task, num_envs=3, num_threads=2, **config)
+    shared = relnav.make_vec(task, num_envs=3, num_threads=2, copy=False, **config)
+    assert owned.copy is True and shared.copy is False
+    a, _ = owned.reset(seed=40)
+    b, _ = shared.reset(seed=40)
+    first = {k: v for k, v in b.items()}
+    rng = np.random.default_rng(1)
+    for step in range(6):
+        for k in a:
+            assert np.array_equal(a[k], b[k]), (task, step, k)
+            assert b[k] is first[k] and not b[k].flags.writeable, k
+        assert shared.observation_space.contains(b)
+        for fa, fb in zip(owned.render(), shared.render()):
+            assert np.array_equal(fa, fb)
+        actions = rng.integers(0, owned.single_action_space.n, size=3)
+        a = owned.step(actions)[0]
+        b = shared.step(actions)[0]
+    with pytest.raises(ValueError):
+        b["rgb"][0, 0, 0, 0] = 1
+    with pytest.raises(TypeError, match="copy must be True or False"):
+        relnav.make_vec(task, num_envs=1, copy="no", **config)
+
+
 def test_bad_vector_calls_raise():
     envs = relnav.make_vec("2d", num_envs=3, width=64, height=64)
     with pytest.raises(relnav.ResetNeeded):

@@ -43,6 +43,38 @@ EdgeType graph_relation(const SceneGraph& g, int circle_node, int plane_node) {
   return EdgeType::kContains;  // none
 }
 
+TEST(Env2D, FramesDrawnIntoACallersBufferEqualItsOwn) {
+  const Env2DConfig cfg = with_distractors(0, 75, 6);
+  Env2D own(cfg), drawn(cfg);
+  const size_t bytes = static_cast<size_t>(cfg.width) * static_cast<size_t>(cfg.height) * 3;
+  std::vector<uint8_t> target(bytes + 2, 7);  // a guard byte each side
+  ASSERT_TRUE(drawn.set_rgb_target(target.data() + 1));
+  for (uint64_t seed : {0ull, 5ull, 77ull}) {
+    const Observation& o = own.reset(seed);
+    const Observation& d = drawn.reset(seed);
+    EXPECT_TRUE(d.rgb.empty());
+    EXPECT_TRUE(std::equal(o.rgb.data.begin(), o.rgb.data.end(), target.begin() + 1)) << "seed " << seed;
+    EXPECT_TRUE(d.graph == o.graph);
+    drawn.step(0);
+    EXPECT_TRUE(std::equal(o.rgb.data.begin(), o.rgb.data.end(), target.begin() + 1)) << "a step redrew seed " << seed;
+  }
+  EXPECT_EQ(target.front(), 7);
+  EXPECT_EQ(target.back(), 7);
+  ASSERT_TRUE(drawn.set_rgb_target(nullptr));
+  EXPECT_TRUE(drawn.reset(5).rgb == own.reset(5).rgb);
+}
+
+TEST(Env2D, DrawingIntoAWronglySizedBufferIsRefused) {
+  Scene2D sc;
+  sc.width = 32;
+  sc.height = 16;
+  std::vector<uint8_t> px(32 * 32 * 3);
+  EXPECT_THROW(render_scene_2d(sc, ImageSpan<uint8_t>{px.data(), 32, 32, 3}), std::invalid_argument);
+  EXPECT_THROW(render_scene_2d(sc, ImageSpan<uint8_t>{px.data(), 16, 32, 4}), std::invalid_argument);
+  EXPECT_THROW(render_scene_2d(sc, ImageSpan<uint8_t>{nullptr, 16, 32, 3}), std::invalid_argument);
+  EXPECT_NO_THROW(render_scene_2d(sc, ImageSpan<uint8_t>{px.data(), 16, 32, 3}));
+}
+
 TEST(Env2D, ExactlyOneSideSatisfiesEachGoal) {
   Env2D env(with_distractors(0, 75, 6));
   for (uint64_t seed = 0; seed < 2000; ++seed) {
