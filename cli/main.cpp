@@ -8,6 +8,7 @@
 
 #include "cli/commands.h"
 #include "policy/torch_runtime.h"
+#include "sim/task/config_values.h"
 
 int main(int argc, char** argv) {
   // libgomp reads OMP_WAIT_POLICY as it loads, before main, and its default
@@ -39,7 +40,8 @@ int main(int argc, char** argv) {
     is_command |= argc > 1 && c->get_name() == argv[1];
   }
   if (argc > 1 && argv[1][0] != '-' && !is_command) {
-    std::fprintf(stderr, "relnav: error: unknown command '%s' (commands: %s)\n", argv[1], known.c_str());
+    std::fprintf(stderr, "relnav: error: unknown command '%s' (commands: %s)\n", relnav::printable(argv[1]).c_str(),
+                 known.c_str());
     return 2;
   }
   try {
@@ -56,10 +58,11 @@ int main(int argc, char** argv) {
     std::string msg = e.what();
     for (char& c : msg)
       if (c == '\n') c = ' ';
-    std::fprintf(stderr, "relnav: error: %s (see relnav --help)\n", msg.c_str());
+    std::fprintf(stderr, "relnav: error: %s (see relnav --help)\n", relnav::printable(msg).c_str());
     return 2;
   } catch (const std::exception& e) {
-    std::fprintf(stderr, "relnav: error: %s\n", e.what());
+    // Paths and values inside the message may hold control characters: one line whatever they are.
+    std::fprintf(stderr, "relnav: error: %s\n", relnav::printable(e.what()).c_str());
     return 2;
   }
   return 0;

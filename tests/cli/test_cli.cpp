@@ -81,6 +81,11 @@ TEST_F(Cli, NumbersAreParsedWhole_InRange_NeverWrapped) {
   expect_one_line_error(run("train --steps 10 --out " + run_dir + " width=64.0"), "config key 'width': '64.0'");
   // A control character in what the user typed stays escaped on the one line.
   expect_one_line_error(run("train --steps 10 --out " + run_dir + " \"width=$(printf '6\\n4')\""), "'6\\n4'");
+  // So does one in a path, or in a command name.
+  expect_one_line_error(run("train --config \"$(printf 'no\\nsuch.json')\" --out " + run_dir), "no\\nsuch.json");
+  write_file_atomic(dir_ / "p\nq", std::string("a file, not a folder"));
+  expect_one_line_error(run("env2d --out \"$(printf '" + dir_.string() + "/p\\nq')/sub\""), "p\\nq");
+  expect_one_line_error(run("\"$(printf 'tr\\x01ain')\" --steps 1"), "unknown command 'tr\\x01ain'");
   EXPECT_FALSE(fs::exists(out));
   EXPECT_FALSE(fs::exists(run_dir));
 }
