@@ -153,6 +153,12 @@ std::string optimizer_bytes(torch::serialize::InputArchive& ar) {
 
 }  // namespace
 
+std::string non_finite_weight(PolicyModel& model) {
+  for (const auto& p : model->named_parameters())
+    if (!torch::isfinite(p.value()).all().item<bool>()) return p.key();
+  return "";
+}
+
 PolicyModel build_model(const TrainConfig& cfg) {
   PolicyModel model(cfg.model, cfg.filled_net());
   int64_t n = 0;
@@ -233,9 +239,8 @@ LoadedCheckpoint load_checkpoint(const fs::path& path) {
       throw std::runtime_error("checkpoint " + path.string() + ": corrupt (its contents do not match the digest " +
                                "recorded when it was written)");
   }
-  for (const auto& p : out.model->named_parameters())
-    if (!torch::isfinite(p.value()).all().item<bool>())
-      throw std::runtime_error("checkpoint " + path.string() + ": weight " + p.key() + " holds NaN or infinity");
+  if (const std::string bad = non_finite_weight(out.model); !bad.empty())
+    throw std::runtime_error("checkpoint " + path.string() + ": weight " + bad + " holds NaN or infinity");
   return out;
 }
 

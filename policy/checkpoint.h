@@ -47,6 +47,9 @@ void load_optimizer_state(const std::filesystem::path& path, torch::optim::Optim
 CheckpointMeta read_checkpoint_meta(const std::filesystem::path& path);
 
 // The model a config describes, on the config's task.
+// The name of the first weight holding NaN or infinity, or "" when all are finite.
+std::string non_finite_weight(PolicyModel& model);
+
 // Throws std::invalid_argument for a model of more than kMaxModelParameters
 // (a checkpoint's config included).
 inline constexpr int64_t kMaxModelParameters = 50'000'000;

@@ -147,9 +147,7 @@ std::string metrics_rows_upto(const fs::path& path, const std::string& header, i
 }  // namespace
 
 void check_update_finite(const torch::Tensor& loss, PolicyModel& model, int64_t update, const fs::path& ck_path) {
-  bool finite = std::isfinite(loss.item<double>());
-  for (const auto& p : model->parameters()) finite = finite && torch::isfinite(p).all().item<bool>();
-  if (!finite)
+  if (!std::isfinite(loss.item<double>()) || !non_finite_weight(model).empty())
     throw std::runtime_error("training diverged at update " + std::to_string(update) +
                              " (a loss or weight became NaN or infinite; lower lr): " +
                              (fs::exists(ck_path) ? ck_path.string() + " holds the last good state"
