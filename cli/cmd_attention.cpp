@@ -41,7 +41,7 @@ void add_attention_command(CLI::App& app) {
   c->add_option("--run", a->run, "Training run folder (checkpoint.pt, snapshots/)")->required();
   c->add_option("--out", a->out, "PNG file to write")->required();
   add_number_option(c, "--seed", &a->seed, "Evaluation seed of the episode");
-  add_number_option(c, "--episode", &a->episode, "Episode index within that seed");
+  add_number_option(c, "--episode", &a->episode, 0LL, (1LL << 32) - 1, "Episode index within that seed");
   add_number_option(c, "--panels", &a->panels, "Checkpoints to show, evenly spaced (first and last always)");
   add_number_option(c, "--scale", &a->scale, "Pixel scale of each picture");
   c->callback([a] { run_attention(*a); });

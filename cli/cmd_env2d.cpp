@@ -64,8 +64,8 @@ void add_env2d_command(CLI::App& app) {
   c->add_option("--distractors", args->distractors, "Distractor count range MIN:MAX (or N)");
   c->add_option("--dummy-types", args->dummy_types,
                 "Number of distractor shapes (1-6) or a list such as triangle,star");
-  add_number_option(c, "--width", &args->width, "Image width in pixels");
-  add_number_option(c, "--height", &args->height, "Image height in pixels");
+  add_number_option(c, "--width", &args->width, 32, 4096, "Image width in pixels");
+  add_number_option(c, "--height", &args->height, 32, 4096, "Image height in pixels");
   c->add_option("--out", args->out, "Output directory")->required();
   c->callback([args] { run_env2d(*args); });
 }

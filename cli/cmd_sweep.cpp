@@ -8,6 +8,7 @@
 #include "cli/number_flags.h"
 #include "experiments/report.h"
 #include "experiments/sweep.h"
+#include "sim/io/file_io.h"
 
 namespace relnav::cli {
 
@@ -33,6 +34,7 @@ int run_sweep_command(const SweepArgs& a) {
   SweepSpec spec = load_sweep(a.file, a.out);
   if (a.jobs >= 0) spec.jobs = a.jobs;
   if (a.dry_run) {
+    check_dir_creatable(spec.out);  // what a real run would refuse, a dry run refuses
     for (const SweepRun& r : spec.runs) std::printf("%s\t%s\n", r.id.c_str(), r.config.dump().c_str());
     return 0;
   }

@@ -6,6 +6,13 @@
 
 namespace relnav::cli {
 
+// The whole command line after main's process set-up: parses argv, runs the
+// subcommand, and turns every error into one "relnav: error: ..." line on
+// stderr; returns the exit status (0, 2 for an error, or the command's own).
+int run_cli(int argc, char** argv);
+// Every subcommand below, on `app` (what run_cli parses with).
+void add_commands(CLI::App& app);
+
 void add_env2d_command(CLI::App& app);
 void add_scene3d_command(CLI::App& app);
 void add_env3d_command(CLI::App& app);

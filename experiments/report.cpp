@@ -104,7 +104,7 @@ void plot_setting(const std::string& title, const std::string& ylabel,
               fmt("%.5f", c.hi[i]) + "\n";
     data += "\n\n";  // gnuplot: a new index
   }
-  write_file_atomic(dat, data);
+  write_file_atomic(dat, data, Sync::kByCaller);
   const fs::path tmp = png.parent_path() / ("." + png.filename().string() + ".tmp");
   std::string script = "set terminal pngcairo size 900,540 font 'DejaVu Sans,11' noenhanced\n";
   script += "set output '" + tmp.string() + "'\n";
@@ -124,12 +124,19 @@ void plot_setting(const std::string& title, const std::string& ylabel,
   if (!gp) throw std::runtime_error("cannot start gnuplot (install gnuplot-nox)");
   std::fwrite(script.data(), 1, script.size(), gp);
   const int rc = ::pclose(gp);
-  if (rc != 0 || !fs::exists(tmp)) {
-    fs::remove(tmp);
+  // gnuplot exits 0 even when its output could not be written (a full disk):
+  // the picture must end in its IEND chunk.
+  static const std::string kPngEnd("\0\0\0\0IEND\xae\x42\x60\x82", 12);
+  std::error_code size_ec;
+  const bool whole = rc == 0 && fs::file_size(tmp, size_ec) > kPngEnd.size() && !size_ec &&
+                     [&] { const std::string b = read_file(tmp); return b.compare(b.size() - 12, 12, kPngEnd) == 0; }();
+  if (!whole) {
+    std::error_code ec;
+    fs::remove(tmp, ec);
     if (WIFEXITED(rc) && WEXITSTATUS(rc) == 127) throw std::runtime_error("gnuplot not found (install gnuplot-nox)");
     throw std::runtime_error("gnuplot failed drawing " + png.string());
   }
-  fs::rename(tmp, png);
+  commit_file(tmp, png);
 }
 
 std::string base64(const std::string& bytes) {
@@ -290,22 +297,17 @@ BandCurve band_curve(const std::vector<const RunRecord*>& runs, int points,
   return c;
 }
 
-ReportFiles write_report(const std::vector<RunRecord>& runs, const ReportOptions& opts) {
-  if (runs.empty()) throw std::runtime_error("no runs to report (no folder with config.json and metrics.csv)");
-  // The name becomes file names in opts.out: nothing that could leave it.
-  const std::string& name = opts.name;
-  const bool plain = !name.empty() && name != "." && name != ".." &&
-                     std::all_of(name.begin(), name.end(), [](char c) {
-                       return std::isalnum(static_cast<unsigned char>(c)) || c == '_' || c == '-' || c == '.';
-                     });
-  if (!plain)
-    throw std::invalid_argument("report name '" + printable(name) +
-                                "' may hold only letters, digits, '_', '-' and '.' (it names files in the output folder)");
+namespace {
+// write_report's body: every file into `stage`, named in `staged`.
+ReportFiles write_staged_report(const std::vector<RunRecord>& runs, const ReportOptions& opts,
+                                const nlohmann::ordered_json& ref, const fs::path& stage,
+                                std::vector<std::string>* staged) {
   // Ordered: the reference's order of settings and models is the tables' order.
   using ordered = nlohmann::ordered_json;
-  ordered ref = ordered::object();
-  if (!opts.reference.empty()) ref = read_json<ordered>(opts.reference);
-  ensure_writable_dir(opts.out);
+  auto in_stage = [&](const std::string& file) {
+    staged->push_back(file);
+    return stage / file;
+  };
   ReportFiles files;
 
   std::string csv =
@@ -323,7 +325,7 @@ ReportFiles write_report(const std::vector<RunRecord>& runs, const ReportOptions
            "," + r.dir.string() + "\n";
   }
   files.csv = opts.out / "summary.csv";
-  write_file_atomic(files.csv, csv);
+  write_file_atomic(in_stage("summary.csv"), csv, Sync::kByCaller);
 
   // Settings and models in first-seen order of the reference, then the rest.
   std::vector<std::string> settings, models;
@@ -444,18 +446,20 @@ ReportFiles write_report(const std::vector<RunRecord>& runs, const ReportOptions
     }
     html += "</table>\n";
     if (opts.plots) {
-      const fs::path png = opts.out / ("sr_" + s + ".png");
+      const fs::path png = in_stage("sr_" + s + ".png");
+      in_stage("sr_" + s + ".dat");
       plot_setting(rs.value("title", s) + ": SR vs environment steps (mean, band ±1 std over seeds)",
                    "success rate (last 500 training episodes)", curves, png);
-      files.plots.push_back(png);
+      files.plots.push_back(opts.out / png.filename());
       md += "\n![SR vs environment steps, " + s + "](" + png.filename().string() + ")\n";
       html += "<p><img alt=\"SR vs environment steps, " + html_escape(s) + "\" src=\"data:image/png;base64," +
               base64(read_file(png)) + "\"></p>\n";
       if (has_spl_curve) {
-        const fs::path spl_png = opts.out / ("spl_" + s + ".png");
+        const fs::path spl_png = in_stage("spl_" + s + ".png");
+        in_stage("spl_" + s + ".dat");
         plot_setting(rs.value("title", s) + ": SPL vs environment steps (mean, band ±1 std over seeds)",
                      "SPL (last 500 training episodes)", spl_curves, spl_png);
-        files.plots.push_back(spl_png);
+        files.plots.push_back(opts.out / spl_png.filename());
         md += "\n![SPL vs environment steps, " + s + "](" + spl_png.filename().string() + ")\n";
         html += "<p><img alt=\"SPL vs environment steps, " + html_escape(s) + "\" src=\"data:image/png;base64," +
                 base64(read_file(spl_png)) + "\"></p>\n";
@@ -470,8 +474,13 @@ ReportFiles write_report(const std::vector<RunRecord>& runs, const ReportOptions
   std::set<fs::path> video_set, picture_set, scene_set;
   for (const fs::path& root : {opts.out, opts.videos_from}) {
     if (root.empty()) continue;
-    for (const auto& e : fs::recursive_directory_iterator(root)) {
-      if (!e.is_regular_file() || e.path().filename().string()[0] == '.') continue;
+    for (auto it = fs::recursive_directory_iterator(root); it != fs::recursive_directory_iterator(); ++it) {
+      const fs::directory_entry& e = *it;
+      if (e.path().filename().string()[0] == '.') {  // temporaries, this report's staging folder
+        if (e.is_directory()) it.disable_recursion_pending();
+        continue;
+      }
+      if (!e.is_regular_file()) continue;
       const fs::path p = fs::weakly_canonical(e.path());
       if (p.extension() == ".mp4") video_set.insert(p);
       if (p.filename() == "attention_evolution.png") picture_set.insert(p);
@@ -507,9 +516,47 @@ ReportFiles write_report(const std::vector<RunRecord>& runs, const ReportOptions
   }
   html += "</body></html>\n";
   files.html = opts.out / (opts.name + ".html");
-  write_file_atomic(files.html, html);
+  write_file_atomic(in_stage(opts.name + ".html"), html, Sync::kByCaller);
   files.markdown = opts.out / (opts.name + ".md");
-  write_file_atomic(files.markdown, md);
+  write_file_atomic(in_stage(opts.name + ".md"), md, Sync::kByCaller);
+  return files;
+}
+}  // namespace
+
+ReportFiles write_report(const std::vector<RunRecord>& runs, const ReportOptions& opts) {
+  if (runs.empty()) throw std::runtime_error("no runs to report (no folder with config.json and metrics.csv)");
+  // The name becomes file names in opts.out: nothing that could leave it.
+  const std::string& name = opts.name;
+  const bool plain = !name.empty() && name != "." && name != ".." &&
+                     std::all_of(name.begin(), name.end(), [](char c) {
+                       return std::isalnum(static_cast<unsigned char>(c)) || c == '_' || c == '-' || c == '.';
+                     });
+  if (!plain)
+    throw std::invalid_argument("report name '" + printable(name) +
+                                "' may hold only letters, digits, '_', '-' and '.' (it names files in the output folder)");
+  nlohmann::ordered_json ref = nlohmann::ordered_json::object();
+  if (!opts.reference.empty()) ref = read_json<nlohmann::ordered_json>(opts.reference);
+  ensure_writable_dir(opts.out);
+  // All or nothing: every file is written into a hidden folder in `out` first
+  // and moved beside the runs only once the last one is written.
+  StagedDir stage(opts.out / ("." + name + "-report"));
+  std::vector<std::string> staged;
+  ReportFiles files;
+  try {
+    files = write_staged_report(runs, opts, ref, stage.path(), &staged);
+  } catch (const std::runtime_error& e) {  // name the files' destination, not the staging folder
+    std::string msg = e.what();
+    const std::string from = stage.path().string();
+    for (size_t at; (at = msg.find(from)) != std::string::npos;) msg.replace(at, from.size(), opts.out.string());
+    throw std::runtime_error(msg);
+  }
+  sync_filesystem(stage.path());
+  for (const std::string& f : staged) {
+    std::error_code ec;
+    fs::rename(stage.path() / f, opts.out / f, ec);
+    if (ec) throw std::runtime_error("cannot write " + (opts.out / f).string() + ": " + ec.message());
+  }
+  sync_filesystem(opts.out);
   return files;
 }
 

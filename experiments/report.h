@@ -71,7 +71,8 @@ struct ReportFiles {
 
 // Writes summary.csv, <name>.md, sr_<setting>.png (gnuplot) and <name>.html
 // (one self-contained page: the tables, the plots, and the episode videos and
-// attention figure found under videos_from, embedded) atomically.
+// attention figure found under videos_from, embedded), all or nothing: staged
+// in a hidden folder in `out`, moved in once all are written and synced.
 // Throws std::runtime_error (no runs, unreadable reference, gnuplot missing).
 ReportFiles write_report(const std::vector<RunRecord>& runs, const ReportOptions& opts);
 

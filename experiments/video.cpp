@@ -3,9 +3,11 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
+#include <opencv2/videoio.hpp>
 
 #include "sim/io/file_io.h"
 #include "sim/io/graph_picture.h"
@@ -82,6 +84,90 @@ cv::Mat depth_colour(const ImageF32& depth, float max_m) {
   cv::applyColorMap(level, bgr, cv::COLORMAP_TURBO);
   bgr.setTo(cv::Scalar(0, 0, 0), hit == 0);
   return bgr;
+}
+
+namespace {
+bool is_frame_png(const fs::path& p) {
+  const std::string n = p.filename().string();
+  return n.size() == 15 && n.compare(0, 6, "frame_") == 0 && p.extension() == ".png" &&
+         std::all_of(n.begin() + 6, n.begin() + 11, [](char c) { return c >= '0' && c <= '9'; });
+}
+}  // namespace
+
+VideoSink::VideoSink(const fs::path& out, const std::string& frames_dir, double fps, cv::Size size)
+    : out_(out), size_(size) {
+  ensure_writable_dir(out.parent_path().empty() ? fs::path(".") : out.parent_path());
+  if (!frames_dir.empty()) {
+    fs::path d = fs::path(frames_dir).lexically_normal();
+    if (!d.has_filename() && d.has_relative_path()) d = d.parent_path();  // "frames/"
+    if (d.filename().empty() || d.filename() == "." || d.filename() == "..")
+      throw std::runtime_error("--frames-dir '" + frames_dir + "' must name a folder of its own");
+    std::error_code ec;
+    if (fs::exists(d, ec)) {
+      if (!fs::is_directory(d, ec)) throw std::runtime_error("--frames-dir " + d.string() + " is not a directory");
+      for (const auto& e : fs::directory_iterator(d, ec))
+        if (!is_frame_png(e.path()))
+          throw std::runtime_error("--frames-dir " + d.string() + " holds " + e.path().filename().string() +
+                                   ", not a frame PNG (give a new or empty folder)");
+    }
+    ensure_writable_dir(d.parent_path().empty() ? fs::path(".") : d.parent_path());
+    frames_dir_ = std::make_unique<StagedDir>(d);
+  }
+  // The container follows the file name, so the temporary keeps ".mp4".
+  tmp_ = out.parent_path() / ("." + out.stem().string() + ".tmp.mp4");
+  video_.open(tmp_.string(), cv::VideoWriter::fourcc('a', 'v', 'c', '1'), fps, size);
+  if (!video_.isOpened()) {
+    std::error_code ec;
+    fs::remove(tmp_, ec);
+    throw std::runtime_error("cannot write H.264 MP4 " + out.string() +
+                             ": OpenCV's video backend has no avc1 encoder (install FFmpeg with libx264 or openh264)");
+  }
+}
+
+VideoSink::~VideoSink() {
+  if (committed_) return;
+  video_.release();
+  std::error_code ec;
+  fs::remove(tmp_, ec);
+}
+
+void VideoSink::emit(const cv::Mat& f, int times) {
+  if (f.size() != size_ || f.type() != CV_8UC3) throw std::logic_error("record: frame of the wrong size");
+  std::vector<uint8_t> png;
+  if (frames_dir_ && !cv::imencode(".png", f, png)) throw std::runtime_error("cannot encode a frame as PNG");
+  for (int i = 0; i < times; ++i) {
+    video_.write(f);
+    if (frames_dir_) {
+      char name[32];
+      std::snprintf(name, sizeof name, "frame_%05d.png", frames_);
+      write_file_atomic(frames_dir_->path() / name, png, Sync::kByCaller);
+    }
+    ++frames_;
+  }
+}
+
+void VideoSink::commit() {
+  video_.release();
+  {
+    // A damaged file is reported below in one line, not by FFmpeg's log (which
+    // OpenCV sets up again from this variable at every open).
+    const char* level = std::getenv("OPENCV_FFMPEG_LOGLEVEL");
+    const std::string saved = level ? level : "";
+    ::setenv("OPENCV_FFMPEG_LOGLEVEL", "-8", 1);  // AV_LOG_QUIET
+    cv::VideoCapture back(tmp_.string(), cv::CAP_FFMPEG);
+    if (level) ::setenv("OPENCV_FFMPEG_LOGLEVEL", saved.c_str(), 1);
+    else ::unsetenv("OPENCV_FFMPEG_LOGLEVEL");
+    int n = 0;
+    if (back.isOpened() && static_cast<int>(back.get(cv::CAP_PROP_FRAME_WIDTH)) == size_.width &&
+        static_cast<int>(back.get(cv::CAP_PROP_FRAME_HEIGHT)) == size_.height)
+      while (back.grab()) ++n;
+    if (n != frames_)
+      throw std::runtime_error("cannot write " + out_.string() + ": the encoded video reads back " + std::to_string(n) +
+                               " of " + std::to_string(frames_) + " frames (disk full or a file-size limit?)");
+  }
+  if (frames_dir_) frames_dir_->commit();
+  commit_file(tmp_, out_);
+  committed_ = true;
 }
 
 }  // namespace relnav::experiments

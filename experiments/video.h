@@ -3,6 +3,7 @@
 #pragma once
 
 #include <filesystem>
+#include <memory>
 #include <stdexcept>
 #include <string>
 #include <system_error>
@@ -38,61 +39,26 @@ cv::Mat graph_panel(const SceneGraph& g, const Vocabulary& vocab, const std::vec
 // where nothing was drawn (+inf or 0), so "no return" never reads as "far".
 cv::Mat depth_colour(const ImageF32& depth, float max_m);
 
-// The video at a temporary path beside `out` (renamed into place by commit(),
-// removed when destroyed uncommitted), and optionally every frame as a PNG.
+// All or nothing: the video is encoded under a temporary name beside `out`
+// and the PNG frames (when `frames_dir` is set) into a staged folder. commit()
+// reads the video back (the encoder reports no write errors: a full disk
+// leaves a file it cannot read), syncs both and moves them into place;
+// destroyed uncommitted, the sink leaves nothing. `frames_dir` must be new,
+// empty, or hold only frame PNGs (a previous recording's, replaced whole).
 class VideoSink {
  public:
-  VideoSink(const std::filesystem::path& out, const std::string& frames_dir, double fps, cv::Size size)
-      : out_(out), frames_dir_(frames_dir), size_(size) {
-    ensure_writable_dir(out.parent_path().empty() ? std::filesystem::path(".") : out.parent_path());
-    if (!frames_dir_.empty()) ensure_writable_dir(frames_dir_);
-    // The container follows the file name, so the temporary keeps ".mp4".
-    tmp_ = out.parent_path() / ("." + out.stem().string() + ".tmp.mp4");
-    video_.open(tmp_.string(), cv::VideoWriter::fourcc('a', 'v', 'c', '1'), fps, size);
-    if (!video_.isOpened()) {
-      std::error_code ec;
-      std::filesystem::remove(tmp_, ec);
-      throw std::runtime_error("cannot write H.264 MP4 " + out.string() +
-                               ": OpenCV's video backend has no avc1 encoder (install FFmpeg with libx264 or openh264)");
-    }
-  }
+  VideoSink(const std::filesystem::path& out, const std::string& frames_dir, double fps, cv::Size size);
   VideoSink(const VideoSink&) = delete;
   VideoSink& operator=(const VideoSink&) = delete;
-  ~VideoSink() {
-    if (committed_) return;
-    video_.release();
-    std::error_code ec;
-    std::filesystem::remove(tmp_, ec);
-  }
+  ~VideoSink();
 
-  void emit(const cv::Mat& f, int times = 1) {
-    if (f.size() != size_ || f.type() != CV_8UC3) throw std::logic_error("record: frame of the wrong size");
-    for (int i = 0; i < times; ++i) {
-      video_.write(f);
-      if (!frames_dir_.empty()) {
-        char name[32];
-        std::snprintf(name, sizeof name, "frame_%05d.png", frames_);
-        std::vector<uint8_t> png;
-        cv::imencode(".png", f, png);
-        write_file_atomic(std::filesystem::path(frames_dir_) / name, png);
-      }
-      ++frames_;
-    }
-  }
-
-  void commit() {
-    video_.release();
-    std::error_code ec;
-    std::filesystem::rename(tmp_, out_, ec);
-    if (ec) throw std::runtime_error("cannot write " + out_.string() + ": " + ec.message());
-    committed_ = true;
-  }
-
+  void emit(const cv::Mat& f, int times = 1);
+  void commit();
   int frames() const { return frames_; }
 
  private:
   std::filesystem::path out_, tmp_;
-  std::string frames_dir_;
+  std::unique_ptr<StagedDir> frames_dir_;
   cv::Size size_;
   cv::VideoWriter video_;
   int frames_ = 0;

@@ -101,8 +101,23 @@ void apply_override(TrainConfig* cfg, const std::string& assignment) {
 
 void apply_json(TrainConfig* cfg, const json& j) {
   if (!j.is_object()) throw std::invalid_argument("config must be a JSON object of key: value");
-  for (const auto& [key, value] : j.items())
+  // Each key takes its own JSON type (README, "Config files"): a number is
+  // never read from a string, nor a string from a list.
+  const json types = config_to_json(*cfg);
+  for (const auto& [key, value] : j.items()) {
+    const auto want = types.find(key);
+    if (want != types.end()) {
+      const bool counts = key == "distractors" || key == "dummy_types";  // "4" or 4
+      const bool ok = want->is_boolean()  ? value.is_boolean()
+                      : want->is_number() ? value.is_number()
+                                          : value.is_string() || (counts && value.is_number_unsigned());
+      if (!ok)
+        throw std::invalid_argument("config key '" + key + "' takes " +
+                                    (want->is_boolean() ? "true or false" : want->is_number() ? "a number" : "a string") +
+                                    ", not " + value.type_name() + " " + printable(value.dump()));
+    }
     set_config_value(cfg, key, value.is_string() ? value.get<std::string>() : value.dump());
+  }
 }
 
 json config_to_json(const TrainConfig& cfg) {
@@ -134,8 +149,8 @@ void TrainConfig::validate() const {
   if (!(ppo.vf_coef >= 0 && ppo.vf_coef <= 10)) fail("config key 'vf_coef' must be in [0, 10]");
   if (!(ppo.gamma >= 0 && ppo.gamma <= 1)) fail("config key 'gamma' must be in [0, 1]");
   if (!(ppo.gae_lambda >= 0 && ppo.gae_lambda <= 1)) fail("config key 'gae_lambda' must be in [0, 1]");
-  if (!(ppo.clip_coef > 0)) fail("config key 'clip_coef' must be positive");
-  if (!(ppo.max_grad_norm > 0)) fail("config key 'max_grad_norm' must be positive");
+  if (!(ppo.clip_coef > 0 && ppo.clip_coef <= 10)) fail("config key 'clip_coef' must be in (0, 10]");
+  if (!(ppo.max_grad_norm > 0 && ppo.max_grad_norm <= 1e6)) fail("config key 'max_grad_norm' must be in (0, 1e6]");
   if (threads < 0 || threads > 256) fail("config key 'threads' must be 0..256 (0: one per core)");
   if (sr_window < 1) fail("config key 'sr_window' must be at least 1");
   if (snapshot_every < 0) fail("config key 'snapshot_every' must be >= 0");

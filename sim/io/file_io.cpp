@@ -79,12 +79,39 @@ void write_file_atomic(const fs::path& path, const std::vector<uint8_t>& bytes, 
   write_file_atomic(path, bytes.data(), bytes.size(), sync);
 }
 
+void commit_file(const fs::path& tmp, const fs::path& path) {
+  const int fd = ::open(tmp.c_str(), O_RDONLY | O_CLOEXEC);
+  if (fd < 0) fail("write", path, errno);
+  const int rc = ::fsync(fd);
+  const int err = errno;
+  ::close(fd);
+  if (rc != 0 || ::rename(tmp.c_str(), path.c_str()) != 0) {
+    const int e = rc != 0 ? err : errno;
+    ::unlink(tmp.c_str());
+    fail("write", path, e);
+  }
+  sync_dir(path.parent_path());
+}
+
 std::string read_file(const fs::path& path) {
   std::ifstream in(path, std::ios::binary);
   if (!in) fail("read", path, errno ? errno : ENOENT);
   std::ostringstream ss;
   ss << in.rdbuf();
   return ss.str();
+}
+
+void check_dir_creatable(const fs::path& dir) {
+  for (const fs::path& part : dir)
+    if (part.string().size() > 255) fail("create directory", dir, ENAMETOOLONG);
+  std::error_code ec;
+  for (fs::path p = dir.empty() ? fs::path(".") : dir; !p.empty(); p = p.parent_path()) {
+    if (fs::exists(p, ec)) {
+      if (!fs::is_directory(p, ec)) fail("create directory", dir, ENOTDIR);
+      return;
+    }
+    if (p == p.parent_path()) return;
+  }
 }
 
 void ensure_writable_dir(const fs::path& dir) {

@@ -22,9 +22,18 @@ void write_file_atomic(const std::filesystem::path& path, const std::string& tex
 void write_file_atomic(const std::filesystem::path& path, const std::vector<uint8_t>& bytes, Sync sync = Sync::kNow);
 std::string read_file(const std::filesystem::path& path);  // throws std::runtime_error
 
+// For files a library wrote under a temporary name (a video encoder, gnuplot):
+// syncs `tmp`, renames it over `path` and syncs the folder. Throws
+// std::runtime_error naming `path`; `tmp` is removed on failure.
+void commit_file(const std::filesystem::path& tmp, const std::filesystem::path& path);
+
 // Flushes everything written to the filesystem holding `path` (syncfs): one
 // call for a batch of files written with Sync::kByCaller.
 void sync_filesystem(const std::filesystem::path& path);
+
+// Throws std::runtime_error unless `dir` is a folder or could be made one
+// (no file in the way, no name past NAME_MAX); creates nothing.
+void check_dir_creatable(const std::filesystem::path& dir);
 
 // Creates `dir` if needed and proves it writable. Throws std::runtime_error.
 void ensure_writable_dir(const std::filesystem::path& dir);

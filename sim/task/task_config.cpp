@@ -35,6 +35,13 @@ Env3DConfig TaskConfig::env_3d() const {
 void TaskConfig::validate() const {
   if (kind == TaskKind::k2D) {
     env_2d().validate();
+    // The 3d keys too: a 2d config naming an unknown furniture or a
+    // non-finite reward is an error, not a value silently ignored.
+    try {
+      nav3d.validate();
+    } catch (const std::invalid_argument& e) {
+      throw std::invalid_argument(std::string("a 3d key: ") + e.what());
+    }
     return;
   }
   int lo = 0, hi = 0;

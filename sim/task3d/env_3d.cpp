@@ -91,7 +91,7 @@ void Env3DConfig::validate() const {
                          {"timeout_penalty", timeout_penalty},
                          {"time_penalty", time_penalty},
                          {"shaping_scale", shaping_scale}})
-    need(std::isfinite(v) && v >= 0, std::string(name) + " must be finite and >= 0, got " + num(v));
+    need(std::isfinite(v) && v >= 0 && v <= 1e6, std::string(name) + " must be in [0, 1e6], got " + num(v));
   need(curriculum_start_prob >= 0 && curriculum_start_prob <= 1,
        "curriculum_start_prob must be in [0, 1], got " + num(curriculum_start_prob));
   need(curriculum_start_distance >= 0 && curriculum_start_distance <= 10,

@@ -6,6 +6,7 @@
 
 #include <algorithm>
 #include <cstdlib>
+#include <map>
 #include <string>
 
 #include "sim/io/file_io.h"
@@ -17,6 +18,14 @@ struct CliResult {
   int code;
   std::string out, err;
 };
+
+// Every file in `d` (names and bytes), to show a failed run changed nothing.
+inline std::map<std::string, std::string> snapshot(const std::filesystem::path& d) {
+  std::map<std::string, std::string> files;
+  for (const auto& e : std::filesystem::recursive_directory_iterator(d))
+    files[std::filesystem::relative(e.path(), d).string()] = e.is_regular_file() ? read_file(e.path()) : "<dir>";
+  return files;
+}
 
 class CliTest : public TempDirTest {
  protected:

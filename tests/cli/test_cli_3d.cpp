@@ -209,6 +209,18 @@ TEST_F(Cli3D, EvalScriptedBadInputIsAOneLineError) {
   expect_one_line_error(run("eval --policy oracle --threads -1"), "--threads");
 }
 
+// A result that could not be printed (stdout on a full disk) is an error, not exit 0.
+TEST_F(Cli3D, EvalWhoseOutputCannotBeWrittenFails) {
+  const std::string err = (dir_ / "err").string();
+  const std::string cmd = std::string(RELNAV_BIN) + " eval --policy oracle task=3d width=32 height=32 --episodes 1 "
+                          ">/dev/full 2>" + err;
+  const int status = std::system(cmd.c_str());
+  ASSERT_TRUE(WIFEXITED(status));
+  EXPECT_EQ(WEXITSTATUS(status), 2);
+  const std::string e = read_file(err);
+  EXPECT_EQ(e, "relnav: error: cannot write standard output: No space left on device\n");
+}
+
 TEST_F(Cli3D, Env3DBadInputIsAOneLineErrorAndWritesNothing) {
   const std::string out = (dir_ / "never").string();
   expect_one_line_error(run("env3d --actions \"f,x\" --out " + out), "unknown action 'x'");

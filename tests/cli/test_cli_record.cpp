@@ -69,6 +69,47 @@ TEST_F(CliTest, RecordRefusesBadInputInOneLine) {
   EXPECT_FALSE(fs::exists(dir_ / "v.mp4"));
 }
 
+// Past a file-size limit (as on a full disk) the encoder's writes fail
+// silently: the video is read back before it is published, and a failure
+// leaves the earlier video and frames exactly as they were.
+TEST_F(CliTest, RecordPastAFileSizeLimitFailsInOneLineAndKeepsTheEarlierVideo) {
+  auto args = [&](int episodes) {
+    return "record --policy oracle --episodes " + std::to_string(episodes) +
+           " --fps 10 --distractors 0:20 --seed 2 --out " + (dir_ / "v.mp4").string();
+  };
+  const std::string frames = " --frames-dir " + (dir_ / "frames").string();
+  expect_one_line_error(run(args(3), "ulimit -f 16; "), "reads back 0 of 60 frames");
+  EXPECT_TRUE(fs::is_empty(dir_));
+  expect_one_line_error(run(args(3) + frames, "ulimit -f 16; "), "cannot write");
+  EXPECT_TRUE(fs::is_empty(dir_));
+
+  ASSERT_EQ(run(args(3) + frames).code, 0);
+  const auto before = snapshot(dir_);
+  ASSERT_EQ(before.count("frames/frame_00059.png"), 1u);
+  expect_one_line_error(run(args(4) + frames, "ulimit -f 16; "), "cannot write");
+  expect_one_line_error(run(args(4), "ulimit -f 16; "), "reads back 0 of 80 frames");
+  EXPECT_EQ(snapshot(dir_), before);  // no temporaries left either
+
+  // A rerun replaces the frames whole: none of the longer recording's stay.
+  ASSERT_EQ(run(args(1) + frames).code, 0);
+  EXPECT_TRUE(fs::exists(dir_ / "frames" / "frame_00019.png"));
+  EXPECT_FALSE(fs::exists(dir_ / "frames" / "frame_00020.png"));
+}
+
+TEST_F(CliTest, RecordRefusesAFramesFolderHoldingOtherFiles) {
+  const std::string args = "record --policy oracle --episodes 1 --out " + (dir_ / "v.mp4").string();
+  fs::create_directories(dir_ / "mine");
+  write_file_atomic(dir_ / "mine" / "notes.txt", std::string("keep me\n"));
+  expect_one_line_error(run(args + " --frames-dir " + (dir_ / "mine").string()), "holds notes.txt, not a frame PNG");
+  EXPECT_EQ(read_file(dir_ / "mine" / "notes.txt"), "keep me\n");
+  expect_one_line_error(run(args + " --frames-dir ."), "must name a folder of its own");
+  write_file_atomic(dir_ / "file", std::string("x"));
+  expect_one_line_error(run(args + " --frames-dir " + (dir_ / "file").string()), "is not a directory");
+  EXPECT_FALSE(fs::exists(dir_ / "v.mp4"));
+  ASSERT_EQ(run(args + " --frames-dir " + (dir_ / "new/").string()).code, 0);
+  EXPECT_TRUE(fs::exists(dir_ / "new" / "frame_00009.png"));
+}
+
 // The episode lengths from record's summary line ("steps 7,12").
 std::vector<int> episode_lengths(const std::string& out) {
   std::smatch m;

@@ -253,6 +253,17 @@ TEST_F(SweepCli, ReportAggregatesRunsIntoCsvMarkdownAndPlots) {
   const std::string dat = read_file(dir_ / "rep" / "sr_easy.dat");
   EXPECT_NE(dat.find("300 0.90000 0.80000 1.00000"), std::string::npos) << dat;
 
+  // All or nothing: a report that cannot be finished (a file-size limit, as
+  // a full disk) leaves the earlier one as it was, and no temporaries.
+  const auto before = snapshot(dir_ / "rep");
+  for (const char* limit : {"ulimit -f 4; ", "ulimit -f 40; "}) {
+    const Result full = run("report " + (dir_ / "sw").string() + " --out " + (dir_ / "rep").string() +
+                            " --name tables", limit);
+    expect_one_line_error(full, (dir_ / "rep").string() + "/");
+    EXPECT_EQ(full.err.find(".tables-report"), std::string::npos) << full.err;
+    EXPECT_EQ(snapshot(dir_ / "rep"), before) << limit;
+  }
+
   fs::create_directories(dir_ / "empty");
   expect_one_line_error(run("report " + (dir_ / "empty").string()), "no runs to report");
   // A name that would leave --out is refused before anything is written.
