@@ -1,7 +1,8 @@
 // Soak: does memory level off over long runs? Four phases, each printing the
 // process's resident set (RSS) and malloc's bytes in use at its start, middle
-// and end, and the RSS growth per million steps over its second half (after
-// warm-up, where a leak shows as a steady slope):
+// and end, the tensor pool's bytes (live + idle; its blocks from 1 MiB are
+// mappings malloc does not count), and the RSS growth per million steps over
+// its second half (after warm-up, where a leak shows as a steady slope):
 //   env2d  random actions in 2D envs, 0-75 distractors (default 1,000,000 episodes)
 //   env3d  random actions in 3D envs (default 100,000 steps)
 //   eval   evaluate() of an untrained rgb_sg_td on the 2D task (default 200,000 episodes)
@@ -21,6 +22,7 @@
 #include <CLI/CLI.hpp>
 
 #include "policy/checkpoint.h"
+#include "policy/torch_runtime.h"
 #include "policy/trainer.h"
 #include "sim/env/batched_env.h"
 #include "sim/env/rng.h"
@@ -32,7 +34,7 @@ using namespace relnav;
 namespace fs = std::filesystem;
 
 struct Memory {
-  double rss_mb = 0, heap_mb = 0;
+  double rss_mb = 0, heap_mb = 0, pool_mb = 0;
 };
 
 Memory now() {
@@ -43,7 +45,18 @@ Memory now() {
   m.rss_mb = static_cast<double>(resident) * static_cast<double>(::sysconf(_SC_PAGESIZE)) / (1 << 20);
   const struct mallinfo2 mi = ::mallinfo2();
   m.heap_mb = static_cast<double>(mi.uordblks + mi.hblkhd) / (1 << 20);
+  const TensorPoolStats pool = tensor_pool_stats();
+  m.pool_mb = static_cast<double>(pool.live_bytes + pool.idle_bytes) / (1 << 20);
   return m;
+}
+
+void print_row(const char* name, int64_t steps, double secs, const Memory& start, const Memory& mid,
+               const Memory& end, double second_half_steps) {
+  std::printf("| %-5s | %10lld | %7.0f | %6.1f / %6.1f / %6.1f | %6.1f / %6.1f / %6.1f | %6.1f / %6.1f | %+8.2f |\n",
+              name, static_cast<long long>(steps), secs, start.rss_mb, mid.rss_mb, end.rss_mb, start.heap_mb,
+              mid.heap_mb, end.heap_mb, mid.pool_mb, end.pool_mb,
+              (end.rss_mb - mid.rss_mb) / std::max(1.0, second_half_steps) * 1e6);
+  std::fflush(stdout);
 }
 
 // Runs `chunk(k)` for k = 0..chunks-1 (each `steps_per_chunk` steps), sampling
@@ -61,10 +74,7 @@ void phase(const char* name, int chunks, int64_t steps_per_chunk, const std::fun
   const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   const double second_half = static_cast<double>(steps_per_chunk) * (chunks - chunks / 2);
   std::fprintf(stderr, "\r");
-  std::printf("| %-5s | %10lld | %7.0f | %6.1f / %6.1f / %6.1f | %6.1f / %6.1f / %6.1f | %+8.2f |\n", name,
-              static_cast<long long>(steps_per_chunk * chunks), secs, start.rss_mb, mid.rss_mb, end.rss_mb,
-              start.heap_mb, mid.heap_mb, end.heap_mb, (end.rss_mb - mid.rss_mb) / second_half * 1e6);
-  std::fflush(stdout);
+  print_row(name, steps_per_chunk * chunks, secs, start, mid, end, second_half);
 }
 
 void random_steps(BatchedEnv& envs, int64_t steps, Rng& rng) {
@@ -93,8 +103,8 @@ int main(int argc, char** argv) {
   CLI11_PARSE(app, argc, argv);
   set_torch_threads(threads);
 
-  std::printf("| phase | steps | wall s | RSS MB start / mid / end | heap in use MB start / mid / end | RSS MB per 1M steps, 2nd half |\n");
-  std::printf("| --- | --- | --- | --- | --- | --- |\n");
+  std::printf("| phase | steps | wall s | RSS MB start / mid / end | malloc in use MB start / mid / end | tensor pool MB mid / end | RSS MB per 1M steps, 2nd half |\n");
+  std::printf("| --- | --- | --- | --- | --- | --- | --- |\n");
   TaskConfig t2;
   t2.distractors = "0:75";
   t2.dummy_types = "3";
@@ -153,9 +163,7 @@ int main(int argc, char** argv) {
     train(cfg, opts);
     const Memory end = now();
     const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    std::printf("| %-5s | %10lld | %7.0f | %6.1f / %6.1f / %6.1f | %6.1f / %6.1f / %6.1f | %+8.2f |\n", "train",
-                static_cast<long long>(train_steps), secs, start.rss_mb, mid.rss_mb, end.rss_mb, start.heap_mb,
-                mid.heap_mb, end.heap_mb, (end.rss_mb - mid.rss_mb) / static_cast<double>(std::max<int64_t>(1, steps - mid_steps)) * 1e6);
+    print_row("train", train_steps, secs, start, mid, end, static_cast<double>(steps - mid_steps));
     std::error_code ec;
     fs::remove_all(dir, ec);
   }

@@ -127,9 +127,16 @@ void plot_setting(const std::string& title, const std::string& ylabel,
   // gnuplot exits 0 even when its output could not be written (a full disk):
   // the picture must end in its IEND chunk.
   static const std::string kPngEnd("\0\0\0\0IEND\xae\x42\x60\x82", 12);
-  std::error_code size_ec;
-  const bool whole = rc == 0 && fs::file_size(tmp, size_ec) > kPngEnd.size() && !size_ec &&
-                     [&] { const std::string b = read_file(tmp); return b.compare(b.size() - 12, 12, kPngEnd) == 0; }();
+  bool whole = false;
+  if (rc == 0) {
+    std::ifstream in(tmp, std::ios::binary | std::ios::ate);
+    const auto end_size = static_cast<std::streamoff>(kPngEnd.size());
+    if (in && in.tellg() > end_size) {
+      std::string tail(kPngEnd.size(), '\0');
+      in.seekg(-end_size, std::ios::end);
+      whole = in.read(tail.data(), end_size) && tail == kPngEnd;
+    }
+  }
   if (!whole) {
     std::error_code ec;
     fs::remove(tmp, ec);

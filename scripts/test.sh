@@ -9,7 +9,20 @@ jobs="$(nproc)"
 scripts/setup.sh build
 ctest --test-dir build --output-on-failure -j"$jobs"
 
+# The sanitizer pass leaves out what it adds nothing to and what costs most
+# under it: the command-line bad-input loops, which start the binary hundreds
+# of times (their parsing runs in process, under the sanitizers, in
+# relnav_cli_fuzz_tests), and the tests that train until a model learns (the
+# same training code runs under it in the shorter trainer tests). All of them
+# run in the Release pass.
+sanitizer_skip='^(Cli\.NumbersAreParsedWhole_InRange_NeverWrapped'
+sanitizer_skip+='|Cli\.TrainAndEvalRefuseBadInputInOneLine|Cli\.BadInputIsOneLineErrorAndWritesNothing'
+sanitizer_skip+='|Cli\.BadModelKeysFailBeforeTheRunFolderExists|Cli3D\.Env3DBadInputIsAOneLineErrorAndWritesNothing'
+sanitizer_skip+='|Cli3D\.Scene3DBadFlagsAreOneLineErrorsAndWriteNothing|Cli3D\.EvalScriptedBadInputIsAOneLineError'
+sanitizer_skip+='|CliTest\.RecordRefusesBadInputInOneLine|CliTest\.Record3DRefusesBadFlagsInOneLineAndWritesNothing'
+sanitizer_skip+='|TrainerTest\.TinyTrainingRunLearnsTheTask|Memory\.GruCarriesInformationAcrossStepsWhereAMemorylessModelCannot)$'
+
 if [ "${1:-}" != "--fast" ]; then
   scripts/setup.sh build-sanitize -DRELNAV_SANITIZE=ON -DRELNAV_BUILD_BENCH=OFF
-  ctest --test-dir build-sanitize --output-on-failure -j"$jobs"
+  ctest --test-dir build-sanitize --output-on-failure -j"$jobs" -E "$sanitizer_skip"
 fi

@@ -67,7 +67,8 @@ add_executable(relnav_policy_tests
   policy/test_pooling.cpp
   policy/test_model.cpp
   policy/test_ppo.cpp
-  policy/test_trainer.cpp)
+  policy/test_trainer.cpp
+  policy/test_torch_runtime.cpp)
 target_include_directories(relnav_policy_tests PRIVATE ${PROJECT_SOURCE_DIR})
 target_link_libraries(relnav_policy_tests PRIVATE relnav_policy GTest::gtest_main relnav_exe_defaults relnav_warnings)
 target_precompile_headers(relnav_policy_tests PRIVATE ${PROJECT_SOURCE_DIR}/policy/pch.h)
