@@ -7,7 +7,7 @@
 # SR and SPL curves, videos), summary.csv. Runs go to
 # bench/results/benchmark_2d_vs_3d_runs/ (not in git).
 # Resumable: a rerun skips finished runs and resumes unfinished ones from their
-# checkpoints, and SIGINT stops it cleanly. About 7 hours on 2 cores.
+# checkpoints, and SIGINT stops it cleanly. About 10 hours on 2 cores.
 # Set RELNAV_BIN to use another binary. REPORT_ONLY=1 writes the page from the
 # runs finished so far without training anything.
 set -euo pipefail
