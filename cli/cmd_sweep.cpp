@@ -1,5 +1,9 @@
 // relnav sweep / relnav report: grids of training runs and their summaries.
+#include <sys/wait.h>
+#include <unistd.h>
+
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <memory>
 #include <string>
@@ -19,10 +23,64 @@ using namespace experiments;
 namespace fs = std::filesystem;
 
 struct SweepArgs {
-  std::string file, out;
+  std::string file, out, only;
   int jobs = -1;
-  bool dry_run = false;
+  bool dry_run = false, slurm = false;
+  CLI::Option* o_only = nullptr;
 };
+
+// The first executable `name` on the PATH, or "".
+std::string find_on_path(const std::string& name) {
+  const char* path = std::getenv("PATH");
+  std::string dirs = path ? path : "";
+  for (size_t at = 0; at <= dirs.size();) {
+    const size_t end = std::min(dirs.find(':', at), dirs.size());
+    const std::string d = dirs.substr(at, end - at);
+    at = end + 1;
+    if (d.empty()) continue;
+    const std::string f = d + "/" + name;
+    if (::access(f.c_str(), X_OK) == 0 && !fs::is_directory(f)) return f;
+  }
+  return "";
+}
+
+std::string shell_quoted(const std::string& s) {
+  std::string out = "'";
+  for (char c : s) out += c == '\'' ? std::string("'\\''") : std::string(1, c);
+  return out + "'";
+}
+
+// --slurm: the job-array script of the unfinished runs, submitted unless --dry-run.
+int submit_to_slurm(const SweepSpec& spec, const SweepArgs& a) {
+  check_dir_creatable(spec.out);
+  const std::string sbatch = find_on_path("sbatch");
+  if (!a.dry_run && sbatch.empty())
+    throw std::invalid_argument("--slurm: sbatch is not on the PATH (--dry-run writes the job script without submitting it)");
+  const SlurmJob job = write_slurm_job(spec, a.file, fs::read_symlink("/proc/self/exe"));
+  if (job.runs == 0) {
+    std::printf("sweep %s: every run is finished; nothing to submit\n", spec.name.c_str());
+    return 0;
+  }
+  if (a.dry_run) {
+    std::printf("sweep %s: %d unfinished runs; job script %s (not submitted)\n", spec.name.c_str(), job.runs,
+                job.script.c_str());
+    return 0;
+  }
+  const std::string cmd = shell_quoted(sbatch) + " --parsable " + shell_quoted(job.script.string()) + " 2>&1";
+  FILE* p = ::popen(cmd.c_str(), "r");
+  if (p == nullptr) throw std::runtime_error("--slurm: cannot run " + sbatch);
+  std::string out;
+  char buf[256];
+  while (std::fgets(buf, sizeof buf, p) != nullptr) out += buf;
+  const int status = ::pclose(p);
+  while (!out.empty() && (out.back() == '\n' || out.back() == '\r')) out.pop_back();
+  if (status == -1 || !WIFEXITED(status) || WEXITSTATUS(status) != 0)
+    throw std::runtime_error("--slurm: sbatch refused " + job.script.string() + ": " +
+                             out.substr(0, out.find('\n')));
+  std::printf("sweep %s: submitted Slurm job %s, %d array tasks (one per unfinished run); script %s\n",
+              spec.name.c_str(), out.substr(0, out.find(';')).c_str(), job.runs, job.script.c_str());
+  return 0;
+}
 
 struct ReportArgs {
   std::string dir, out, name = "summary", reference;
@@ -33,6 +91,12 @@ struct ReportArgs {
 int run_sweep_command(const SweepArgs& a) {
   SweepSpec spec = load_sweep(a.file, a.out);
   if (a.jobs >= 0) spec.jobs = a.jobs;
+  if (a.o_only->count()) {
+    if (a.only.empty()) throw std::invalid_argument("--only: empty run id (<setting>/<model>/seed<k>)");
+    if (a.slurm) throw std::invalid_argument("--only runs one run here; --slurm submits the unfinished ones");
+    spec = only_run(spec, a.only);
+  }
+  if (a.slurm) return submit_to_slurm(spec, a);
   if (a.dry_run) {
     check_dir_creatable(spec.out);  // what a real run would refuse, a dry run refuses
     for (const SweepRun& r : spec.runs) std::printf("%s\t%s\n", r.id.c_str(), r.config.dump().c_str());
@@ -69,7 +133,9 @@ void add_sweep_command(CLI::App& app) {
   c->add_option("file", a->file, "Sweep file (JSON, see README)")->required();
   c->add_option("--out", a->out, "Folder of the runs (default: the file's \"out\")");
   add_number_option(c, "--jobs", &a->jobs, 1, kMaxThreadsFlag, "Runs at once (default: the file's, else one per core)");
-  c->add_flag("--dry-run", a->dry_run, "Print each run and its config, run nothing");
+  c->add_flag("--dry-run", a->dry_run, "Print each run and its config, run nothing (with --slurm: write the job script, submit nothing)");
+  c->add_flag("--slurm", a->slurm, "Submit the unfinished runs as a Slurm job array (sbatch; settings from the file's \"slurm\")");
+  a->o_only = c->add_option("--only", a->only, "Run only the run with this id (<setting>/<model>/seed<k>), as each array task does");
   c->callback([a] {
     const int rc = run_sweep_command(*a);
     if (rc != 0) throw CLI::RuntimeError(rc);

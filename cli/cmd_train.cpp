@@ -1,8 +1,16 @@
 // relnav train / relnav eval: PPO training runs and held-out evaluation.
 #include <signal.h>
+#include <spawn.h>
+#include <sys/wait.h>
+#include <unistd.h>
 
+#include <cerrno>
 #include <csignal>
 #include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <fstream>
+#include <iterator>
 #include <filesystem>
 #include <memory>
 #include <string>
@@ -12,6 +20,7 @@
 #include "cli/number_flags.h"
 #include "experiments/scripted_eval.h"
 #include "sim/env/json_strict.h"
+#include "sim/env/local_port.h"
 #include "sim/env/thread_pool.h"
 #include "policy/checkpoint.h"
 #include "policy/trainer.h"
@@ -27,7 +36,7 @@ struct TrainArgs {
   // Flags that mirror config keys; applied only when given.
   std::string task, model, distractors, dummy_types;
   long long steps = 0, seed = 0;
-  int threads = 0;
+  int threads = 0, nproc = 1;
   bool resume = false;
   CLI::Option *o_task, *o_model, *o_distractors, *o_dummy, *o_steps, *o_seed, *o_threads;
 };
@@ -81,21 +90,151 @@ TrainConfig config_for_resume(const TrainArgs& a) {
   return cfg;
 }
 
-void run_train(const TrainArgs& a) {
-  TrainConfig cfg = a.resume ? config_for_resume(a) : config_from_flags(a);
-  cfg.validate();
-  TrainOptions opts;
-  opts.out_dir = a.out;
-  opts.resume = a.resume;
-  // SIGINT / SIGTERM: finish the update, save checkpoint.pt, stop.
+void catch_stop_signals() {
   g_stop = 0;
   struct sigaction sa {};
-  sa.sa_handler = on_stop;
+  sa.sa_handler = on_stop;  // no SA_RESTART: a launcher's waitpid wakes up
   sigemptyset(&sa.sa_mask);
   sigaction(SIGINT, &sa, nullptr);
   sigaction(SIGTERM, &sa, nullptr);
+}
+
+// Set in the workers `--nproc` starts.
+constexpr const char* kWorkerMark = "RELNAV_NPROC_WORKER";
+
+// This process's own command line, to start the workers with.
+std::vector<std::string> own_command_line() {
+  std::ifstream in("/proc/self/cmdline", std::ios::binary);
+  const std::string all((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  std::vector<std::string> args;
+  for (size_t at = 0; at < all.size();) {
+    const size_t end = all.find('\0', at);
+    args.push_back(all.substr(at, end - at));
+    at = end == std::string::npos ? all.size() : end + 1;
+  }
+  if (args.empty()) throw std::runtime_error("--nproc: cannot read /proc/self/cmdline");
+  return args;
+}
+
+// Starts `nproc` workers of this same command on this machine, in torchrun's
+// environment convention, forwards SIGINT/SIGTERM to them and waits for all.
+// Returns 0 when all succeeded, else the first failing worker's status (130
+// when they were stopped).
+int launch_workers(int nproc) {
+  const std::vector<std::string> args = own_command_line();
+  const int port = free_local_port();
+  std::vector<std::string> env_base;
+  for (char** e = environ; *e != nullptr; ++e) {
+    const std::string kv = *e, key = kv.substr(0, kv.find('='));
+    if (key != "RANK" && key != "WORLD_SIZE" && key != "LOCAL_RANK" && key != "LOCAL_WORLD_SIZE" &&
+        key != "MASTER_ADDR" && key != "MASTER_PORT" && key != kWorkerMark)
+      env_base.push_back(kv);
+  }
+  catch_stop_signals();
+  std::vector<pid_t> pids;
+  for (int r = 0; r < nproc; ++r) {
+    std::vector<std::string> env = env_base;
+    for (const std::string& kv :
+         {"RANK=" + std::to_string(r), "WORLD_SIZE=" + std::to_string(nproc), "LOCAL_RANK=" + std::to_string(r),
+          "LOCAL_WORLD_SIZE=" + std::to_string(nproc), std::string("MASTER_ADDR=127.0.0.1"),
+          "MASTER_PORT=" + std::to_string(port), std::string(kWorkerMark) + "=1"})
+      env.push_back(kv);
+    std::vector<char*> argv, envp;
+    for (const std::string& s : args) argv.push_back(const_cast<char*>(s.c_str()));
+    for (const std::string& s : env) envp.push_back(const_cast<char*>(s.c_str()));
+    argv.push_back(nullptr);
+    envp.push_back(nullptr);
+    pid_t pid = 0;
+    const int err = ::posix_spawn(&pid, "/proc/self/exe", nullptr, nullptr, argv.data(), envp.data());
+    if (err != 0) {
+      for (pid_t p : pids) ::kill(p, SIGKILL);
+      for (pid_t p : pids) ::waitpid(p, nullptr, 0);
+      throw std::runtime_error("--nproc: cannot start worker " + std::to_string(r) + ": " + std::strerror(err));
+    }
+    pids.push_back(pid);
+  }
+  int result = 0, live = nproc;
+  bool forwarded = false;
+  // After a worker fails, the others normally fail their next collective at
+  // once; one stuck in the rendezvous is killed after a grace period.
+  int polls_since_failure = -1;
+  std::vector<bool> ended(static_cast<size_t>(nproc), false);
+  auto signal_live = [&](int sig) {
+    for (int r = 0; r < nproc; ++r)
+      if (!ended[static_cast<size_t>(r)]) ::kill(pids[static_cast<size_t>(r)], sig);
+  };
+  while (live > 0) {
+    if (g_stop && !forwarded) {
+      signal_live(SIGTERM);
+      forwarded = true;
+    }
+    if (polls_since_failure >= 0 && ++polls_since_failure == 300) {
+      std::fprintf(stderr, "relnav: error: a worker failed; stopping the %d still running after 30 s\n", live);
+      signal_live(SIGKILL);
+    }
+    int status = 0;
+    const pid_t pid = ::waitpid(-1, &status, WNOHANG);
+    if (pid == 0 || (pid < 0 && errno == EINTR)) {
+      ::usleep(100000);
+      continue;
+    }
+    if (pid < 0) break;
+    int rank = -1;
+    for (int r = 0; r < nproc; ++r)
+      if (pids[static_cast<size_t>(r)] == pid) rank = r;
+    if (rank < 0) continue;
+    ended[static_cast<size_t>(rank)] = true;
+    --live;
+    int code = 0;
+    if (WIFEXITED(status)) {
+      code = WEXITSTATUS(status);
+    } else if (WIFSIGNALED(status)) {
+      code = 128 + WTERMSIG(status);
+      std::fprintf(stderr, "relnav: error: worker %d of %d ended by signal %d\n", rank, nproc, WTERMSIG(status));
+    }
+    if (code != 0 && (result == 0 || result == 130)) result = code;
+    if (code != 0 && code != 130 && polls_since_failure < 0) polls_since_failure = 0;
+  }
+  return result;
+}
+
+void run_train(const TrainArgs& a) {
+  const DistConfig dist = DistConfig::from_env();
+  const bool launcher = a.nproc > 1 && std::getenv(kWorkerMark) == nullptr;
+  if (launcher && std::getenv("RANK") != nullptr)
+    throw std::invalid_argument("--nproc starts its own workers; under torchrun or srun (RANK is set) leave it out");
+  if (!launcher && std::getenv(kWorkerMark) != nullptr && dist.world_size != a.nproc)
+    throw std::invalid_argument("--nproc " + std::to_string(a.nproc) + " but WORLD_SIZE=" + std::to_string(dist.world_size));
+  TrainConfig cfg = a.resume ? config_for_resume(a) : config_from_flags(a);
+  cfg.validate();
+  const int workers = launcher ? a.nproc : dist.world_size;
+  if (a.resume) {
+    const int saved = read_checkpoint_meta(std::filesystem::path(a.out) / "checkpoint.pt").extra.value("world_size", 1);
+    if (saved != workers)
+      throw std::invalid_argument("--resume: the run in " + a.out + " was trained by " + std::to_string(saved) +
+                                  " worker(s), not " + std::to_string(workers) +
+                                  (saved > 1 ? "; resume with --nproc " + std::to_string(saved) : std::string()));
+  }
+  if (launcher) {
+    // What every worker would refuse alike is refused here, once.
+    if (!a.resume) (void)build_model(cfg);
+    ensure_writable_dir(a.out);
+    const int code = launch_workers(a.nproc);
+    if (code != 0) throw CLI::RuntimeError(code);
+    return;
+  }
+  TrainOptions opts;
+  opts.out_dir = a.out;
+  opts.resume = a.resume;
+  opts.dist = dist;
+  // SIGINT / SIGTERM: finish the update, save checkpoint.pt, stop (every worker at the same update).
+  catch_stop_signals();
   opts.should_stop = [] { return g_stop != 0; };
   const TrainResult r = train(cfg, opts);
+  if (dist.rank != 0) {  // rank 0 reports for the job
+    if (r.stopped) throw CLI::RuntimeError(130);
+    return;
+  }
   if (r.stopped) {
     std::printf("stopped at %lld of %lld env steps; checkpoint: %s\nresume with: relnav train --resume --out %s\n",
                 static_cast<long long>(r.counters.env_steps), static_cast<long long>(cfg.steps),
@@ -103,11 +242,13 @@ void run_train(const TrainArgs& a) {
     std::fflush(stdout);
     throw CLI::RuntimeError(130);
   }
-  std::printf("trained %s on task %s for %lld env steps (%lld episodes, %.1f s); training SR over the last %d "
-              "episodes %.3f\ncheckpoint: %s\n",
+  const std::string on_workers = r.workers > 1 ? " on " + std::to_string(r.workers) + " workers" : "";
+  std::printf("trained %s on task %s for %lld env steps%s (%lld episodes, %.1f s); training SR over the last %d "
+              "episodes%s %.3f\ncheckpoint: %s\n",
               cfg.model.c_str(), task_name(cfg.task.kind), static_cast<long long>(r.counters.env_steps),
-              static_cast<long long>(r.counters.episodes), r.counters.wall_seconds, cfg.sr_window,
-              r.window_success_rate, std::filesystem::absolute(opts.out_dir / "checkpoint.pt").c_str());
+              on_workers.c_str(), static_cast<long long>(r.counters.episodes), r.counters.wall_seconds, cfg.sr_window,
+              r.workers > 1 ? " of each worker" : "", r.window_success_rate,
+              std::filesystem::absolute(opts.out_dir / "checkpoint.pt").c_str());
 }
 
 struct EvalArgs {
@@ -214,6 +355,9 @@ void add_train_command(CLI::App& app) {
   a->o_threads = add_number_option(c, "--threads", &a->threads, 0, kMaxThreadsFlag, "LibTorch threads (0 = all cores)");
   c->add_option("--out", a->out, "Run directory")->required();
   c->add_flag("--resume", a->resume, "Continue the run in --out from its checkpoint.pt");
+  add_number_option(c, "--nproc", &a->nproc, 1, kMaxThreadsFlag,
+                    "DD-PPO workers to start on this machine, num_envs envs each (without it: torchrun's RANK, "
+                    "WORLD_SIZE, MASTER_ADDR, MASTER_PORT, if set)");
   c->add_option("overrides", a->overrides, "key=value config overrides (applied last)");
   c->callback([a] { run_train(*a); });
 }

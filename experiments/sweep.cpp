@@ -13,6 +13,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstring>
+#include <ctime>
 #include <fstream>
 #include <map>
 #include <sstream>
@@ -80,8 +81,8 @@ SweepSpec load_sweep(const fs::path& file, const fs::path& out_override) {
     throw std::invalid_argument(e.what());
   }
   if (!j.is_object()) bad(file, "must be a JSON object");
-  static const char* known[] = {"name", "out", "jobs", "threads_per_run", "eval", "common",
-                                "settings", "models", "seeds", "per_model"};
+  static const char* known[] = {"name",   "out",      "jobs",   "threads_per_run", "workers_per_run", "slurm",
+                                "eval",   "common",   "settings", "models",        "seeds",           "per_model"};
   for (auto it = j.begin(); it != j.end(); ++it) {
     bool ok = false;
     for (const char* k : known) ok |= it.key() == k;
@@ -100,6 +101,30 @@ SweepSpec load_sweep(const fs::path& file, const fs::path& out_override) {
     spec.jobs = static_cast<int>(bounded_int(file, j, "jobs", 0, 0, 256, "jobs (0: one per core)"));
     spec.threads_per_run =
         static_cast<int>(bounded_int(file, j, "threads_per_run", 1, 0, 256, "threads_per_run (0: all cores)"));
+    spec.workers_per_run = static_cast<int>(bounded_int(file, j, "workers_per_run", 1, 1, 256, "workers_per_run"));
+    if (j.contains("slurm")) {
+      const json& sl = j.at("slurm");
+      if (!sl.is_object()) bad(file, "slurm must be an object of sbatch settings");
+      for (auto it = sl.begin(); it != sl.end(); ++it)
+        if (it.key() != "cpus_per_task" && it.key() != "time" && it.key() != "partition" && it.key() != "account" &&
+            it.key() != "mem")
+          bad(file, "unknown field 'slurm." + it.key() + "' (cpus_per_task, time, partition, account, mem)");
+      spec.slurm.cpus_per_task = static_cast<int>(bounded_int(file, sl, "cpus_per_task", 0, 0, 4096, "slurm.cpus_per_task"));
+      // What goes into an #SBATCH line: no spaces, quotes or line breaks.
+      auto word = [&](const char* key, std::string* to, const char* allowed, const char* shape) {
+        if (!sl.contains(key)) return;
+        if (!sl.at(key).is_string()) bad(file, std::string("slurm.") + key + " must be a string (" + shape + ")");
+        const std::string v = sl.at(key).get<std::string>();
+        bool ok = !v.empty();
+        for (char c : v) ok &= std::isalnum(static_cast<unsigned char>(c)) || std::strchr(allowed, c) != nullptr;
+        if (!ok) bad(file, std::string("slurm.") + key + " '" + printable(v) + "' is not " + shape);
+        *to = v;
+      };
+      word("time", &spec.slurm.time, ":-", "a Slurm time such as 04:00:00 or 1-12:00:00");
+      word("partition", &spec.slurm.partition, "_-.,", "a partition name");
+      word("account", &spec.slurm.account, "_-.", "an account name");
+      word("mem", &spec.slurm.mem, "", "a memory size such as 8G");
+    }
     if (j.contains("eval")) {
       const json& e = j.at("eval");
       if (!e.is_object()) bad(file, "eval must be an object {\"episodes\": N, \"seed\": S}");
@@ -174,6 +199,78 @@ SweepSpec load_sweep(const fs::path& file, const fs::path& out_override) {
   std::stable_sort(spec.runs.begin(), spec.runs.end(),
                    [&](const SweepRun& x, const SweepRun& y) { return seed_rank(x.seed) < seed_rank(y.seed); });
   return spec;
+}
+
+bool run_finished(const SweepRun& r) {
+  std::string have;
+  try {
+    have = read_file(r.dir / "run.json");
+  } catch (const std::runtime_error&) {
+    return false;
+  }
+  return have == r.config.dump(2) + "\n" && fs::exists(r.dir / "eval.json");
+}
+
+SweepSpec only_run(const SweepSpec& spec, const std::string& id) {
+  SweepSpec one = spec;
+  one.runs.clear();
+  for (const SweepRun& r : spec.runs)
+    if (r.id == id) one.runs.push_back(r);
+  if (one.runs.empty()) throw std::invalid_argument("--only: sweep " + spec.name + " has no run '" + printable(id) + "'");
+  one.jobs = 1;
+  return one;
+}
+
+namespace {
+
+// A path inside single quotes for bash.
+std::string quoted(const fs::path& p) {
+  std::string out = "'";
+  for (char c : p.string()) out += c == '\'' ? std::string("'\\''") : std::string(1, c);
+  return out + "'";
+}
+
+}  // namespace
+
+SlurmJob write_slurm_job(const SweepSpec& spec, const fs::path& sweep_file, const fs::path& relnav_exe) {
+  SlurmJob job;
+  std::string ids;
+  for (const SweepRun& r : spec.runs)
+    if (!run_finished(r)) {
+      ids += r.id + "\n";
+      ++job.runs;
+    }
+  if (job.runs == 0) return job;
+  ensure_writable_dir(spec.out / "slurm");
+  char stamp[32];
+  const std::time_t now = std::time(nullptr);
+  std::strftime(stamp, sizeof stamp, "%Y%m%d-%H%M%S", std::gmtime(&now));
+  const fs::path dir = fs::absolute(spec.out / "slurm");
+  const std::string base = spec.name + "-" + stamp;
+  job.runs_file = dir / (base + ".runs");
+  job.script = dir / (base + ".sbatch");
+  const int cpus = spec.slurm.cpus_per_task > 0 ? spec.slurm.cpus_per_task
+                                                : std::max(1, spec.threads_per_run) * spec.workers_per_run;
+  std::string s = "#!/bin/bash\n";
+  s += "# relnav sweep " + spec.name + ": one array task per unfinished run (listed in " + job.runs_file.filename().string() +
+       "); each trains (resuming from its checkpoint) and evaluates its run.\n";
+  s += "#SBATCH --job-name=relnav-" + spec.name + "\n";
+  s += "#SBATCH --array=0-" + std::to_string(job.runs - 1) + "\n";
+  s += "#SBATCH --nodes=1\n#SBATCH --ntasks=1\n";
+  s += "#SBATCH --cpus-per-task=" + std::to_string(cpus) + "\n";
+  s += "#SBATCH --time=" + spec.slurm.time + "\n";
+  if (!spec.slurm.partition.empty()) s += "#SBATCH --partition=" + spec.slurm.partition + "\n";
+  if (!spec.slurm.account.empty()) s += "#SBATCH --account=" + spec.slurm.account + "\n";
+  if (!spec.slurm.mem.empty()) s += "#SBATCH --mem=" + spec.slurm.mem + "\n";
+  s += "#SBATCH --output=" + (dir / (base + "-%a.log")).string() + "\n";
+  s += "set -euo pipefail\n";
+  s += "id=$(sed -n \"$((SLURM_ARRAY_TASK_ID + 1))p\" " + quoted(job.runs_file) + ")\n";
+  s += "exec " + quoted(fs::absolute(relnav_exe)) + " sweep " + quoted(fs::absolute(sweep_file)) + " --out " +
+       quoted(fs::absolute(spec.out)) + " --only \"$id\"\n";
+  write_file_atomic(job.runs_file, ids);
+  write_file_atomic(job.script, s);
+  fs::permissions(job.script, fs::perms::owner_exec | fs::perms::group_exec, fs::perm_options::add);
+  return job;
 }
 
 namespace {
@@ -308,6 +405,10 @@ SweepOutcome run_sweep(const SweepSpec& spec, const fs::path& relnav_exe) {
     for (const char* stale : {"eval.json", "eval.json.tmp"}) fs::remove(r.dir / stale);
     std::vector<std::string> argv = {relnav_exe.string(), "train", "--config", (r.dir / "run.json").string(),
                                      "--out", r.dir.string()};
+    if (spec.workers_per_run > 1) {
+      argv.push_back("--nproc");
+      argv.push_back(std::to_string(spec.workers_per_run));
+    }
     if (s.resume) {
       argv.push_back("--resume");
     } else {

@@ -20,11 +20,20 @@ struct SweepRun {
   int64_t steps = 0;
 };
 
+// How a sweep asks Slurm for each run's resources (the sweep file's "slurm").
+struct SlurmSpec {
+  int cpus_per_task = 0;           // 0: threads_per_run x workers_per_run
+  std::string time = "04:00:00";   // --time
+  std::string partition, account, mem;  // optional, left out when empty
+};
+
 struct SweepSpec {
   std::string name;
   std::filesystem::path out;
   int jobs = 0;             // runs at once; 0 = one per core
-  int threads_per_run = 1;  // LibTorch threads of each run; 0 = all cores
+  int threads_per_run = 1;  // LibTorch threads of each run (each worker's); 0 = all cores
+  int workers_per_run = 1;  // DD-PPO workers of each run (`train --nproc`)
+  SlurmSpec slurm;
   int64_t eval_episodes = 1000;
   int64_t eval_seed = 0;
   std::vector<SweepRun> runs;
@@ -36,6 +45,27 @@ struct SweepSpec {
 // relative to the file's folder. Throws std::invalid_argument naming the file
 // and the field.
 SweepSpec load_sweep(const std::filesystem::path& file, const std::filesystem::path& out_override);
+
+// A run is finished when its eval.json exists and its run.json is the config
+// the spec gives now.
+bool run_finished(const SweepRun& run);
+
+// `spec` cut down to the run named `id`; std::invalid_argument when none is.
+SweepSpec only_run(const SweepSpec& spec, const std::string& id);
+
+struct SlurmJob {
+  std::filesystem::path script, runs_file;  // empty when every run is finished
+  int runs = 0;
+};
+
+// An sbatch job-array script, one array task per unfinished run, each of
+// which runs `relnav sweep FILE --out OUT --only ID` (train, resuming from
+// the checkpoint if there is one, then evaluate), so the folder layout, the
+// reports and later local reruns are those of a local sweep. Written under
+// OUT/slurm/ with a time stamp in its name, beside the list of the runs it
+// covers. Throws std::runtime_error for I/O.
+SlurmJob write_slurm_job(const SweepSpec& spec, const std::filesystem::path& sweep_file,
+                         const std::filesystem::path& relnav_exe);
 
 struct SweepOutcome {
   int done = 0, skipped = 0, failed = 0;

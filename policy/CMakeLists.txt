@@ -10,7 +10,8 @@ add_library(relnav_policy
   train_config.cpp
   checkpoint.cpp
   trainer.cpp
-  torch_runtime.cpp)
+  torch_runtime.cpp
+  distributed.cpp)
 target_include_directories(relnav_policy PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(relnav_policy
   PUBLIC relnav_graph relnav_sim ${TORCH_LIBRARIES}

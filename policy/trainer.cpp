@@ -10,6 +10,7 @@
 #include <deque>
 #include <fstream>
 #include <memory>
+#include <mutex>
 #include <stdexcept>
 
 #include "sim/env/batched_env.h"
@@ -156,18 +157,40 @@ void check_update_finite(const torch::Tensor& loss, PolicyModel& model, int64_t 
 
 TrainResult train(const TrainConfig& cfg, const TrainOptions& opts) {
   cfg.validate();
-  set_torch_threads(cfg.threads);
-  torch::manual_seed(cfg.seed);
-  // Built before the folder exists: a model over the size budget is refused there.
-  PolicyModel model = opts.resume ? PolicyModel{nullptr} : build_model(cfg);
-  ensure_writable_dir(opts.out_dir);
+  opts.dist.validate();
+  std::unique_ptr<ProcessGroup> pg;
+  if (opts.dist.enabled()) pg = std::make_unique<ProcessGroup>(opts.dist);
+  const int W = opts.dist.world_size, R = opts.dist.rank;
+  const bool lead = R == 0;  // the worker that writes out_dir
+  // Workers on one machine share its cores.
+  const int threads = pg && cfg.threads == 0 ? std::max(1, num_cores() / opts.dist.local_world_size) : cfg.threads;
+  set_torch_threads(threads);
+  PolicyModel model{nullptr};
+  {
+    // The global generator: workers sharing a process initialise in turn.
+    static std::mutex init_mutex;
+    std::lock_guard<std::mutex> lock(init_mutex);
+    torch::manual_seed(cfg.seed);
+    // Built before the folder exists: a model over the size budget is refused there.
+    if (!opts.resume) model = build_model(cfg);
+  }
+  if (lead) ensure_writable_dir(opts.out_dir);
   const fs::path ck_path = opts.out_dir / "checkpoint.pt";
   const fs::path metrics_path = opts.out_dir / "metrics.csv";
 
+  // Every worker holds the same generator and draws the same shapes from it,
+  // so its state in checkpoint.pt serves them all.
   at::Generator gen = at::make_generator<at::CPUGeneratorImpl>(derive_seed(cfg.seed, 7));
   const int N = cfg.num_envs, T = cfg.num_steps;
-  const int env_threads = std::min(N, num_cores());
+  // Alone, the envs step on every core; a worker keeps to its share.
+  const int env_threads = std::min(N, pg ? threads : num_cores());
   BatchedEnv envs(N, [&](int) { return cfg.task.make_env(); }, derive_seed(cfg.seed, 1), env_threads);
+  if (R > 0) {
+    std::vector<uint64_t> rng_seeds(static_cast<size_t>(N));
+    for (int i = 0; i < N; ++i)
+      rng_seeds[static_cast<size_t>(i)] = derive_seed(derive_seed(cfg.seed, 1), static_cast<uint64_t>(R) * N + i);
+    envs.reseed(rng_seeds);
+  }
   envs.reset();
 
   TrainCounters counters;
@@ -180,20 +203,30 @@ TrainResult train(const TrainConfig& cfg, const TrainOptions& opts) {
     if (!same_run_config(ck.meta.config, cfg))
       throw std::invalid_argument("cannot resume " + opts.out_dir.string() +
                                   ": its checkpoint.pt was trained with another config");
-    if (!ck.generator_state.defined() || !ck.meta.extra.contains("envs") || !ck.meta.extra.contains("window"))
+    const int saved_world = ck.meta.extra.value("world_size", 1);
+    if (saved_world != W)
+      throw std::invalid_argument("cannot resume " + opts.out_dir.string() + ": its checkpoint.pt was written by " +
+                                  std::to_string(saved_world) + " worker(s), this run has " + std::to_string(W));
+    // One worker's state: its envs, SR window and recurrent state.
+    const bool per_worker = W > 1 && ck.meta.extra.contains("workers") && ck.meta.extra.at("workers").is_array() &&
+                            static_cast<int>(ck.meta.extra.at("workers").size()) == W;
+    if (W > 1 && !per_worker)
+      throw std::runtime_error("cannot resume " + opts.out_dir.string() + ": checkpoint.pt holds no state per worker");
+    const nlohmann::json& mine = per_worker ? ck.meta.extra.at("workers").at(static_cast<size_t>(R)) : ck.meta.extra;
+    if (!ck.generator_state.defined() || !mine.contains("envs") || !mine.contains("window"))
       throw std::runtime_error("cannot resume " + opts.out_dir.string() + ": checkpoint.pt holds no resume state");
     model = ck.model;
     gen.set_state(ck.generator_state);
-    envs.restore(env_state_from_json(ck.meta.extra.at("envs")));
-    for (char c : ck.meta.extra.at("window").get<std::string>()) {
+    envs.restore(env_state_from_json(mine.at("envs")));
+    for (char c : mine.at("window").get<std::string>()) {
       window.push_back(c == '1');
       window_hits += c == '1';
     }
     // Checkpoints written before the spl column have no SPL window: it refills.
-    if (ck.meta.extra.contains("window_spl"))
-      for (float v : ck.meta.extra.at("window_spl").get<std::vector<float>>()) window_spl.push_back(v);
+    if (mine.contains("window_spl"))
+      for (float v : mine.at("window_spl").get<std::vector<float>>()) window_spl.push_back(v);
     counters = ck.meta.counters;
-    if (ck.meta.extra.contains("memory")) saved_memory = ck.meta.extra.at("memory");
+    if (mine.contains("memory")) saved_memory = mine.at("memory");
   }
   // With memory: each env's recurrent state, and which envs stand at an
   // episode's first observation (their state is zeroed before the step).
@@ -207,23 +240,28 @@ TrainResult train(const TrainConfig& cfg, const TrainOptions& opts) {
       throw std::runtime_error("cannot resume " + opts.out_dir.string() + ": recurrent state of the wrong size");
     for (int i = 0; i < N; ++i) starts_now[i] = envs.episode_step(i) == 0 ? 1.f : 0.f;
   }
+  if (pg) broadcast_weights(*pg, model);
   torch::optim::Adam opt(model->parameters(), torch::optim::AdamOptions(cfg.lr).eps(1e-5));
   if (opts.resume) load_optimizer_state(ck_path, &opt);
-  write_file_atomic(opts.out_dir / "config.json", config_to_json(cfg).dump(2) + "\n");
+  if (lead) write_file_atomic(opts.out_dir / "config.json", config_to_json(cfg).dump(2) + "\n");
 
-  const int64_t B = cfg.batch_size();
-  const int64_t num_updates = (cfg.steps + B - 1) / B;
+  const int64_t B = cfg.batch_size();  // per worker
+  const int64_t num_updates = (cfg.steps + B * W - 1) / (B * W);
   const int64_t mb_size = B / cfg.num_minibatches;
 
+  // comm_s: the part of the update spent in all-reduces (with several workers).
   const char* header =
       "update,env_steps,episodes,success_rate,spl,policy_loss,value_loss,entropy,approx_kl,clipfrac,lr,"
-      "env_s,infer_s,learn_s,steps_per_s,wall_s\n";
-  if (opts.resume)  // the rows up to the checkpoint; later ones are redone
-    write_file_atomic(metrics_path, metrics_rows_upto(metrics_path, header, counters.updates));
-  else
-    write_file_atomic(metrics_path, std::string(header));
-  std::ofstream metrics(metrics_path, std::ios::app);
-  if (!metrics) throw std::runtime_error("cannot write " + metrics_path.string());
+      "env_s,infer_s,learn_s,comm_s,steps_per_s,wall_s\n";
+  std::ofstream metrics;
+  if (lead) {
+    if (opts.resume)  // the rows up to the checkpoint; later ones are redone
+      write_file_atomic(metrics_path, metrics_rows_upto(metrics_path, header, counters.updates));
+    else
+      write_file_atomic(metrics_path, std::string(header));
+    metrics.open(metrics_path, std::ios::app);
+    if (!metrics) throw std::runtime_error("cannot write " + metrics_path.string());
+  }
 
   std::vector<Observation> store(static_cast<size_t>(B));
   auto actions = torch::zeros({T, N}, torch::kInt64);
@@ -238,28 +276,41 @@ TrainResult train(const TrainConfig& cfg, const TrainOptions& opts) {
   const auto t0 = Clock::now();
   const double wall_before = counters.wall_seconds;
   auto last_print = t0;
-  const bool tty = opts.progress && ::isatty(STDERR_FILENO);
+  const bool progress = opts.progress && lead;
+  const bool tty = progress && ::isatty(STDERR_FILENO);
   auto next_mark = [&](int64_t every) { return every > 0 ? (counters.env_steps / every + 1) * every : 0; };
   int64_t next_snapshot = next_mark(cfg.snapshot_every);
   int64_t next_checkpoint = next_mark(cfg.checkpoint_every);
-  if (cfg.snapshot_every > 0) fs::create_directories(opts.out_dir / "snapshots");
+  if (lead && cfg.snapshot_every > 0) fs::create_directories(opts.out_dir / "snapshots");
   auto meta = [&] {
     CheckpointMeta m;
     m.config = cfg;
     m.counters = counters;
     return m;
   };
+  int64_t gathers = 0;  // names each gather's store keys
   auto save_resume_point = [&] {
-    CheckpointMeta m = meta();
-    m.extra["envs"] = env_state_to_json(envs.state());
+    nlohmann::json mine;
+    mine["envs"] = env_state_to_json(envs.state());
     std::string w;
     for (bool b : window) w += b ? '1' : '0';
-    m.extra["window"] = w;
-    m.extra["window_spl"] = std::vector<float>(window_spl.begin(), window_spl.end());
-    if (memory.defined()) m.extra["memory"] = tensor_bits(memory);
+    mine["window"] = w;
+    mine["window_spl"] = std::vector<float>(window_spl.begin(), window_spl.end());
+    if (memory.defined()) mine["memory"] = tensor_bits(memory);
+    std::vector<std::string> all;
+    if (pg) all = pg->gather(mine.dump(), "worker_state/" + std::to_string(++gathers));
+    if (!lead) return;
+    CheckpointMeta m = meta();
+    for (const auto& kv : mine.items()) m.extra[kv.key()] = kv.value();  // rank 0's, where a single run keeps it
+    if (pg) {
+      m.extra["world_size"] = W;
+      m.extra["workers"] = nlohmann::json::array();
+      for (const std::string& state : all) m.extra["workers"].push_back(nlohmann::json::parse(state));
+    }
     save_checkpoint(ck_path, model, &opt, gen.get_state(), m);
   };
   TrainResult result;
+  result.window_success_rate = window.empty() ? 0.0 : static_cast<double>(window_hits) / window.size();
 
   for (int64_t update = counters.updates + 1; update <= num_updates; ++update) {
     const double lr = cfg.anneal_lr ? cfg.lr * (1.0 - static_cast<double>(update - 1) / num_updates) : cfg.lr;
@@ -270,6 +321,8 @@ TrainResult train(const TrainConfig& cfg, const TrainOptions& opts) {
     // forward passes (with sampling and bookkeeping), the PPO epochs.
     const auto t_rollout = Clock::now();
     double env_s = 0;
+    int64_t new_episodes = 0;
+    const double comm_before = pg ? pg->collective_seconds() : 0.0;
     if (memory.defined()) memory0 = memory.clone();
     for (int t = 0; t < T; ++t) {
       const auto obs = envs.observations();
@@ -282,7 +335,10 @@ TrainResult train(const TrainConfig& cfg, const TrainOptions& opts) {
         const PolicyOutput out = model->forward_sequence(in, 1, starts_now.unsqueeze(0));
         memory = out.memory;
         const Dist d{torch::log_softmax(out.logits, -1)};
-        const auto a = torch::multinomial(d.logp.exp(), 1, true, gen).squeeze(1);
+        // One uniform draw per global env, inverted through the env's CDF: the
+        // actions do not depend on how the envs are split across workers.
+        const auto u = torch::rand({static_cast<int64_t>(N) * W}, gen).slice(0, int64_t{R} * N, int64_t{R + 1} * N);
+        const auto a = (d.logp.exp().cumsum(1) < u.unsqueeze(1)).sum(1).clamp_max(d.logp.size(1) - 1);
         actions[t] = a;
         logprobs[t] = d.log_prob(a);
         values[t] = out.value;
@@ -300,7 +356,7 @@ TrainResult train(const TrainConfig& cfg, const TrainOptions& opts) {
         dn[t][i] = o.done ? 1.f : 0.f;
         starts_now[i] = dn[t][i];
         if (o.done) {
-          ++counters.episodes;
+          ++new_episodes;
           window.push_back(o.info.success);
           window_hits += o.info.success;
           window_spl.push_back(static_cast<float>(o.info.spl));
@@ -311,7 +367,7 @@ TrainResult train(const TrainConfig& cfg, const TrainOptions& opts) {
           if (static_cast<int>(window_spl.size()) > cfg.sr_window) window_spl.pop_front();
         }
       }
-      counters.env_steps += N;
+      counters.env_steps += static_cast<int64_t>(N) * W;
     }
 
     torch::Tensor next_value;
@@ -364,31 +420,48 @@ TrainResult train(const TrainConfig& cfg, const TrainOptions& opts) {
                         b_returns.index_select(0, idx), d.entropy(), cfg.ppo);
         opt.zero_grad();
         last.loss.backward();
+        if (pg) average_gradients(*pg, model);
         torch::nn::utils::clip_grad_norm_(model->parameters(), cfg.ppo.max_grad_norm);
         opt.step();
       }
     }
     check_update_finite(last.loss, model, update, ck_path);
     counters.updates = update;
+    const bool last_update = update == num_updates;
+    // This update's episodes and the SR windows, pooled over workers, and
+    // whether any worker was asked to stop.
+    double spl_sum = 0;
+    for (float v : window_spl) spl_sum += v;
+    double pooled[6] = {static_cast<double>(new_episodes), static_cast<double>(window_hits),
+                        static_cast<double>(window.size()), spl_sum, static_cast<double>(window_spl.size()),
+                        !last_update && opts.should_stop && opts.should_stop() ? 1.0 : 0.0};
+    if (pg) {
+      torch::Tensor t = torch::from_blob(pooled, {6}, torch::kDouble);
+      pg->allreduce_sum(t, "the update's statistics");
+    }
+    counters.episodes += static_cast<int64_t>(pooled[0]);
+    const bool stop = pooled[5] > 0;
     const double learn_s = seconds_since(t_learn);
+    const double comm_s = pg ? pg->collective_seconds() - comm_before : 0.0;
 
     const double wall = wall_before + std::chrono::duration<double>(Clock::now() - t0).count();
     counters.wall_seconds = wall;
-    const double sr = window.empty() ? 0.0 : static_cast<double>(window_hits) / window.size();
-    double spl = 0;
-    for (float v : window_spl) spl += v;
-    spl = window_spl.empty() ? 0.0 : spl / window_spl.size();
+    const double sr = pooled[2] > 0 ? pooled[1] / pooled[2] : 0.0;
+    const double spl = pooled[4] > 0 ? pooled[3] / pooled[4] : 0.0;
     const double sps = counters.env_steps / std::max(wall, 1e-9);  // over the whole run, resumes included
-    metrics << update << ',' << counters.env_steps << ',' << counters.episodes << ',' << sr << ',' << spl << ','
+    if (lead) metrics << update << ',' << counters.env_steps << ',' << counters.episodes << ',' << sr << ',' << spl << ','
             << last.pg_loss.item<double>() << ',' << last.v_loss.item<double>() << ','
             << last.entropy.item<double>() << ',' << last.approx_kl.item<double>() << ','
             << last.clipfrac.item<double>() << ',' << lr << ',' << env_s << ',' << infer_s << ',' << learn_s << ','
-            << sps << ',' << wall << '\n';
-    metrics.flush();
-    if (!metrics) throw std::runtime_error("cannot write " + metrics_path.string());
+            << comm_s << ',' << sps << ',' << wall << '\n';
+    if (lead) {
+      metrics.flush();
+      if (!metrics) throw std::runtime_error("cannot write " + metrics_path.string());
+    }
 
     if (cfg.snapshot_every > 0 && counters.env_steps >= next_snapshot) {
-      save_checkpoint(opts.out_dir / "snapshots" / ("step_" + std::to_string(counters.env_steps) + ".pt"), model,
+      if (lead)
+        save_checkpoint(opts.out_dir / "snapshots" / ("step_" + std::to_string(counters.env_steps) + ".pt"), model,
                       nullptr, torch::Tensor(), meta());
       next_snapshot = next_mark(cfg.snapshot_every);
     }
@@ -398,17 +471,18 @@ TrainResult train(const TrainConfig& cfg, const TrainOptions& opts) {
     }
 
     const auto now = Clock::now();
-    const bool last_update = update == num_updates;
-    if (opts.progress && (last_update || std::chrono::duration<double>(now - last_print).count() >= (tty ? 1.0 : 15.0))) {
+    if (progress && (last_update || std::chrono::duration<double>(now - last_print).count() >= (tty ? 1.0 : 15.0))) {
       last_print = now;
-      const double eta = (std::min(cfg.steps, num_updates * B) - counters.env_steps) / std::max(sps, 1e-9);
-      std::fprintf(stderr, "%s[train %s] %s/%s steps  SR %.3f  %s steps/s  elapsed %s  ETA %s%s",
-                   tty ? "\r" : "", cfg.model.c_str(), human(counters.env_steps).c_str(),
-                   human(static_cast<double>(num_updates * B)).c_str(), sr, human(sps).c_str(),
+      const double eta = (std::min(cfg.steps, num_updates * B * W) - counters.env_steps) / std::max(sps, 1e-9);
+      const std::string workers = W > 1 ? " x" + std::to_string(W) + " workers" : "";
+      std::fprintf(stderr, "%s[train %s%s] %s/%s steps  SR %.3f  %s steps/s  elapsed %s  ETA %s%s",
+                   tty ? "\r" : "", cfg.model.c_str(), workers.c_str(), human(counters.env_steps).c_str(),
+                   human(static_cast<double>(num_updates * B * W)).c_str(), sr, human(sps).c_str(),
                    duration(wall).c_str(), duration(eta).c_str(), tty && !last_update ? "   " : "\n");
     }
-    if (!last_update && opts.should_stop && opts.should_stop()) {
-      if (opts.progress && tty) std::fputc('\n', stderr);
+    result.window_success_rate = sr;
+    if (stop) {
+      if (tty) std::fputc('\n', stderr);
       result.stopped = true;
       break;
     }
@@ -416,7 +490,24 @@ TrainResult train(const TrainConfig& cfg, const TrainOptions& opts) {
 
   save_resume_point();
   result.counters = counters;
-  result.window_success_rate = window.empty() ? 0.0 : static_cast<double>(window_hits) / window.size();
+  result.workers = W;
+  result.weights_digest = weights_digest(model);
+  if (pg) {
+    // Equal on every worker iff each byte has zero variance over the workers
+    // ((sum x)^2 == W sum x^2); the sums stay exact in doubles.
+    double pieces[16];
+    for (int k = 0; k < 8; ++k) {
+      const double x = static_cast<double>((result.weights_digest >> (8 * k)) & 0xff);
+      pieces[k] = x;
+      pieces[8 + k] = x * x;
+    }
+    torch::Tensor t = torch::from_blob(pieces, {16}, torch::kDouble);
+    pg->allreduce_sum(t, "the weight digests");
+    for (int k = 0; k < 8; ++k)
+      if (pieces[k] * pieces[k] != W * pieces[8 + k])
+        throw std::runtime_error("distributed training, worker " + std::to_string(R) + " of " + std::to_string(W) +
+                                 ": the workers' weights differ at the end of training");
+  }
   return result;
 }
 

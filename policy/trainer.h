@@ -7,6 +7,7 @@
 #include <functional>
 
 #include "policy/checkpoint.h"
+#include "policy/distributed.h"
 #include "policy/model.h"
 #include "policy/torch_runtime.h"
 #include "policy/train_config.h"
@@ -20,13 +21,22 @@ struct TrainOptions {
   // same config, threads aside) instead of starting afresh.
   bool resume = false;
   // Polled after every update; true saves checkpoint.pt and returns early.
+  // With several workers, true on any of them stops all at the same update.
   std::function<bool()> should_stop;
+  // This worker's place in a DD-PPO job; world_size 1 trains alone. Each
+  // worker steps num_envs envs of its own (env k of rank r is global env
+  // r * num_envs + k, seeded as that env of a single run), the gradients are
+  // averaged over workers once per minibatch, and rank 0 alone writes to
+  // out_dir. `steps` counts every worker's env steps.
+  DistConfig dist;
 };
 
 struct TrainResult {
   TrainCounters counters;
-  double window_success_rate = 0;  // over the last sr_window training episodes
+  double window_success_rate = 0;  // over the last sr_window training episodes (of each worker, pooled)
   bool stopped = false;            // should_stop ended it; checkpoint.pt is the resume point
+  int workers = 1;
+  uint64_t weights_digest = 0;     // weights_digest() of the final weights, the same on every worker
 };
 
 // Throws std::invalid_argument for a bad config, std::runtime_error for I/O.

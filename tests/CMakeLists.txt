@@ -44,11 +44,13 @@ target_link_libraries(relnav_world_tests PRIVATE relnav_sim opencv_core opencv_i
 target_compile_definitions(relnav_world_tests PRIVATE RELNAV_FIXTURES_DIR="${CMAKE_CURRENT_SOURCE_DIR}/sim/task3d/fixtures")
 gtest_discover_tests(relnav_world_tests DISCOVERY_TIMEOUT 60)
 
-add_executable(relnav_cli_tests cli/test_cli.cpp cli/test_cli_sweep.cpp cli/test_cli_record.cpp cli/test_cli_3d.cpp)
+add_executable(relnav_cli_tests cli/test_cli.cpp cli/test_cli_sweep.cpp cli/test_cli_record.cpp cli/test_cli_3d.cpp
+  cli/test_cli_distributed.cpp cli/test_cli_slurm.cpp)
 target_include_directories(relnav_cli_tests PRIVATE ${PROJECT_SOURCE_DIR})
 target_link_libraries(relnav_cli_tests PRIVATE relnav_sim nlohmann_json::nlohmann_json opencv_core opencv_imgcodecs opencv_videoio
   GTest::gtest_main relnav_exe_defaults relnav_warnings)
-target_compile_definitions(relnav_cli_tests PRIVATE RELNAV_BIN="$<TARGET_FILE:relnav>")
+target_compile_definitions(relnav_cli_tests PRIVATE RELNAV_BIN="$<TARGET_FILE:relnav>"
+  RELNAV_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 add_dependencies(relnav_cli_tests relnav)
 gtest_discover_tests(relnav_cli_tests DISCOVERY_TIMEOUT 60)
 
@@ -68,7 +70,8 @@ add_executable(relnav_policy_tests
   policy/test_model.cpp
   policy/test_ppo.cpp
   policy/test_trainer.cpp
-  policy/test_torch_runtime.cpp)
+  policy/test_torch_runtime.cpp
+  policy/test_distributed.cpp)
 target_include_directories(relnav_policy_tests PRIVATE ${PROJECT_SOURCE_DIR})
 target_link_libraries(relnav_policy_tests PRIVATE relnav_policy GTest::gtest_main relnav_exe_defaults relnav_warnings)
 target_precompile_headers(relnav_policy_tests PRIVATE ${PROJECT_SOURCE_DIR}/policy/pch.h)

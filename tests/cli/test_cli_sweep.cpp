@@ -71,14 +71,14 @@ class SweepCli : public CliTest {
     ::waitpid(pid, &status, 0);
     return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
   }
-  // metrics.csv without its five timing columns (env_s .. wall_s).
+  // metrics.csv without its six timing columns (env_s .. wall_s).
   static std::vector<std::string> untimed(const fs::path& csv) {
     std::ifstream in(csv);
     std::vector<std::string> out;
     std::string line;
     while (std::getline(in, line)) {
       size_t cut = line.size();
-      for (int k = 0; k < 5; ++k) cut = line.rfind(',', cut - 1);
+      for (int k = 0; k < 6; ++k) cut = line.rfind(',', cut - 1);
       out.push_back(line.substr(0, cut));
     }
     return out;

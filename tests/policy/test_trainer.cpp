@@ -13,12 +13,15 @@
 #include "sim/env/batched_env.h"
 #include "sim/task2d/env_2d.h"
 #include "sim/io/file_io.h"
+#include "tests/policy/trainer_test_util.h"
 #include "tests/temp_dir_test.h"
 
 namespace relnav {
 namespace {
 
 namespace fs = std::filesystem;
+using testing_util::quiet_run_in;
+using testing_util::untimed_rows;
 
 class TrainerTest : public TempDirTest {
  protected:
@@ -325,26 +328,6 @@ TEST_F(TrainerTest, TinyTrainingRunLearnsTheTask) {
 namespace relnav {
 namespace {
 
-// metrics.csv rows without the five timing columns (env_s .. wall_s).
-std::vector<std::string> untimed_rows(const fs::path& csv) {
-  std::ifstream in(csv);
-  std::vector<std::string> rows;
-  std::string line;
-  while (std::getline(in, line)) {
-    size_t cut = line.size();
-    for (int k = 0; k < 5; ++k) cut = line.rfind(',', cut - 1);
-    rows.push_back(line.substr(0, cut));
-  }
-  return rows;
-}
-
-TrainOptions quiet_run_in(const fs::path& dir) {
-  TrainOptions o;
-  o.out_dir = dir;
-  o.progress = false;
-  return o;
-}
-
 // `o`, stopped (as by SIGINT) after its `updates`-th update.
 TrainOptions stopping_after(TrainOptions o, int updates) {
   auto polls = std::make_shared<int>(0);
@@ -414,7 +397,7 @@ TEST_F(TrainerTest, StoppedAndResumedRunEndsLikeAnUninterruptedOne) {
   ASSERT_TRUE(first.stopped);
   EXPECT_EQ(first.counters.updates, 13);
   {  // as if killed after logging one more row than the checkpoint holds
-    std::ofstream(split.out_dir / "metrics.csv", std::ios::app) << "14,224,224,0.5,0.5,0,0,0,0,0,0.001,1,1,1,1,1\n";
+    std::ofstream(split.out_dir / "metrics.csv", std::ios::app) << "14,224,224,0.5,0.5,0,0,0,0,0,0.001,1,1,1,0,1,1\n";
   }
   split.should_stop = nullptr;
   split.resume = true;
@@ -473,7 +456,7 @@ TEST_F(TrainerTest, RecurrentUnrollRecomputesTheRolloutLogProbs) {
     std::vector<double> v;
     std::stringstream ss(line);
     for (std::string cell; std::getline(ss, cell, ',');) v.push_back(std::stod(cell));
-    ASSERT_EQ(v.size(), 16u);
+    ASSERT_EQ(v.size(), 17u);
     EXPECT_LT(std::fabs(v[8]), 1e-6) << "approx_kl, update " << v[0];
     EXPECT_EQ(v[9], 0.0) << "clipfrac, update " << v[0];
     ++rows;
