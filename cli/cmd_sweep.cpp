@@ -44,12 +44,6 @@ std::string find_on_path(const std::string& name) {
   return "";
 }
 
-std::string shell_quoted(const std::string& s) {
-  std::string out = "'";
-  for (char c : s) out += c == '\'' ? std::string("'\\''") : std::string(1, c);
-  return out + "'";
-}
-
 // --slurm: the job-array script of the unfinished runs, submitted unless --dry-run.
 int submit_to_slurm(const SweepSpec& spec, const SweepArgs& a) {
   check_dir_creatable(spec.out);

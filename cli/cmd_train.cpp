@@ -74,12 +74,19 @@ TrainConfig config_from_flags(const TrainArgs& a) {
   return cfg;
 }
 
-// The run's own config, from its checkpoint: anything else would be another run.
-TrainConfig config_for_resume(const TrainArgs& a) {
+// The run's own config, from its checkpoint: anything else would be another
+// run, and so would another number of workers.
+TrainConfig config_for_resume(const TrainArgs& a, int workers) {
   for (const CLI::Option* o : {a.o_task, a.o_model, a.o_distractors, a.o_dummy, a.o_steps, a.o_seed})
     if (o->count()) throw std::invalid_argument("--resume continues the run in --out with its own config; drop " + o->get_name());
   if (!a.overrides.empty()) throw std::invalid_argument("--resume takes no key=value overrides");
-  TrainConfig cfg = read_checkpoint_meta(std::filesystem::path(a.out) / "checkpoint.pt").config;
+  const CheckpointMeta meta = read_checkpoint_meta(std::filesystem::path(a.out) / "checkpoint.pt");
+  const int saved = meta.extra.value("world_size", 1);
+  if (saved != workers)
+    throw std::invalid_argument("--resume: the run in " + a.out + " was trained by " + std::to_string(saved) +
+                                " worker(s), not " + std::to_string(workers) +
+                                (saved > 1 ? "; resume with --nproc " + std::to_string(saved) : std::string()));
+  TrainConfig cfg = meta.config;
   if (!a.config_file.empty()) {
     TrainConfig given = read_config_file(a.config_file);
     given.threads = cfg.threads;
@@ -205,16 +212,8 @@ void run_train(const TrainArgs& a) {
     throw std::invalid_argument("--nproc starts its own workers; under torchrun or srun (RANK is set) leave it out");
   if (!launcher && std::getenv(kWorkerMark) != nullptr && dist.world_size != a.nproc)
     throw std::invalid_argument("--nproc " + std::to_string(a.nproc) + " but WORLD_SIZE=" + std::to_string(dist.world_size));
-  TrainConfig cfg = a.resume ? config_for_resume(a) : config_from_flags(a);
+  TrainConfig cfg = a.resume ? config_for_resume(a, launcher ? a.nproc : dist.world_size) : config_from_flags(a);
   cfg.validate();
-  const int workers = launcher ? a.nproc : dist.world_size;
-  if (a.resume) {
-    const int saved = read_checkpoint_meta(std::filesystem::path(a.out) / "checkpoint.pt").extra.value("world_size", 1);
-    if (saved != workers)
-      throw std::invalid_argument("--resume: the run in " + a.out + " was trained by " + std::to_string(saved) +
-                                  " worker(s), not " + std::to_string(workers) +
-                                  (saved > 1 ? "; resume with --nproc " + std::to_string(saved) : std::string()));
-  }
   if (launcher) {
     // What every worker would refuse alike is refused here, once.
     if (!a.resume) (void)build_model(cfg);

@@ -201,15 +201,24 @@ SweepSpec load_sweep(const fs::path& file, const fs::path& out_override) {
   return spec;
 }
 
-bool run_finished(const SweepRun& r) {
-  std::string have;
+namespace {
+
+// The run.json a run folder holds, or "" when it has none.
+std::string recorded_config(const SweepRun& r) {
   try {
-    have = read_file(r.dir / "run.json");
+    return read_file(r.dir / "run.json");
   } catch (const std::runtime_error&) {
-    return false;
+    return "";
   }
-  return have == r.config.dump(2) + "\n" && fs::exists(r.dir / "eval.json");
 }
+
+bool finished_with(const SweepRun& r, const std::string& recorded) {
+  return recorded == r.config.dump(2) + "\n" && fs::exists(r.dir / "eval.json");
+}
+
+}  // namespace
+
+bool run_finished(const SweepRun& r) { return finished_with(r, recorded_config(r)); }
 
 SweepSpec only_run(const SweepSpec& spec, const std::string& id) {
   SweepSpec one = spec;
@@ -221,16 +230,11 @@ SweepSpec only_run(const SweepSpec& spec, const std::string& id) {
   return one;
 }
 
-namespace {
-
-// A path inside single quotes for bash.
-std::string quoted(const fs::path& p) {
+std::string shell_quoted(const std::string& s) {
   std::string out = "'";
-  for (char c : p.string()) out += c == '\'' ? std::string("'\\''") : std::string(1, c);
+  for (char c : s) out += c == '\'' ? std::string("'\\''") : std::string(1, c);
   return out + "'";
 }
-
-}  // namespace
 
 SlurmJob write_slurm_job(const SweepSpec& spec, const fs::path& sweep_file, const fs::path& relnav_exe) {
   SlurmJob job;
@@ -264,9 +268,9 @@ SlurmJob write_slurm_job(const SweepSpec& spec, const fs::path& sweep_file, cons
   if (!spec.slurm.mem.empty()) s += "#SBATCH --mem=" + spec.slurm.mem + "\n";
   s += "#SBATCH --output=" + (dir / (base + "-%a.log")).string() + "\n";
   s += "set -euo pipefail\n";
-  s += "id=$(sed -n \"$((SLURM_ARRAY_TASK_ID + 1))p\" " + quoted(job.runs_file) + ")\n";
-  s += "exec " + quoted(fs::absolute(relnav_exe)) + " sweep " + quoted(fs::absolute(sweep_file)) + " --out " +
-       quoted(fs::absolute(spec.out)) + " --only \"$id\"\n";
+  s += "id=$(sed -n \"$((SLURM_ARRAY_TASK_ID + 1))p\" " + shell_quoted(job.runs_file) + ")\n";
+  s += "exec " + shell_quoted(fs::absolute(relnav_exe)) + " sweep " + shell_quoted(fs::absolute(sweep_file)) +
+       " --out " + shell_quoted(fs::absolute(spec.out)) + " --only \"$id\"\n";
   write_file_atomic(job.runs_file, ids);
   write_file_atomic(job.script, s);
   fs::permissions(job.script, fs::perms::owner_exec | fs::perms::group_exec, fs::perm_options::add);
@@ -363,13 +367,8 @@ SweepOutcome run_sweep(const SweepSpec& spec, const fs::path& relnav_exe) {
     const SweepRun& r = spec.runs[i];
     states[i].run = &r;
     total_steps += r.steps;
-    const std::string want = r.config.dump(2) + "\n";
-    std::string have;
-    try {
-      have = read_file(r.dir / "run.json");
-    } catch (const std::runtime_error&) {
-    }
-    if (have == want && fs::exists(r.dir / "eval.json")) {
+    const std::string want = r.config.dump(2) + "\n", have = recorded_config(r);
+    if (finished_with(r, have)) {
       states[i].phase = Phase::kSkipped;
       ++outcome.skipped;
       skipped_steps += r.steps;

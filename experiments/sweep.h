@@ -50,6 +50,9 @@ SweepSpec load_sweep(const std::filesystem::path& file, const std::filesystem::p
 // the spec gives now.
 bool run_finished(const SweepRun& run);
 
+// `s` inside single quotes, for a bash command line.
+std::string shell_quoted(const std::string& s);
+
 // `spec` cut down to the run named `id`; std::invalid_argument when none is.
 SweepSpec only_run(const SweepSpec& spec, const std::string& id);
 

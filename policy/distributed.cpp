@@ -169,20 +169,6 @@ std::vector<std::string> ProcessGroup::gather(const std::string& mine, const std
   return all;
 }
 
-std::vector<std::string> ProcessGroup::all_gather(const std::string& mine, const std::string& tag) {
-  std::vector<std::string> all;
-  try {
-    impl_->store->set(tag + "/" + std::to_string(cfg_.rank), std::vector<uint8_t>(mine.begin(), mine.end()));
-    for (int r = 0; r < cfg_.world_size; ++r) {
-      const std::vector<uint8_t> v = impl_->store->get(tag + "/" + std::to_string(r));
-      all.emplace_back(v.begin(), v.end());
-    }
-  } catch (const std::exception& e) {
-    fail("gathering " + tag, e);
-  }
-  return all;
-}
-
 void average_gradients(ProcessGroup& pg, PolicyModel& model) {
   const auto params = model->parameters();
   std::vector<torch::Tensor> flat;

@@ -56,8 +56,6 @@ class ProcessGroup {
   // Rank 0 gets every rank's string in rank order; the others get {}.
   // `tag` must be unique to the call (it names the store keys).
   std::vector<std::string> gather(const std::string& mine, const std::string& tag);
-  // Every rank gets every rank's string.
-  std::vector<std::string> all_gather(const std::string& mine, const std::string& tag);
 
   // Seconds spent in allreduce_sum and broadcast so far.
   double collective_seconds() const { return collective_s_; }

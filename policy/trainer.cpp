@@ -449,12 +449,12 @@ TrainResult train(const TrainConfig& cfg, const TrainOptions& opts) {
     const double sr = pooled[2] > 0 ? pooled[1] / pooled[2] : 0.0;
     const double spl = pooled[4] > 0 ? pooled[3] / pooled[4] : 0.0;
     const double sps = counters.env_steps / std::max(wall, 1e-9);  // over the whole run, resumes included
-    if (lead) metrics << update << ',' << counters.env_steps << ',' << counters.episodes << ',' << sr << ',' << spl << ','
-            << last.pg_loss.item<double>() << ',' << last.v_loss.item<double>() << ','
-            << last.entropy.item<double>() << ',' << last.approx_kl.item<double>() << ','
-            << last.clipfrac.item<double>() << ',' << lr << ',' << env_s << ',' << infer_s << ',' << learn_s << ','
-            << comm_s << ',' << sps << ',' << wall << '\n';
     if (lead) {
+      metrics << update << ',' << counters.env_steps << ',' << counters.episodes << ',' << sr << ',' << spl << ','
+              << last.pg_loss.item<double>() << ',' << last.v_loss.item<double>() << ','
+              << last.entropy.item<double>() << ',' << last.approx_kl.item<double>() << ','
+              << last.clipfrac.item<double>() << ',' << lr << ',' << env_s << ',' << infer_s << ',' << learn_s << ','
+              << comm_s << ',' << sps << ',' << wall << '\n';
       metrics.flush();
       if (!metrics) throw std::runtime_error("cannot write " + metrics_path.string());
     }

@@ -64,26 +64,27 @@ TrainConfig small_2d(std::initializer_list<const char*> more) {
   return cfg;
 }
 
+// One CSV line's cells.
+std::vector<std::string> cells_of(const std::string& line) {
+  std::vector<std::string> cells;
+  for (size_t at = 0; at <= line.size();) {
+    const size_t end = std::min(line.find(',', at), line.size());
+    cells.push_back(line.substr(at, end - at));
+    at = end + 1;
+  }
+  return cells;
+}
+
 // The column `name` of every data row.
 std::vector<std::string> column(const fs::path& csv, const std::string& name) {
   std::ifstream in(csv);
   std::string line;
   std::getline(in, line);
-  std::vector<std::string> head;
-  for (size_t at = 0; at <= line.size();) {
-    const size_t end = std::min(line.find(',', at), line.size());
-    head.push_back(line.substr(at, end - at));
-    at = end + 1;
-  }
+  const std::vector<std::string> head = cells_of(line);
   const size_t c = static_cast<size_t>(std::find(head.begin(), head.end(), name) - head.begin());
   std::vector<std::string> out;
   while (std::getline(in, line)) {
-    std::vector<std::string> cells;
-    for (size_t at = 0; at <= line.size();) {
-      const size_t end = std::min(line.find(',', at), line.size());
-      cells.push_back(line.substr(at, end - at));
-      at = end + 1;
-    }
+    const std::vector<std::string> cells = cells_of(line);
     out.push_back(c < cells.size() ? cells[c] : "");
   }
   return out;
@@ -160,7 +161,7 @@ TEST(DistConfig, ReadsTorchrunVariablesAndRefusesBadOnesByName) {
 TEST(ProcessGroup, AllReduceBroadcastAndGatherAgreeOnEveryRank) {
   const int port = free_local_port(), world = 3;
   std::vector<std::vector<float>> sums(world), casts(world);
-  std::vector<std::vector<std::string>> gathered(world), everyone(world);
+  std::vector<std::vector<std::string>> gathered(world);
   std::vector<std::string> errors(world);
   std::vector<std::thread> threads;
   for (int r = 0; r < world; ++r)
@@ -174,7 +175,6 @@ TEST(ProcessGroup, AllReduceBroadcastAndGatherAgreeOnEveryRank) {
         pg.broadcast(b, 1, "a test tensor");
         casts[r].assign(b.data_ptr<float>(), b.data_ptr<float>() + 2);
         gathered[r] = pg.gather("from " + std::to_string(r), "g");
-        everyone[r] = pg.all_gather(std::string(static_cast<size_t>(r), 'x'), "a");
         torch::Tensor done = torch::zeros({1});
         pg.allreduce_sum(done, "the end");
       } catch (const std::exception& e) {
@@ -186,7 +186,6 @@ TEST(ProcessGroup, AllReduceBroadcastAndGatherAgreeOnEveryRank) {
     ASSERT_EQ(errors[r], "");
     EXPECT_EQ(sums[r], std::vector<float>(5, 6.f));
     EXPECT_EQ(casts[r], std::vector<float>(2, 10.f));
-    EXPECT_EQ(everyone[r], (std::vector<std::string>{"", "x", "xx"}));
   }
   EXPECT_EQ(gathered[0], (std::vector<std::string>{"from 0", "from 1", "from 2"}));
   EXPECT_TRUE(gathered[1].empty());
