@@ -12,6 +12,7 @@
 #include "cli/number_flags.h"
 #include "experiments/report.h"
 #include "experiments/sweep.h"
+#include "sim/env/local_port.h"
 #include "sim/io/file_io.h"
 
 namespace relnav::cli {
@@ -25,7 +26,7 @@ namespace fs = std::filesystem;
 struct SweepArgs {
   std::string file, out, only;
   int jobs = -1;
-  bool dry_run = false, slurm = false;
+  bool dry_run = false, slurm = false, srun = false;
   CLI::Option* o_only = nullptr;
 };
 
@@ -76,6 +77,33 @@ int submit_to_slurm(const SweepSpec& spec, const SweepArgs& a) {
   return 0;
 }
 
+// --srun: the launch of a run's workers inside the Slurm job this runs in.
+SrunLaunch srun_launch() {
+  if (std::getenv("SLURM_JOB_ID") == nullptr)
+    throw std::invalid_argument("--srun: not inside a Slurm job (SLURM_JOB_ID is not set); it is for the --slurm job script");
+  SrunLaunch l;
+  l.srun = find_on_path("srun");
+  if (l.srun.empty()) throw std::invalid_argument("--srun: srun is not on the PATH");
+  if (const char* addr = std::getenv("MASTER_ADDR"); addr != nullptr && *addr != '\0') {
+    l.master_addr = addr;
+  } else {
+    char host[256] = {};
+    if (::gethostname(host, sizeof host - 1) != 0) throw std::runtime_error("--srun: cannot read this host's name");
+    l.master_addr = host;
+  }
+  if (const char* port = std::getenv("MASTER_PORT"); port != nullptr && *port != '\0') {
+    const std::string p = port;
+    char* end = nullptr;
+    const long v = std::strtol(p.c_str(), &end, 10);
+    if (end == p.c_str() || *end != '\0' || v < 1 || v > 65535)
+      throw std::invalid_argument("environment variable MASTER_PORT='" + p + "' is not a port in 1..65535");
+    l.master_port = static_cast<int>(v);
+  } else {
+    l.master_port = free_local_port();
+  }
+  return l;
+}
+
 struct ReportArgs {
   std::string dir, out, name = "summary", reference;
   bool no_plots = false;
@@ -90,13 +118,17 @@ int run_sweep_command(const SweepArgs& a) {
     if (a.slurm) throw std::invalid_argument("--only runs one run here; --slurm submits the unfinished ones");
     spec = only_run(spec, a.only);
   }
+  if (a.srun && !a.o_only->count())
+    throw std::invalid_argument("--srun starts one run's workers in its Slurm job: give the run with --only");
   if (a.slurm) return submit_to_slurm(spec, a);
+  SrunLaunch launch;
+  if (a.srun) launch = srun_launch();
   if (a.dry_run) {
     check_dir_creatable(spec.out);  // what a real run would refuse, a dry run refuses
     for (const SweepRun& r : spec.runs) std::printf("%s\t%s\n", r.id.c_str(), r.config.dump().c_str());
     return 0;
   }
-  const SweepOutcome o = run_sweep(spec, fs::read_symlink("/proc/self/exe"));
+  const SweepOutcome o = run_sweep(spec, fs::read_symlink("/proc/self/exe"), a.srun ? &launch : nullptr);
   std::printf("sweep %s: %d runs done, %d finished before, %d failed%s; runs in %s\n", spec.name.c_str(), o.done,
               o.skipped, o.failed, o.interrupted ? ", interrupted (rerun to resume)" : "", spec.out.c_str());
   if (o.interrupted) return 130;
@@ -130,6 +162,9 @@ void add_sweep_command(CLI::App& app) {
   c->add_flag("--dry-run", a->dry_run, "Print each run and its config, run nothing (with --slurm: write the job script, submit nothing)");
   c->add_flag("--slurm", a->slurm, "Submit the unfinished runs as a Slurm job array (sbatch; settings from the file's \"slurm\")");
   a->o_only = c->add_option("--only", a->only, "Run only the run with this id (<setting>/<model>/seed<k>), as each array task does");
+  c->add_flag("--srun", a->srun,
+              "With --only, inside a Slurm job: train the run's DD-PPO workers as one srun step, a task each (what "
+              "the --slurm job script does)");
   c->callback([a] {
     const int rc = run_sweep_command(*a);
     if (rc != 0) throw CLI::RuntimeError(rc);

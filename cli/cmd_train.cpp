@@ -243,11 +243,12 @@ void run_train(const TrainArgs& a) {
   }
   const std::string on_workers = r.workers > 1 ? " on " + std::to_string(r.workers) + " workers" : "";
   std::printf("trained %s on task %s for %lld env steps%s (%lld episodes, %.1f s); training SR over the last %d "
-              "episodes%s %.3f\ncheckpoint: %s\n",
+              "episodes%s %.3f\ncheckpoint: %s\nweights digest: %016llx\n",
               cfg.model.c_str(), task_name(cfg.task.kind), static_cast<long long>(r.counters.env_steps),
               on_workers.c_str(), static_cast<long long>(r.counters.episodes), r.counters.wall_seconds, cfg.sr_window,
               r.workers > 1 ? " of each worker" : "", r.window_success_rate,
-              std::filesystem::absolute(opts.out_dir / "checkpoint.pt").c_str());
+              std::filesystem::absolute(opts.out_dir / "checkpoint.pt").c_str(),
+              static_cast<unsigned long long>(r.weights_digest));
 }
 
 struct EvalArgs {

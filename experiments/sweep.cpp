@@ -106,10 +106,17 @@ SweepSpec load_sweep(const fs::path& file, const fs::path& out_override) {
       const json& sl = j.at("slurm");
       if (!sl.is_object()) bad(file, "slurm must be an object of sbatch settings");
       for (auto it = sl.begin(); it != sl.end(); ++it)
-        if (it.key() != "cpus_per_task" && it.key() != "time" && it.key() != "partition" && it.key() != "account" &&
-            it.key() != "mem")
-          bad(file, "unknown field 'slurm." + it.key() + "' (cpus_per_task, time, partition, account, mem)");
+        if (it.key() != "nodes" && it.key() != "cpus_per_task" && it.key() != "time" &&
+            it.key() != "stop_before_limit_s" && it.key() != "partition" && it.key() != "account" && it.key() != "mem")
+          bad(file, "unknown field 'slurm." + it.key() +
+                        "' (nodes, cpus_per_task, time, stop_before_limit_s, partition, account, mem)");
+      spec.slurm.nodes = static_cast<int>(bounded_int(file, sl, "nodes", 1, 1, 4096, "slurm.nodes"));
+      if (spec.workers_per_run % spec.slurm.nodes != 0)
+        bad(file, "slurm.nodes (" + std::to_string(spec.slurm.nodes) + ") must divide workers_per_run (" +
+                      std::to_string(spec.workers_per_run) + "): each node runs workers_per_run / nodes workers");
       spec.slurm.cpus_per_task = static_cast<int>(bounded_int(file, sl, "cpus_per_task", 0, 0, 4096, "slurm.cpus_per_task"));
+      spec.slurm.stop_before_limit_s = static_cast<int>(
+          bounded_int(file, sl, "stop_before_limit_s", 120, 0, 65535, "slurm.stop_before_limit_s"));
       // What goes into an #SBATCH line: no spaces, quotes or line breaks.
       auto word = [&](const char* key, std::string* to, const char* allowed, const char* shape) {
         if (!sl.contains(key)) return;
@@ -236,6 +243,12 @@ std::string shell_quoted(const std::string& s) {
   return out + "'";
 }
 
+namespace {
+int cpus_per_worker(const SweepSpec& spec) {
+  return spec.slurm.cpus_per_task > 0 ? spec.slurm.cpus_per_task : std::max(1, spec.threads_per_run);
+}
+}  // namespace
+
 SlurmJob write_slurm_job(const SweepSpec& spec, const fs::path& sweep_file, const fs::path& relnav_exe) {
   SlurmJob job;
   std::string ids;
@@ -253,16 +266,26 @@ SlurmJob write_slurm_job(const SweepSpec& spec, const fs::path& sweep_file, cons
   const std::string base = spec.name + "-" + stamp;
   job.runs_file = dir / (base + ".runs");
   job.script = dir / (base + ".sbatch");
-  const int cpus = spec.slurm.cpus_per_task > 0 ? spec.slurm.cpus_per_task
-                                                : std::max(1, spec.threads_per_run) * spec.workers_per_run;
+  const int cpus = cpus_per_worker(spec);
+  const bool dd_ppo = spec.workers_per_run > 1;
   std::string s = "#!/bin/bash\n";
   s += "# relnav sweep " + spec.name + ": one array task per unfinished run (listed in " + job.runs_file.filename().string() +
        "); each trains (resuming from its checkpoint) and evaluates its run.\n";
   s += "#SBATCH --job-name=relnav-" + spec.name + "\n";
   s += "#SBATCH --array=0-" + std::to_string(job.runs - 1) + "\n";
-  s += "#SBATCH --nodes=1\n#SBATCH --ntasks=1\n";
+  if (dd_ppo)
+    s += "#SBATCH --nodes=" + std::to_string(spec.slurm.nodes) + "\n#SBATCH --ntasks-per-node=" +
+         std::to_string(spec.workers_per_run / spec.slurm.nodes) + "\n";
+  else
+    s += "#SBATCH --nodes=1\n#SBATCH --ntasks=1\n";
   s += "#SBATCH --cpus-per-task=" + std::to_string(cpus) + "\n";
   s += "#SBATCH --time=" + spec.slurm.time + "\n";
+  // Ahead of the limit the trainers get SIGTERM and stop with a checkpoint: a
+  // run's srun tasks (a signal to srun would cancel its step), or the batch
+  // shell, which passes it on to `relnav train`.
+  if (spec.slurm.stop_before_limit_s > 0)
+    s += std::string("#SBATCH --signal=") + (dd_ppo ? "" : "B:") + "TERM@" +
+         std::to_string(spec.slurm.stop_before_limit_s) + "\n";
   if (!spec.slurm.partition.empty()) s += "#SBATCH --partition=" + spec.slurm.partition + "\n";
   if (!spec.slurm.account.empty()) s += "#SBATCH --account=" + spec.slurm.account + "\n";
   if (!spec.slurm.mem.empty()) s += "#SBATCH --mem=" + spec.slurm.mem + "\n";
@@ -270,11 +293,33 @@ SlurmJob write_slurm_job(const SweepSpec& spec, const fs::path& sweep_file, cons
   s += "set -euo pipefail\n";
   s += "id=$(sed -n \"$((SLURM_ARRAY_TASK_ID + 1))p\" " + shell_quoted(job.runs_file) + ")\n";
   s += "exec " + shell_quoted(fs::absolute(relnav_exe)) + " sweep " + shell_quoted(fs::absolute(sweep_file)) +
-       " --out " + shell_quoted(fs::absolute(spec.out)) + " --only \"$id\"\n";
+       " --out " + shell_quoted(fs::absolute(spec.out)) + " --only \"$id\"" + (dd_ppo ? " --srun" : "") + "\n";
   write_file_atomic(job.runs_file, ids);
   write_file_atomic(job.script, s);
   fs::permissions(job.script, fs::perms::owner_exec | fs::perms::group_exec, fs::perm_options::add);
   return job;
+}
+
+std::vector<std::string> srun_train_command(const SweepSpec& spec, const SrunLaunch& launch,
+                                            const std::vector<std::string>& train_argv) {
+  const int per_node = spec.workers_per_run / spec.slurm.nodes;
+  const int cpus = cpus_per_worker(spec);
+  std::vector<std::string> argv = {launch.srun,
+                                   "--kill-on-bad-exit=1",
+                                   "--nodes=" + std::to_string(spec.slurm.nodes),
+                                   "--ntasks=" + std::to_string(spec.workers_per_run),
+                                   "--ntasks-per-node=" + std::to_string(per_node),
+                                   "--cpus-per-task=" + std::to_string(cpus),
+                                   "bash",
+                                   "-c",
+                                   "export RANK=\"$SLURM_PROCID\" LOCAL_RANK=\"$SLURM_LOCALID\" WORLD_SIZE=" +
+                                       std::to_string(spec.workers_per_run) +
+                                       " LOCAL_WORLD_SIZE=" + std::to_string(per_node) +
+                                       " MASTER_ADDR=" + shell_quoted(launch.master_addr) +
+                                       " MASTER_PORT=" + std::to_string(launch.master_port) + "; exec \"$@\"",
+                                   "relnav-worker"};
+  argv.insert(argv.end(), train_argv.begin(), train_argv.end());
+  return argv;
 }
 
 namespace {
@@ -357,7 +402,7 @@ std::string clock_text(double s) {
 
 }  // namespace
 
-SweepOutcome run_sweep(const SweepSpec& spec, const fs::path& relnav_exe) {
+SweepOutcome run_sweep(const SweepSpec& spec, const fs::path& relnav_exe, const SrunLaunch* srun) {
   ensure_writable_dir(spec.out);
   const int jobs = spec.jobs > 0 ? spec.jobs : num_cores();
   std::vector<RunState> states(spec.runs.size());
@@ -404,7 +449,7 @@ SweepOutcome run_sweep(const SweepSpec& spec, const fs::path& relnav_exe) {
     for (const char* stale : {"eval.json", "eval.json.tmp"}) fs::remove(r.dir / stale);
     std::vector<std::string> argv = {relnav_exe.string(), "train", "--config", (r.dir / "run.json").string(),
                                      "--out", r.dir.string()};
-    if (spec.workers_per_run > 1) {
+    if (spec.workers_per_run > 1 && srun == nullptr) {
       argv.push_back("--nproc");
       argv.push_back(std::to_string(spec.workers_per_run));
     }
@@ -414,7 +459,7 @@ SweepOutcome run_sweep(const SweepSpec& spec, const fs::path& relnav_exe) {
       fs::remove(r.dir / "log.txt");
       write_file_atomic(r.dir / "run.json", r.config.dump(2) + "\n");
     }
-    s.pid = spawn(argv, r.dir / "log.txt", {});
+    s.pid = spawn(srun ? srun_train_command(spec, *srun, argv) : argv, r.dir / "log.txt", {});
     s.phase = Phase::kTrain;
     ++running;
   };
@@ -514,10 +559,19 @@ SweepOutcome run_sweep(const SweepSpec& spec, const fs::path& relnav_exe) {
         const bool ok = WIFEXITED(status) && WEXITSTATUS(status) == 0;
         const std::string how = WIFEXITED(status) ? "exit code " + std::to_string(WEXITSTATUS(status))
                                                   : "killed by signal " + std::to_string(WTERMSIG(status));
-        if (g_stop_signal) {  // stopped by us: it resumes next time
+        // Stopped by us, or by a signal of its own (Slurm's time limit reaching
+        // an srun step): it resumes from its checkpoint next time.
+        const bool stopped = g_stop_signal || (s.phase == Phase::kTrain && WIFEXITED(status) && WEXITSTATUS(status) == 130);
+        if (stopped) {
           --running;
           s.phase = Phase::kPending;
           s.note = "stopped";
+          if (!g_stop_signal) {
+            outcome.interrupted = true;
+            std::fprintf(stderr, "%s[sweep] %s: training was stopped by a signal; rerun to resume it\n", tty ? "\n" : "",
+                         s.run->id.c_str());
+            drawn_lines = 0;
+          }
         } else if (s.phase == Phase::kTrain) {
           if (!ok) {
             fail(s, "training ended with " + how);

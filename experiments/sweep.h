@@ -22,8 +22,10 @@ struct SweepRun {
 
 // How a sweep asks Slurm for each run's resources (the sweep file's "slurm").
 struct SlurmSpec {
-  int cpus_per_task = 0;           // 0: threads_per_run x workers_per_run
+  int nodes = 1;                   // a run's DD-PPO workers spread over this many nodes
+  int cpus_per_task = 0;           // per worker (Slurm task); 0: threads_per_run
   std::string time = "04:00:00";   // --time
+  int stop_before_limit_s = 120;   // SIGTERM this long before the time limit: a checkpoint, then a clean stop; 0: none
   std::string partition, account, mem;  // optional, left out when empty
 };
 
@@ -64,11 +66,26 @@ struct SlurmJob {
 // An sbatch job-array script, one array task per unfinished run, each of
 // which runs `relnav sweep FILE --out OUT --only ID` (train, resuming from
 // the checkpoint if there is one, then evaluate), so the folder layout, the
-// reports and later local reruns are those of a local sweep. Written under
+// reports and later local reruns are those of a local sweep. A run of several
+// DD-PPO workers is a job of `nodes` x workers_per_run / nodes tasks whose
+// training is one srun step (--srun). Written under
 // OUT/slurm/ with a time stamp in its name, beside the list of the runs it
 // covers. Throws std::runtime_error for I/O.
 SlurmJob write_slurm_job(const SweepSpec& spec, const std::filesystem::path& sweep_file,
                          const std::filesystem::path& relnav_exe);
+
+// How `relnav sweep --only ID --srun` starts a run's DD-PPO workers inside
+// the Slurm job it runs in: one srun task per worker, rank 0 on this host.
+struct SrunLaunch {
+  std::string srun;         // the srun executable
+  std::string master_addr;  // this host, where the batch script and rank 0 run
+  int master_port = 0;
+};
+
+// The srun command line that runs `train_argv` (`relnav train ...`) as the
+// spec's workers, each given torchrun's variables from its Slurm task.
+std::vector<std::string> srun_train_command(const SweepSpec& spec, const SrunLaunch& launch,
+                                            const std::vector<std::string>& train_argv);
 
 struct SweepOutcome {
   int done = 0, skipped = 0, failed = 0;
@@ -79,7 +96,9 @@ struct SweepOutcome {
 // and its run.json equals the one the spec gives now; anything else starts
 // again. A failed run is reported with the end of its log and the others go
 // on. SIGINT or SIGTERM stops starting runs, passes the signal on to the
-// running ones and waits for them.
-SweepOutcome run_sweep(const SweepSpec& spec, const std::filesystem::path& relnav_exe);
+// running ones and waits for them. With `srun`, training runs as an srun
+// step (srun_train_command) instead of `train --nproc`.
+SweepOutcome run_sweep(const SweepSpec& spec, const std::filesystem::path& relnav_exe,
+                       const SrunLaunch* srun = nullptr);
 
 }  // namespace relnav::experiments

@@ -37,7 +37,7 @@ TEST_F(DistributedCli, NprocTrainsOneRunAndResumesOnlyWithItsWorkerCount) {
   const CliResult r = run("train --nproc 2 " + small + " --steps 64 checkpoint_every=0 --out " + out.string());
   ASSERT_EQ(r.code, 0) << r.err;
   EXPECT_NE(r.out.find("for 64 env steps on 2 workers"), std::string::npos) << r.out;
-  EXPECT_EQ(std::count(r.out.begin(), r.out.end(), '\n'), 2) << r.out;  // rank 0 alone reports
+  EXPECT_EQ(std::count(r.out.begin(), r.out.end(), '\n'), 3) << r.out;  // rank 0 alone reports
   EXPECT_EQ(lines_of(out / "metrics.csv").size(), 5u);  // 4 updates of 2 x 4 x 2 steps
   EXPECT_EQ(env_steps_of_last_row(out / "metrics.csv"), "64");
   expect_one_line_error(run("train --resume --out " + out.string()),
