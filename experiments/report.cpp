@@ -455,7 +455,7 @@ ReportFiles write_staged_report(const std::vector<RunRecord>& runs, const Report
     if (opts.plots) {
       const fs::path png = in_stage("sr_" + s + ".png");
       in_stage("sr_" + s + ".dat");
-      plot_setting(rs.value("title", s) + ": SR vs environment steps (mean, band ±1 std over seeds)",
+      plot_setting(rs.value("title", s) + "\\nSR vs environment steps (mean, band ±1 std over seeds)",
                    "success rate (last 500 training episodes)", curves, png);
       files.plots.push_back(opts.out / png.filename());
       md += "\n![SR vs environment steps, " + s + "](" + png.filename().string() + ")\n";
@@ -464,7 +464,7 @@ ReportFiles write_staged_report(const std::vector<RunRecord>& runs, const Report
       if (has_spl_curve) {
         const fs::path spl_png = in_stage("spl_" + s + ".png");
         in_stage("spl_" + s + ".dat");
-        plot_setting(rs.value("title", s) + ": SPL vs environment steps (mean, band ±1 std over seeds)",
+        plot_setting(rs.value("title", s) + "\\nSPL vs environment steps (mean, band ±1 std over seeds)",
                      "SPL (last 500 training episodes)", spl_curves, spl_png);
         files.plots.push_back(opts.out / spl_png.filename());
         md += "\n![SPL vs environment steps, " + s + "](" + spl_png.filename().string() + ")\n";
