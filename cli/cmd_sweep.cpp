@@ -12,6 +12,7 @@
 #include "cli/number_flags.h"
 #include "experiments/report.h"
 #include "experiments/sweep.h"
+#include "sim/env/env_var.h"
 #include "sim/env/local_port.h"
 #include "sim/io/file_io.h"
 
@@ -91,16 +92,10 @@ SrunLaunch srun_launch() {
     if (::gethostname(host, sizeof host - 1) != 0) throw std::runtime_error("--srun: cannot read this host's name");
     l.master_addr = host;
   }
-  if (const char* port = std::getenv("MASTER_PORT"); port != nullptr && *port != '\0') {
-    const std::string p = port;
-    char* end = nullptr;
-    const long v = std::strtol(p.c_str(), &end, 10);
-    if (end == p.c_str() || *end != '\0' || v < 1 || v > 65535)
-      throw std::invalid_argument("environment variable MASTER_PORT='" + p + "' is not a port in 1..65535");
-    l.master_port = static_cast<int>(v);
-  } else {
+  if (const char* port = std::getenv("MASTER_PORT"); port != nullptr && *port != '\0')
+    l.master_port = static_cast<int>(env_int("MASTER_PORT", 0, 1, 65535));
+  else
     l.master_port = free_local_port();
-  }
   return l;
 }
 

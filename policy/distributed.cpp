@@ -1,11 +1,12 @@
 #include "policy/distributed.h"
 
+#include "sim/env/env_var.h"
+
 #include <torch/csrc/distributed/c10d/PrefixStore.hpp>
 #include <torch/csrc/distributed/c10d/ProcessGroupGloo.hpp>
 #include <torch/csrc/distributed/c10d/TCPStore.hpp>
 
 #include <chrono>
-#include <cerrno>
 #include <cstdlib>
 #include <cstring>
 #include <stdexcept>
@@ -15,18 +16,6 @@ namespace relnav {
 namespace {
 
 using Clock = std::chrono::steady_clock;
-
-long long env_int(const char* name, long long fallback, long long lo, long long hi) {
-  const char* v = std::getenv(name);
-  if (v == nullptr) return fallback;
-  errno = 0;
-  char* end = nullptr;
-  const long long x = std::strtoll(v, &end, 10);
-  if (*v == '\0' || *end != '\0' || errno != 0 || x < lo || x > hi)
-    throw std::invalid_argument("environment variable " + std::string(name) + "='" + v + "' is not an integer in " +
-                                std::to_string(lo) + ".." + std::to_string(hi));
-  return x;
-}
 
 std::chrono::milliseconds millis(double s) { return std::chrono::milliseconds(static_cast<int64_t>(s * 1000.0)); }
 
