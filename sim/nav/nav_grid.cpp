@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
+#include <cstddef>
 #include <limits>
 #include <queue>
 #include <stdexcept>
@@ -45,40 +47,56 @@ bool NavGrid::free_at(float x, float y) const {
 
 std::vector<float> NavGrid::distance_field(float gx, float gy, float radius) const {
   constexpr float kInf = std::numeric_limits<float>::infinity();
-  std::vector<float> dist(free_.size(), kInf);
+  // Dijkstra over a copy of the grid with a blocked border, so that a
+  // neighbour is one index away and needs no bounds check.
+  const int pw = w_ + 2;
+  std::vector<uint8_t> open_cell(static_cast<size_t>(pw) * (h_ + 2), 0);
+  for (int cy = 0; cy < h_; ++cy)
+    std::copy_n(free_.begin() + static_cast<std::ptrdiff_t>(index(0, cy)), w_,
+                open_cell.begin() + static_cast<std::ptrdiff_t>((cy + 1) * pw + 1));
+  std::vector<float> dist(open_cell.size(), kInf);
   using Item = std::pair<float, int>;
-  std::priority_queue<Item, std::vector<Item>, std::greater<Item>> open;
+  std::vector<Item> heap;
+  heap.reserve(free_.size());
+  std::priority_queue<Item, std::vector<Item>, std::greater<Item>> open(std::greater<Item>(), std::move(heap));
   for (int cy = 0; cy < h_; ++cy)
     for (int cx = 0; cx < w_; ++cx) {
       if (!free_[index(cx, cy)]) continue;
       const auto [x, y] = cell_centre(cx, cy);
       if ((x - gx) * (x - gx) + (y - gy) * (y - gy) <= radius * radius) {
-        dist[index(cx, cy)] = 0.f;
-        open.emplace(0.f, static_cast<int>(index(cx, cy)));
+        const int p = (cy + 1) * pw + cx + 1;
+        dist[static_cast<size_t>(p)] = 0.f;
+        open.emplace(0.f, p);
       }
     }
-  const float diag = cfg_.cell * std::sqrt(2.f);
+  const float straight = cfg_.cell, diag = cfg_.cell * std::sqrt(2.f);
+  const int steps[4] = {1, -1, pw, -pw};
   while (!open.empty()) {
-    const auto [d, i] = open.top();
+    const auto [d, p] = open.top();
     open.pop();
-    if (d > dist[static_cast<size_t>(i)]) continue;
-    const int cx = i % w_, cy = i / w_;
-    for (int dy = -1; dy <= 1; ++dy)
-      for (int dx = -1; dx <= 1; ++dx) {
-        if (!dx && !dy) continue;
-        const int nx = cx + dx, ny = cy + dy;
-        if (!free_cell(nx, ny)) continue;
-        // A diagonal move needs both side cells free: no squeezing past a corner.
-        if (dx && dy && (!free_cell(cx + dx, cy) || !free_cell(cx, cy + dy))) continue;
-        const float nd = d + (dx && dy ? diag : cfg_.cell);
-        float& slot = dist[index(nx, ny)];
-        if (nd < slot) {
-          slot = nd;
-          open.emplace(nd, static_cast<int>(index(nx, ny)));
-        }
+    if (d > dist[static_cast<size_t>(p)]) continue;
+    const auto relax = [&](int q, float step) {
+      const float nd = d + step;
+      float& slot = dist[static_cast<size_t>(q)];
+      if (nd < slot) {
+        slot = nd;
+        open.emplace(nd, q);
       }
+    };
+    for (int s : steps)
+      if (open_cell[static_cast<size_t>(p + s)]) relax(p + s, straight);
+    // A diagonal move needs both side cells free: no squeezing past a corner.
+    for (int sx : {1, -1})
+      for (int sy : {pw, -pw})
+        if (open_cell[static_cast<size_t>(p + sx + sy)] && open_cell[static_cast<size_t>(p + sx)] &&
+            open_cell[static_cast<size_t>(p + sy)])
+          relax(p + sx + sy, diag);
   }
-  return dist;
+  std::vector<float> out(free_.size());
+  for (int cy = 0; cy < h_; ++cy)
+    std::copy_n(dist.begin() + static_cast<std::ptrdiff_t>((cy + 1) * pw + 1), w_,
+                out.begin() + static_cast<std::ptrdiff_t>(index(0, cy)));
+  return out;
 }
 
 std::vector<float> NavGrid::reachable_from(float x, float y) const {

@@ -180,6 +180,34 @@ float far_corner_distance2(const GpuMesh& mesh, const Mat4f& model, const float 
   return best;
 }
 
+// Whether the mesh's box placed by `model` lies wholly outside one plane of the
+// view frustum, whose clip coordinates are linear in the point, so a plane that
+// has all 8 corners outside has the whole box outside. The margin keeps a box
+// that float rounding on the GPU could bring inside.
+bool outside_frustum(const GpuMesh& mesh, const Mat4f& model, const Mat4f& view_proj) {
+  int outside[6] = {0, 0, 0, 0, 0, 0};  // x > w, x < -w, y > w, y < -w, z > w, z < -w
+  for (int c = 0; c < 8; ++c) {
+    const Box3& b = mesh.bounds;
+    const double p[3] = {(c & 1) ? b.max[0] : b.min[0], (c & 2) ? b.max[1] : b.min[1],
+                         (c & 4) ? b.max[2] : b.min[2]};
+    double world[4] = {0, 0, 0, 1};
+    for (int r = 0; r < 3; ++r)
+      world[r] = double(model[r]) * p[0] + double(model[4 + r]) * p[1] + double(model[8 + r]) * p[2] + model[12 + r];
+    double clip[4] = {0, 0, 0, 0};
+    for (int r = 0; r < 4; ++r)
+      for (int k = 0; k < 4; ++k) clip[r] += double(view_proj[k * 4 + r]) * world[k];
+    const double w = clip[3];
+    for (int axis = 0; axis < 3; ++axis) {
+      const double v = clip[axis], margin = 1e-4 * (std::abs(v) + std::abs(w)) + 1e-6;
+      outside[2 * axis] += v - w > margin;
+      outside[2 * axis + 1] += -v - w > margin;
+    }
+  }
+  for (int k : outside)
+    if (k == 8) return true;
+  return false;
+}
+
 float det3(const Mat4f& m) {
   return m[0] * (m[5] * m[10] - m[9] * m[6]) - m[4] * (m[1] * m[10] - m[9] * m[2]) +
          m[8] * (m[1] * m[6] - m[5] * m[2]);
@@ -201,6 +229,7 @@ struct GlRenderer::Impl {
   std::vector<GpuMesh> meshes;
   Lighting lighting;
   std::vector<std::pair<float, size_t>> order;  // render()'s draw order, storage reused
+  bool frustum_culling = true;
 
   Impl() : f(driver.functions()) {}
 
@@ -520,9 +549,11 @@ void GlRenderer::render(const Camera& cam, const std::vector<DrawItem>& items,
   // shaded, which halves the fragment work of the standard scene. Only exact
   // depth ties depend on the order (the first drawn wins); the order is a pure
   // function of the inputs, so images stay bitwise reproducible.
+  // What lies outside the view is not drawn (it would draw nothing).
   m.order.clear();
   for (size_t i = 0; i < items.size(); ++i)
-    if (!m.meshes[items[i].mesh].parts.empty())
+    if (!m.meshes[items[i].mesh].parts.empty() &&
+        !(m.frustum_culling && outside_frustum(m.meshes[items[i].mesh], items[i].model, vp)))
       m.order.emplace_back(far_corner_distance2(m.meshes[items[i].mesh], items[i].model, eye_f), i);
   std::sort(m.order.begin(), m.order.end());
   // The projection flips y, which turns counter-clockwise (outside) faces
@@ -565,6 +596,9 @@ void GlRenderer::render(const Camera& cam, const std::vector<DrawItem>& items,
   f.ReadPixels(0, 0, m.width, m.height, GL_RED, GL_FLOAT, out->depth.data.data());
   check_gl(f, "render");
 }
+
+void GlRenderer::set_frustum_culling(bool on) { impl_->frustum_culling = on; }
+int GlRenderer::last_drawn_items() const { return static_cast<int>(impl_->order.size()); }
 
 int loaded_driver_copies() { return gl::private_driver_count(); }
 

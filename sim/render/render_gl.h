@@ -20,6 +20,8 @@
 // each placed mesh's box), and meshes marked Mesh::closed have the faces turned
 // away from the camera skipped. Neither changes an image except where two
 // surfaces tie exactly in depth, and both keep images bitwise reproducible.
+// Items whose placed box lies wholly outside the view are not drawn at all
+// (frustum culling), which changes no pixel.
 //
 // Threads: an OSMesa context is current per thread. Create, use and destroy a
 // GlRenderer on one thread; for parallel rendering give each thread its own
@@ -97,6 +99,10 @@ class GlRenderer {
   int mesh_count() const;
 
   void set_lighting(const Lighting& lighting);  // std::invalid_argument on a zero direction
+  // Frustum culling is on by default; off draws every item, to check that
+  // culling changes no image.
+  void set_frustum_culling(bool on);
+  int last_drawn_items() const;  // items the last render() drew
   const Lighting& lighting() const;
 
   // Draws `items` and reads back all three images into `out` (resized, storage

@@ -3,6 +3,9 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstring>
+#include <limits>
+#include <vector>
 
 namespace relnav {
 namespace {
@@ -76,6 +79,48 @@ TEST(NavGrid, ReachableFromIsWhereTheDistanceFieldIsFinite) {
     EXPECT_EQ(g.distance_at(reach, 1.5f, 0.f) == 0.f, gap > 0) << gap;
     EXPECT_EQ(g.distance_at(reach, -1.5f, 1.f), 0.f);
   }
+}
+
+// The field is the one fixed point of "a cell's distance is the least of its
+// neighbours' plus the step" (0 in the goal region, diagonal steps only past
+// two free side cells): plain Bellman-Ford sweeps to convergence must give the
+// same floats, bit for bit, in a room with furniture.
+TEST(NavGrid, DistanceFieldIsTheBellmanFordFixedPoint) {
+  const std::vector<Rect2> furniture = {{-1.f, -1.f, 0.2f, -0.4f}, {0.5f, 0.3f, 1.1f, 2.2f}, {-2.5f, 1.f, -1.6f, 1.3f}};
+  const NavGrid g(kRoom, furniture, {0.05f, 0.2f});
+  const float gx = 1.6f, gy = -1.9f, radius = 0.5f;
+  const std::vector<float> field = g.distance_field(gx, gy, radius);
+  const int w = g.width(), h = g.height();
+  const auto at = [w](int cx, int cy) { return static_cast<size_t>(cy) * w + cx; };
+  std::vector<float> ref(field.size(), std::numeric_limits<float>::infinity());
+  for (int cy = 0; cy < h; ++cy)
+    for (int cx = 0; cx < w; ++cx) {
+      const auto [x, y] = g.cell_centre(cx, cy);
+      if (g.free_cell(cx, cy) && (x - gx) * (x - gx) + (y - gy) * (y - gy) <= radius * radius) ref[at(cx, cy)] = 0.f;
+    }
+  const float diag = g.cell() * std::sqrt(2.f);
+  for (bool changed = true; changed;) {
+    changed = false;
+    for (int cy = 0; cy < h; ++cy)
+      for (int cx = 0; cx < w; ++cx)
+        for (int dy = -1; dy <= 1; ++dy)
+          for (int dx = -1; dx <= 1; ++dx) {
+            const int nx = cx + dx, ny = cy + dy;
+            if ((!dx && !dy) || !g.free_cell(cx, cy) || !g.free_cell(nx, ny)) continue;
+            if (dx && dy && (!g.free_cell(cx + dx, cy) || !g.free_cell(cx, cy + dy))) continue;
+            const float nd = ref[at(cx, cy)] + (dx && dy ? diag : g.cell());
+            if (nd < ref[at(nx, ny)]) {
+              ref[at(nx, ny)] = nd;
+              changed = true;
+            }
+          }
+  }
+  int finite = 0;
+  for (size_t k = 0; k < ref.size(); ++k) {
+    ASSERT_EQ(std::memcmp(&ref[k], &field[k], sizeof(float)), 0) << "cell " << k << ": " << field[k] << " vs " << ref[k];
+    finite += std::isfinite(ref[k]) && ref[k] > 0;
+  }
+  EXPECT_GT(finite, w * h / 2);
 }
 
 TEST(NavGrid, RejectsBadConfig) {

@@ -137,15 +137,19 @@ TEST(Scene3D, SameSeedSameSceneOtherSeedOther) {
   EXPECT_TRUE(differs);
 }
 
-// The renderer skips the back faces of closed meshes and draws near things
-// first (sim/render/render_gl.h). Over several scenes and views, that must give the
-// image that drawing every face in the given order gives.
-TEST(Scene3D, BackFaceCullingAndDrawOrderLeaveImagesUnchanged) {
+// The renderer skips the back faces of closed meshes, skips items outside the
+// view and draws near things first (sim/render/render_gl.h). Over several
+// scenes and views, that must give the image that drawing every face of every
+// item in the given order gives. Frustum culling alone is also checked from
+// beside the target, where the camera may stand inside a furniture copy's box
+// (back-face culling then hides what is seen from inside, so that comparison is
+// made from the start only).
+TEST(Scene3D, CullingAndDrawOrderLeaveImagesUnchanged) {
   Scene3DConfig cfg;
   cfg.num_distractors = 8;
   GlRenderer gl(cfg.width, cfg.height);
   std::map<std::string, std::pair<int, int>> handles;  // category -> (closed, open) mesh
-  int views = 0, culled_meshes = 0;
+  int views = 0, culled_meshes = 0, items = 0, drawn_fast = 0, drawn_all = 0;
   for (uint64_t seed : {1, 2, 3, 4}) {
     const Scene3D sc = generate_scene_3d(cfg, catalog(), seed);
     std::vector<DrawItem> culled, unculled;
@@ -162,24 +166,42 @@ TEST(Scene3D, BackFaceCullingAndDrawOrderLeaveImagesUnchanged) {
       unculled.push_back({it->second.second, sc.world->body(b.id).model, static_cast<uint16_t>(b.id)});
     }
     std::reverse(unculled.begin(), unculled.end());  // the far walls first
-    for (float yaw_deg : {0.f, 35.f, -60.f, 180.f}) {
-      Camera cam = sc.camera;
-      const float a = yaw_deg * static_cast<float>(M_PI) / 180;
-      cam.forward = {std::cos(a) * sc.camera.forward[0] - std::sin(a) * sc.camera.forward[1],
-                     std::sin(a) * sc.camera.forward[0] + std::cos(a) * sc.camera.forward[1],
-                     sc.camera.forward[2]};
-      RenderOutput fast, plain;
-      gl.render(cam, culled, &fast);
-      gl.render(cam, unculled, &plain);
-      SCOPED_TRACE("seed " + std::to_string(seed) + " yaw " + std::to_string(yaw_deg));
-      EXPECT_TRUE(fast.rgb == plain.rgb);
-      EXPECT_TRUE(fast.depth == plain.depth);
-      EXPECT_TRUE(fast.seg == plain.seg);
-      ++views;
-    }
+    const Vec3f target = sc.world->body(sc.target_id).aabb.centre();
+    for (bool near_target : {false, true})
+      for (float yaw_deg : {0.f, 35.f, -60.f, 180.f}) {
+        Camera cam = sc.camera;
+        if (near_target)  // halfway from the start to the target, at the camera's height
+          for (int k = 0; k < 2; ++k) cam.position[k] = (cam.position[k] + target[k]) / 2;
+        const float a = yaw_deg * static_cast<float>(M_PI) / 180;
+        cam.forward = {std::cos(a) * sc.camera.forward[0] - std::sin(a) * sc.camera.forward[1],
+                       std::sin(a) * sc.camera.forward[0] + std::cos(a) * sc.camera.forward[1],
+                       sc.camera.forward[2]};
+        SCOPED_TRACE("seed " + std::to_string(seed) + " yaw " + std::to_string(yaw_deg) +
+                     (near_target ? " near the target" : " from the start"));
+        RenderOutput fast, all, plain;
+        gl.set_frustum_culling(true);
+        gl.render(cam, culled, &fast);
+        drawn_fast += gl.last_drawn_items();
+        gl.set_frustum_culling(false);
+        gl.render(cam, culled, &all);
+        drawn_all += gl.last_drawn_items();
+        items += static_cast<int>(culled.size());
+        EXPECT_TRUE(fast.rgb == all.rgb);
+        EXPECT_TRUE(fast.depth == all.depth);
+        EXPECT_TRUE(fast.seg == all.seg);
+        if (!near_target) {
+          gl.render(cam, unculled, &plain);
+          EXPECT_TRUE(fast.rgb == plain.rgb);
+          EXPECT_TRUE(fast.depth == plain.depth);
+          EXPECT_TRUE(fast.seg == plain.seg);
+        }
+        ++views;
+      }
   }
-  EXPECT_EQ(views, 16);
+  EXPECT_EQ(views, 32);
   EXPECT_EQ(culled_meshes, static_cast<int>(handles.size())) << "every asset mesh is closed";
+  EXPECT_EQ(drawn_all, items) << "without frustum culling every item is drawn";
+  EXPECT_LT(drawn_fast, items * 9 / 10) << "frustum culling skipped almost nothing";
 }
 
 TEST(Scene3D, ResamplingIsDeterministic) {
