@@ -10,6 +10,7 @@
 #include <string>
 #include <type_traits>
 
+#include "sim/env/limits.h"
 #include "sim/task/config_values.h"
 
 namespace relnav::cli {
@@ -43,7 +44,7 @@ CLI::Option* add_number_option(CLI::App* app, const std::string& name, T* var, T
 }
 
 // Bounds shared by the subcommands.
-inline constexpr int kMaxThreadsFlag = 256;
+inline constexpr int kMaxThreadsFlag = kMaxThreads;
 inline constexpr long long kMaxEvalEpisodes = 10'000'000;
 inline constexpr long long kMaxRecordEpisodes = 10'000;
 inline constexpr long long kMaxFileEpisodes = 1'000'000;  // env2d / scene3d --count

@@ -24,6 +24,7 @@
 #include "sim/io/file_io.h"
 #include "sim/env/json_strict.h"
 #include "sim/env/thread_pool.h"
+#include "sim/env/limits.h"
 
 extern char** environ;
 
@@ -98,10 +99,10 @@ SweepSpec load_sweep(const fs::path& file, const fs::path& out_override) {
       spec.out = base / j.at("out").get<std::string>();
     else
       bad(file, "no \"out\" folder (give one in the file or with --out)");
-    spec.jobs = static_cast<int>(bounded_int(file, j, "jobs", 0, 0, 256, "jobs (0: one per core)"));
+    spec.jobs = static_cast<int>(bounded_int(file, j, "jobs", 0, 0, kMaxThreads, "jobs (0: one per core)"));
     spec.threads_per_run =
-        static_cast<int>(bounded_int(file, j, "threads_per_run", 1, 0, 256, "threads_per_run (0: all cores)"));
-    spec.workers_per_run = static_cast<int>(bounded_int(file, j, "workers_per_run", 1, 1, 256, "workers_per_run"));
+        static_cast<int>(bounded_int(file, j, "threads_per_run", 1, 0, kMaxThreads, "threads_per_run (0: all cores)"));
+    spec.workers_per_run = static_cast<int>(bounded_int(file, j, "workers_per_run", 1, 1, kMaxThreads, "workers_per_run"));
     if (j.contains("slurm")) {
       const json& sl = j.at("slurm");
       if (!sl.is_object()) bad(file, "slurm must be an object of sbatch settings");

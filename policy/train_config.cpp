@@ -1,6 +1,9 @@
 #include "policy/train_config.h"
 
 #include <stdexcept>
+#include <string>
+
+#include "sim/env/limits.h"
 
 namespace relnav {
 
@@ -151,7 +154,8 @@ void TrainConfig::validate() const {
   if (!(ppo.gae_lambda >= 0 && ppo.gae_lambda <= 1)) fail("config key 'gae_lambda' must be in [0, 1]");
   if (!(ppo.clip_coef > 0 && ppo.clip_coef <= 10)) fail("config key 'clip_coef' must be in (0, 10]");
   if (!(ppo.max_grad_norm > 0 && ppo.max_grad_norm <= 1e6)) fail("config key 'max_grad_norm' must be in (0, 1e6]");
-  if (threads < 0 || threads > 256) fail("config key 'threads' must be 0..256 (0: one per core)");
+  if (threads < 0 || threads > kMaxThreads)
+    fail("config key 'threads' must be 0.." + std::to_string(kMaxThreads) + " (0: one per core)");
   if (sr_window < 1) fail("config key 'sr_window' must be at least 1");
   if (snapshot_every < 0) fail("config key 'snapshot_every' must be >= 0");
   if (checkpoint_every < 0) fail("config key 'checkpoint_every' must be >= 0");

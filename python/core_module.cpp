@@ -21,6 +21,7 @@
 #include "sim/env/batched_env.h"
 #include "sim/env/rng.h"
 #include "sim/task/task_config.h"
+#include "sim/env/limits.h"
 
 namespace py = pybind11;
 
@@ -340,8 +341,8 @@ class PyVecEnv {
     const TaskConfig cfg = task_config_from(config);
     if (num_envs < 1 || num_envs > 4096)
       throw std::invalid_argument("num_envs must be 1..4096, not " + std::to_string(num_envs));
-    if (num_threads < 0 || num_threads > 256)
-      throw std::invalid_argument("num_threads must be 0..256 (0: one per core), not " +
+    if (num_threads < 0 || num_threads > kMaxThreads)
+      throw std::invalid_argument("num_threads must be 0.." + std::to_string(kMaxThreads) + " (0: one per core), not " +
                                   std::to_string(num_threads));
     batch_ = std::make_unique<BatchedEnv>(
         num_envs, [cfg](int) { return cfg.make_env(); }, 0, num_threads, kManualReset);
@@ -529,8 +530,9 @@ class PyVecEnv {
 double batched_steps_per_second(const std::map<std::string, std::string>& config, int num_envs,
                                 int num_threads, int steps, uint64_t seed) {
   const TaskConfig cfg = task_config_from(config);
-  if (num_envs < 1 || num_envs > 4096 || num_threads < 0 || num_threads > 256 || steps < 1)
-    throw std::invalid_argument("num_envs must be 1..4096, num_threads 0..256, steps at least 1");
+  if (num_envs < 1 || num_envs > 4096 || num_threads < 0 || num_threads > kMaxThreads || steps < 1)
+    throw std::invalid_argument("num_envs must be 1..4096, num_threads 0.." + std::to_string(kMaxThreads) +
+                                ", steps at least 1");
   py::gil_scoped_release nogil;
   BatchedEnv batch(num_envs, [&cfg](int) { return cfg.make_env(); }, seed, num_threads, kManualReset);
   batch.reset();
