@@ -283,9 +283,9 @@ void run_scripted_eval(const EvalArgs& a) {
   const experiments::ScriptedEvalResult r =
       experiments::evaluate_scripted_3d(cfg.task, a.policy, a.episodes, static_cast<uint64_t>(a.seed), threads);
   nlohmann::json outcomes = nlohmann::json::object(), failures = nlohmann::json::array();
-  for (int o = 0; o < 4; ++o) outcomes[experiments::outcome_name(static_cast<experiments::Outcome3D>(o))] = r.outcomes[o];
+  for (int o = 0; o < kNumOutcomes3D; ++o) outcomes[outcome_name(static_cast<Outcome3D>(o))] = r.eval.outcomes[static_cast<size_t>(o)];
   for (const auto& f : r.failures)
-    failures.push_back({{"episode", f.episode}, {"seed", f.seed}, {"outcome", experiments::outcome_name(f.outcome)},
+    failures.push_back({{"episode", f.episode}, {"seed", f.seed}, {"outcome", outcome_name(f.outcome)},
                         {"steps", f.steps}});
   const Env3DConfig env = cfg.task.env_3d();
   const nlohmann::json out = {{"success_rate", r.eval.success_rate},
@@ -336,6 +336,9 @@ void run_eval(const EvalArgs& a) {
   if (cfg.task.kind == TaskKind::k3D) {
     out["spl"] = r.spl;
     out["episode_length"] = r.episode_length;
+    nlohmann::json outcomes = nlohmann::json::object();
+    for (int o = 0; o < kNumOutcomes3D; ++o) outcomes[outcome_name(static_cast<Outcome3D>(o))] = r.outcomes[static_cast<size_t>(o)];
+    out["outcomes"] = outcomes;
   }
   std::printf("%s\n", out.dump().c_str());
 }

@@ -9,16 +9,6 @@
 
 namespace relnav::experiments {
 
-const char* outcome_name(Outcome3D o) {
-  switch (o) {
-    case Outcome3D::kTarget: return "target";
-    case Outcome3D::kTwin: return "twin";
-    case Outcome3D::kNothing: return "nothing_in_reach";
-    case Outcome3D::kStepLimit: return "step_limit";
-  }
-  return "?";
-}
-
 ScriptedEvalResult evaluate_scripted_3d(const TaskConfig& task_in, const std::string& policy, int64_t episodes,
                                         uint64_t seed, int threads) {
   if (policy != "random" && policy != "oracle")
@@ -55,14 +45,10 @@ ScriptedEvalResult evaluate_scripted_3d(const TaskConfig& task_in, const std::st
   };
   hooks.on_step = [&](int i, int64_t k, int, const StepOutput& o) {
     if (!o.done) return;
-    const Env3D& env = env3d(i);
-    const Outcome3D oc = o.truncated                ? Outcome3D::kStepLimit
-                         : env.chosen_id() == 0     ? Outcome3D::kNothing
-                         : o.info.success           ? Outcome3D::kTarget
-                                                    : Outcome3D::kTwin;
-    ++r.outcomes[static_cast<int>(oc)];
+    const Outcome3D oc = episode_outcome(env3d(i), o);
     if (oc != Outcome3D::kTarget) r.failures.push_back({k, o.info.episode_seed, oc, o.info.episode_steps});
     tally.add(o);
+    tally.add_outcome(oc);
   };
   play_episodes(envs, episodes, [seed](int64_t k) { return eval_episode_seed(seed, k); }, hooks);
   std::sort(r.failures.begin(), r.failures.end(),

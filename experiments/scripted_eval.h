@@ -10,12 +10,9 @@
 
 #include "policy/trainer.h"
 #include "sim/task/task_config.h"
+#include "sim/task3d/outcome_3d.h"
 
 namespace relnav::experiments {
-
-// How a 3D episode ended.
-enum class Outcome3D { kTarget, kTwin, kNothing, kStepLimit };
-const char* outcome_name(Outcome3D o);  // "target", "twin", "nothing_in_reach", "step_limit"
 
 struct ScriptedFailure {
   int64_t episode = 0;
@@ -25,8 +22,7 @@ struct ScriptedFailure {
 };
 
 struct ScriptedEvalResult {
-  EvalResult eval;
-  int64_t outcomes[4] = {0, 0, 0, 0};  // by Outcome3D
+  EvalResult eval;  // with its outcome counts
   // Scene redraws Env3D::reset needed (sum over episodes of attempts - 1).
   int64_t redraws = 0;
   int64_t unsolvable_redraws = 0;  // of those, for want of a witness (sim/task3d/env_3d.h)

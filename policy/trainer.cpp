@@ -16,6 +16,7 @@
 #include "sim/env/batched_env.h"
 #include "sim/env/episode_loop.h"
 #include "sim/task2d/env_2d.h"
+#include "sim/task3d/env_3d.h"
 #include "sim/io/file_io.h"
 #include "sim/env/thread_pool.h"
 #include "policy/torch_runtime.h"
@@ -34,6 +35,7 @@ void EvalTally::add(const StepOutput& last) {
 EvalResult EvalTally::result() const {
   EvalResult r;
   r.episodes = episodes;
+  r.outcomes = outcomes;
   if (episodes == 0) return r;
   const double n = static_cast<double>(episodes);
   r.success_rate = static_cast<double>(wins) / n;
@@ -546,8 +548,10 @@ EvalResult evaluate(PolicyModel& model, const TrainConfig& train_cfg, int64_t ep
     const int64_t* ap = a.data_ptr<int64_t>();
     acts->assign(ap, ap + live.size());
   };
-  hooks.on_step = [&](int, int64_t, int, const StepOutput& o) {
-    if (o.done) tally.add(o);
+  hooks.on_step = [&](int i, int64_t, int, const StepOutput& o) {
+    if (!o.done) return;
+    tally.add(o);
+    if (task.kind == TaskKind::k3D) tally.add_outcome(episode_outcome(static_cast<const Env3D&>(envs.env(i)), o));
   };
   play_episodes(envs, episodes, [seed](int64_t k) { return eval_episode_seed(seed, k); }, hooks);
   return tally.result();

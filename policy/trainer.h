@@ -2,6 +2,7 @@
 // the reference; one-step episodes make it the bandit case).
 #pragma once
 
+#include <array>
 #include <cstdint>
 #include <filesystem>
 #include <functional>
@@ -11,6 +12,7 @@
 #include "policy/model.h"
 #include "policy/torch_runtime.h"
 #include "policy/train_config.h"
+#include "sim/task3d/outcome_3d.h"
 
 namespace relnav {
 
@@ -58,13 +60,17 @@ struct EvalResult {
   int64_t episodes = 0;
   double spl = 0;              // mean SPL (navigation tasks; 0 for the 2D choice)
   double episode_length = 0;   // mean steps per episode
+  // 3D: episodes by how they ended (index: Outcome3D); zeros for the 2D choice.
+  std::array<int64_t, kNumOutcomes3D> outcomes{};
 };
 
 // Sums over finished episodes, and the EvalResult they make.
 struct EvalTally {
   int64_t episodes = 0, wins = 0, steps = 0;
   double spl = 0;
+  std::array<int64_t, kNumOutcomes3D> outcomes{};
   void add(const StepOutput& last);  // an episode's last step
+  void add_outcome(Outcome3D o) { ++outcomes[static_cast<size_t>(o)]; }
   EvalResult result() const;
 };
 

@@ -315,6 +315,7 @@ TEST_F(TrainerTest, TinyTrainingRunLearnsTheTask) {
 #endif
   EXPECT_EQ(e.episodes, 1000);
   EXPECT_DOUBLE_EQ(e.episode_length, 1.0);  // one choice per episode
+  for (int64_t n : e.outcomes) EXPECT_EQ(n, 0) << "outcome counts are 3D only";
   std::ifstream metrics(dir_ / "metrics.csv");
   std::string header;
   std::getline(metrics, header);
@@ -360,6 +361,11 @@ TEST_F(TrainerTest, ThreeDTaskTrainsChecksAndEvaluates) {
   EXPECT_LE(e.episode_length, 6.0);
   EXPECT_GE(e.spl, 0.0);
   EXPECT_LE(e.spl, e.success_rate);  // SPL <= 1 per success, 0 per failure
+  // Every episode ended one way; the successes are the target's choices.
+  int64_t ended = 0;
+  for (int64_t n : e.outcomes) ended += n;
+  EXPECT_EQ(ended, 3);
+  EXPECT_EQ(static_cast<double>(e.outcomes[static_cast<size_t>(Outcome3D::kTarget)]), e.success_rate * 3);
   // Same seeds, same episodes.
   const EvalResult again = evaluate(ck.model, ck.meta.config, 3, 0);
   EXPECT_EQ(again.episode_length, e.episode_length);
