@@ -262,6 +262,13 @@ struct EvalArgs {
 
 // --policy random|oracle: the scripted 3D policies on the task of the
 // key=value overrides (task=3d furniture=shelf distractors=4 width=64 ...).
+// {"target": n, "twin": n, ...}: how a 3D evaluation's episodes ended.
+nlohmann::json outcomes_json(const EvalResult& r) {
+  nlohmann::json out = nlohmann::json::object();
+  for (int o = 0; o < kNumOutcomes3D; ++o) out[outcome_name(static_cast<Outcome3D>(o))] = r.outcomes[static_cast<size_t>(o)];
+  return out;
+}
+
 void run_scripted_eval(const EvalArgs& a) {
   if (a.policy != "random" && a.policy != "oracle")
     throw std::invalid_argument("--policy must be random or oracle, got '" + a.policy + "'");
@@ -282,8 +289,7 @@ void run_scripted_eval(const EvalArgs& a) {
   const int threads = a.threads > 0 ? a.threads : num_cores();
   const experiments::ScriptedEvalResult r =
       experiments::evaluate_scripted_3d(cfg.task, a.policy, a.episodes, static_cast<uint64_t>(a.seed), threads);
-  nlohmann::json outcomes = nlohmann::json::object(), failures = nlohmann::json::array();
-  for (int o = 0; o < kNumOutcomes3D; ++o) outcomes[outcome_name(static_cast<Outcome3D>(o))] = r.eval.outcomes[static_cast<size_t>(o)];
+  nlohmann::json failures = nlohmann::json::array();
   for (const auto& f : r.failures)
     failures.push_back({{"episode", f.episode}, {"seed", f.seed}, {"outcome", outcome_name(f.outcome)},
                         {"steps", f.steps}});
@@ -302,7 +308,7 @@ void run_scripted_eval(const EvalArgs& a) {
                               {"episode_length", r.eval.episode_length},
                               {"scene_redraws", r.redraws},
                               {"unsolvable_redraws", r.unsolvable_redraws},
-                              {"outcomes", outcomes},
+                              {"outcomes", outcomes_json(r.eval)},
                               {"failures", failures}};
   std::printf("%s\n", out.dump().c_str());
 }
@@ -336,9 +342,7 @@ void run_eval(const EvalArgs& a) {
   if (cfg.task.kind == TaskKind::k3D) {
     out["spl"] = r.spl;
     out["episode_length"] = r.episode_length;
-    nlohmann::json outcomes = nlohmann::json::object();
-    for (int o = 0; o < kNumOutcomes3D; ++o) outcomes[outcome_name(static_cast<Outcome3D>(o))] = r.outcomes[static_cast<size_t>(o)];
-    out["outcomes"] = outcomes;
+    out["outcomes"] = outcomes_json(r);
   }
   std::printf("%s\n", out.dump().c_str());
 }
