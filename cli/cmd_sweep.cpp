@@ -153,7 +153,7 @@ void add_sweep_command(CLI::App& app) {
   CLI::App* c = app.add_subcommand("sweep", "Run a grid of training runs in parallel processes (resumable)");
   c->add_option("file", a->file, "Sweep file (JSON, see README)")->required();
   c->add_option("--out", a->out, "Folder of the runs (default: the file's \"out\")");
-  add_number_option(c, "--jobs", &a->jobs, 1, kMaxThreadsFlag, "Runs at once (default: the file's, else one per core)");
+  add_number_option(c, "--jobs", &a->jobs, 1, kMaxThreads, "Runs at once (default: the file's, else one per core)");
   c->add_flag("--dry-run", a->dry_run, "Print each run and its config, run nothing (with --slurm: write the job script, submit nothing)");
   c->add_flag("--slurm", a->slurm, "Submit the unfinished runs as a Slurm job array (sbatch; settings from the file's \"slurm\")");
   a->o_only = c->add_option("--only", a->only, "Run only the run with this id (<setting>/<model>/seed<k>), as each array task does");

@@ -359,10 +359,10 @@ void add_train_command(CLI::App& app) {
   a->o_dummy = c->add_option("--dummy-types", a->dummy_types, "Distractor shape count or names");
   a->o_steps = add_number_option(c, "--steps", &a->steps, "Environment steps");
   a->o_seed = add_number_option(c, "--seed", &a->seed, "Run seed");
-  a->o_threads = add_number_option(c, "--threads", &a->threads, 0, kMaxThreadsFlag, "LibTorch threads (0 = all cores)");
+  a->o_threads = add_number_option(c, "--threads", &a->threads, 0, kMaxThreads, "LibTorch threads (0 = all cores)");
   c->add_option("--out", a->out, "Run directory")->required();
   c->add_flag("--resume", a->resume, "Continue the run in --out from its checkpoint.pt");
-  add_number_option(c, "--nproc", &a->nproc, 1, kMaxThreadsFlag,
+  add_number_option(c, "--nproc", &a->nproc, 1, kMaxThreads,
                     "DD-PPO workers to start on this machine, num_envs envs each (without it: torchrun's RANK, "
                     "WORLD_SIZE, MASTER_ADDR, MASTER_PORT, if set)");
   c->add_option("overrides", a->overrides, "key=value config overrides (applied last)");
@@ -378,7 +378,7 @@ void add_eval_command(CLI::App& app) {
   add_number_option(c, "--seed", &a->seed, "Evaluation seed (episodes never seen in training)");
   a->o_distractors = c->add_option("--distractors", a->distractors, "Override the trained distractor range");
   a->o_dummy = c->add_option("--dummy-types", a->dummy_types, "Override the trained dummy types");
-  add_number_option(c, "--threads", &a->threads, 0, kMaxThreadsFlag, "LibTorch threads (0 = all cores)");
+  add_number_option(c, "--threads", &a->threads, 0, kMaxThreads, "LibTorch threads (0 = all cores)");
   c->add_flag("--sample", a->sample, "Sample actions instead of taking the most likely");
   c->add_option("overrides", a->overrides, "With --policy: task key=value settings (task=3d furniture=shelf ...)");
   c->callback([a] { run_eval(*a); });

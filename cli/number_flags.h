@@ -44,7 +44,6 @@ CLI::Option* add_number_option(CLI::App* app, const std::string& name, T* var, T
 }
 
 // Bounds shared by the subcommands.
-inline constexpr int kMaxThreadsFlag = kMaxThreads;
 inline constexpr long long kMaxEvalEpisodes = 10'000'000;
 inline constexpr long long kMaxRecordEpisodes = 10'000;
 inline constexpr long long kMaxFileEpisodes = 1'000'000;  // env2d / scene3d --count
