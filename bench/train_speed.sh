@@ -31,9 +31,14 @@ declare -A cases=(
   ["3d_bench_rgbd"]="$bench3d model=rgbd"
   ["3d_bench_rgbd_sg_td"]="$bench3d model=rgbd_sg_td"
   ["3d_bench_rgbd_sg_td_gru"]="$bench3d model=rgbd_sg_td memory=gru"
+  ["2d_rgb_sg_td_shards2"]="task=2d model=rgb_sg_td distractors=0:75 threads=2 shards=2 steps=2048"
+  ["3d_bench_rgbd_shards2"]="$bench3d model=rgbd shards=2"
+  ["3d_bench_rgbd_sg_td_shards2"]="$bench3d model=rgbd_sg_td shards=2"
+  ["3d_bench_rgbd_sg_td_gru_shards2"]="$bench3d model=rgbd_sg_td memory=gru shards=2"
 )
-order=(2d_rgb_sg_td 2d_rgb_sg_td_2threads 3d_sg_td 3d_rgbd 3d_rgbd_gru 3d_rgbd_sg_td 3d_rgbd_sg_td_gru
-  3d_bench_rgbd 3d_bench_rgbd_sg_td 3d_bench_rgbd_sg_td_gru)
+order=(2d_rgb_sg_td 2d_rgb_sg_td_2threads 2d_rgb_sg_td_shards2 3d_sg_td 3d_rgbd 3d_rgbd_gru 3d_rgbd_sg_td
+  3d_rgbd_sg_td_gru 3d_bench_rgbd 3d_bench_rgbd_shards2 3d_bench_rgbd_sg_td 3d_bench_rgbd_sg_td_shards2
+  3d_bench_rgbd_sg_td_gru 3d_bench_rgbd_sg_td_gru_shards2)
 mkdir -p "$runs/$label"
 for name in "${order[@]}"; do
   out="$runs/$label/$name"

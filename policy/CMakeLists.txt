@@ -15,5 +15,5 @@ add_library(relnav_policy
 target_include_directories(relnav_policy PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(relnav_policy
   PUBLIC relnav_graph relnav_sim ${TORCH_LIBRARIES}
-  PRIVATE relnav_warnings)
+  PRIVATE relnav_warnings OpenMP::OpenMP_CXX)
 target_precompile_headers(relnav_policy PRIVATE pch.h)

@@ -2,6 +2,7 @@
 
 #include <c10/core/CPUAllocator.h>
 #include <malloc.h>
+#include <omp.h>
 #include <sys/mman.h>
 #include <torch/torch.h>
 
@@ -225,12 +226,21 @@ class QuietBetaNotices : public c10::WarningHandler {
   }
 };
 
+QuietBetaNotices& quiet_handler() {
+  static QuietBetaNotices handler;
+  return handler;
+}
+
 }  // namespace
 
 void quiet_known_warnings() {
-  static QuietBetaNotices handler;
   static std::once_flag once;
-  std::call_once(once, [] { c10::Warning::set_warning_handler(&handler); });
+  std::call_once(once, [] { c10::Warning::set_warning_handler(&quiet_handler()); });
+}
+
+void use_one_torch_thread_here() {
+  omp_set_num_threads(1);
+  c10::Warning::set_warning_handler(&quiet_handler());
 }
 
 void set_torch_threads(int n) {

@@ -12,6 +12,12 @@ namespace relnav {
 // no news (quiet_known_warnings).
 void set_torch_threads(int n);
 
+// For a thread of our own that runs LibTorch ops beside others (training's
+// shards): one OpenMP thread, since OpenMP keeps its thread count per thread
+// and oneDNN's convolutions read it, and the notices quieted as on the main
+// thread (LibTorch keeps its warning handler per thread too).
+void use_one_torch_thread_here();
+
 // Drops LibTorch's "scatter_reduce() is in beta" notice; other warnings print.
 void quiet_known_warnings();
 

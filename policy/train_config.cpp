@@ -1,5 +1,6 @@
 #include "policy/train_config.h"
 
+#include <algorithm>
 #include <stdexcept>
 #include <string>
 
@@ -47,6 +48,7 @@ const std::vector<Field>& fields() {
         scalar_key<TrainConfig>("vf_coef", RELNAV_MEMBER(ppo.vf_coef)),
         scalar_key<TrainConfig>("max_grad_norm", RELNAV_MEMBER(ppo.max_grad_norm)),
         scalar_key<TrainConfig>("threads", RELNAV_MEMBER(threads)),
+        scalar_key<TrainConfig>("shards", RELNAV_MEMBER(shards)),
         scalar_key<TrainConfig>("sr_window", RELNAV_MEMBER(sr_window)),
         scalar_key<TrainConfig>("snapshot_every", RELNAV_MEMBER(snapshot_every)),
         scalar_key<TrainConfig>("checkpoint_every", RELNAV_MEMBER(checkpoint_every)),
@@ -156,6 +158,11 @@ void TrainConfig::validate() const {
   if (!(ppo.max_grad_norm > 0 && ppo.max_grad_norm <= 1e6)) fail("config key 'max_grad_norm' must be in (0, 1e6]");
   if (threads < 0 || threads > kMaxThreads)
     fail("config key 'threads' must be 0.." + std::to_string(kMaxThreads) + " (0: one per core)");
+  // Every part of a rollout batch and of a minibatch holds at least one env or row.
+  const int64_t mb_rows = net.memory != "none" ? num_envs / num_minibatches : batch_size() / num_minibatches;
+  if (shards < 1 || shards > kMaxThreads || shards > num_envs || shards > mb_rows)
+    fail("config key 'shards' must be 1.." + std::to_string(std::min<int64_t>({kMaxThreads, num_envs, mb_rows})) +
+         " (at most num_envs and the " + (net.memory != "none" ? "envs" : "rows") + " of a minibatch)");
   if (sr_window < 1) fail("config key 'sr_window' must be at least 1");
   if (snapshot_every < 0) fail("config key 'snapshot_every' must be >= 0");
   if (checkpoint_every < 0) fail("config key 'checkpoint_every' must be >= 0");

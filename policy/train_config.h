@@ -33,6 +33,10 @@ struct TrainConfig {
     return p;
   }();
   int threads = 0;                  // 0 = all cores
+  // The rollout's batch and each minibatch are split into this many parts whose
+  // forward and backward passes run side by side on the threads, one LibTorch
+  // thread each. Results depend on shards, never on threads; 1 = no split.
+  int shards = 1;
   int sr_window = 500;              // episodes in the success-rate window
   int64_t snapshot_every = 0;       // env steps between kept checkpoints; 0 = none
   int64_t checkpoint_every = 5000;  // env steps between rewrites of checkpoint.pt (resume points); 0 = end only

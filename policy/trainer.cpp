@@ -9,6 +9,7 @@
 #include <cstdio>
 #include <deque>
 #include <fstream>
+#include <functional>
 #include <memory>
 #include <mutex>
 #include <stdexcept>
@@ -84,6 +85,54 @@ struct Dist {
   torch::Tensor log_prob(const torch::Tensor& a) const { return logp.gather(1, a.unsqueeze(1)).squeeze(1); }
   torch::Tensor entropy() const { return -(logp.exp() * logp).sum(-1); }
 };
+
+// The rows [lo, hi) of part s when n rows are cut into k parts as evenly as possible.
+std::pair<int64_t, int64_t> part_bounds(int64_t n, int k, int s) { return {n * s / k, n * (s + 1) / k}; }
+
+// fn(s) for each part s on the pool's threads, one LibTorch thread each.
+void for_each_part(ThreadPool& pool, int parts, const std::function<void(int)>& fn) {
+  pool.parallel_for(parts, [&](int begin, int end) {
+    use_one_torch_thread_here();
+    for (int s = begin; s < end; ++s) fn(s);
+  });
+}
+
+// Logits, values and recurrent states of parts, one after the other.
+PolicyOutput concat(const std::vector<PolicyOutput>& parts) {
+  std::vector<torch::Tensor> logits, values, memory;
+  for (const PolicyOutput& p : parts) {
+    logits.push_back(p.logits);
+    values.push_back(p.value);
+    if (p.memory.defined()) memory.push_back(p.memory);
+  }
+  PolicyOutput out;
+  out.logits = torch::cat(logits);
+  out.value = torch::cat(values);
+  if (!memory.empty()) out.memory = torch::cat(memory);
+  return out;
+}
+
+// The rollout's forward pass over the envs' observations, in `shards` parts
+// side by side.
+PolicyOutput rollout_forward(PolicyModel& model, const std::vector<const Observation*>& obs,
+                             const torch::Tensor& memory, const torch::Tensor& starts_now, int shards,
+                             ThreadPool& pool) {
+  const auto forward_part = [&](int64_t lo, int64_t hi) {
+    torch::NoGradGuard ng;  // grad mode is per thread
+    const std::vector<const Observation*> mine(obs.begin() + lo, obs.begin() + hi);
+    PolicyInput in = model->make_input(mine);
+    if (memory.defined()) in.memory = memory.slice(0, lo, hi);  // without memory it is ignored, as are the starts
+    return model->forward_sequence(in, 1, starts_now.slice(0, lo, hi).unsqueeze(0));
+  };
+  const auto n = static_cast<int64_t>(obs.size());
+  if (shards == 1) return forward_part(0, n);
+  std::vector<PolicyOutput> parts(static_cast<size_t>(shards));
+  for_each_part(pool, shards, [&](int s) {
+    const auto [lo, hi] = part_bounds(n, shards, s);
+    parts[static_cast<size_t>(s)] = forward_part(lo, hi);
+  });
+  return concat(parts);
+}
 
 void set_lr(torch::optim::Adam& opt, double lr) {
   for (auto& g : opt.param_groups()) static_cast<torch::optim::AdamOptions&>(g.options()).lr(lr);
@@ -166,7 +215,9 @@ TrainResult train(const TrainConfig& cfg, const TrainOptions& opts) {
   const bool lead = R == 0;  // the worker that writes out_dir
   // Workers on one machine share its cores.
   const int threads = pg && cfg.threads == 0 ? std::max(1, num_cores() / opts.dist.local_world_size) : cfg.threads;
-  set_torch_threads(threads);
+  // Shards run on the threads, one LibTorch thread each.
+  set_torch_threads(cfg.shards > 1 ? 1 : threads);
+  ThreadPool shard_pool(cfg.shards > 1 ? std::min(cfg.shards, threads > 0 ? threads : num_cores()) : 1);
   PolicyModel model{nullptr};
   {
     // The global generator: workers sharing a process initialise in turn.
@@ -331,10 +382,8 @@ TrainResult train(const TrainConfig& cfg, const TrainOptions& opts) {
       for (int i = 0; i < N; ++i) store[static_cast<size_t>(t * N + i)] = *obs[static_cast<size_t>(i)];
       {
         torch::NoGradGuard ng;
-        PolicyInput in = model->make_input(obs);
-        in.memory = memory;  // undefined without memory, which ignores it and the starts
         starts[t] = starts_now;
-        const PolicyOutput out = model->forward_sequence(in, 1, starts_now.unsqueeze(0));
+        const PolicyOutput out = rollout_forward(model, obs, memory, starts_now, cfg.shards, shard_pool);
         memory = out.memory;
         const Dist d{torch::log_softmax(out.logits, -1)};
         // One uniform draw per global env, inverted through the env's CDF: the
@@ -377,9 +426,7 @@ TrainResult train(const TrainConfig& cfg, const TrainOptions& opts) {
       next_value = torch::zeros({N});  // every episode just ended: nothing to bootstrap
     } else {
       torch::NoGradGuard ng;
-      PolicyInput in = model->make_input(envs.observations());
-      in.memory = memory;
-      next_value = model->forward_sequence(in, 1, starts_now.unsqueeze(0)).value;
+      next_value = rollout_forward(model, envs.observations(), memory, starts_now, cfg.shards, shard_pool).value;
     }
     const auto adv = compute_gae(rewards, values, dones, next_value, cfg.ppo.gamma, cfg.ppo.gae_lambda);
     const auto b_adv = adv.reshape({-1});
@@ -392,29 +439,51 @@ TrainResult train(const TrainConfig& cfg, const TrainOptions& opts) {
     const double infer_s = std::chrono::duration<double>(t_learn - t_rollout).count() - env_s;
     model->train();
     PpoLoss last;
-    std::vector<const Observation*> mb_obs;
     const int64_t mb_envs = N / cfg.num_minibatches;
+    const std::vector<torch::Tensor> params = model->parameters();
+    // With memory a minibatch is whole env sequences (ppo_atari_lstm.py): the
+    // rows t * N + e of its envs e, t-major.
+    const auto rows_of_envs = [&](const torch::Tensor& env_ids) {
+      return (torch::arange(T, torch::kInt64).unsqueeze(1) * N + env_ids.unsqueeze(0)).reshape({-1});
+    };
+    // ids: envs with memory, rows without.
+    const auto forward_minibatch = [&](const torch::Tensor& ids) {
+      const torch::Tensor idx = memory.defined() ? rows_of_envs(ids) : ids;
+      std::vector<const Observation*> mb_obs;
+      const int64_t* ip = idx.data_ptr<int64_t>();
+      for (int64_t k = 0; k < idx.numel(); ++k) mb_obs.push_back(&store[static_cast<size_t>(ip[k])]);
+      PolicyInput in = model->make_input(mb_obs);
+      if (!memory.defined()) return model->forward(in);
+      in.memory = memory0.index_select(0, ids);
+      return model->forward_sequence(in, T, starts.index_select(1, ids));
+    };
     for (int epoch = 0; epoch < cfg.update_epochs; ++epoch) {
-      // With memory a minibatch is whole env sequences (ppo_atari_lstm.py):
-      // the rows t * N + e of its envs e, t-major.
       const auto perm = torch::randperm(memory.defined() ? N : B, gen, torch::kInt64);
       const int64_t step = memory.defined() ? mb_envs : mb_size, total = memory.defined() ? N : B;
       for (int64_t start = 0; start + step <= total; start += step) {
-        torch::Tensor mb_env_ids, idx = perm.slice(0, start, start + step);
-        if (memory.defined()) {
-          mb_env_ids = idx;
-          idx = (torch::arange(T, torch::kInt64).unsqueeze(1) * N + mb_env_ids.unsqueeze(0)).reshape({-1});
-        }
-        mb_obs.clear();
-        const int64_t* ip = idx.data_ptr<int64_t>();
-        for (int64_t k = 0; k < idx.numel(); ++k) mb_obs.push_back(&store[static_cast<size_t>(ip[k])]);
-        PolicyInput in = model->make_input(mb_obs);
+        const torch::Tensor ids = perm.slice(0, start, start + step);
+        torch::Tensor idx;
         PolicyOutput out;
-        if (memory.defined()) {
-          in.memory = memory0.index_select(0, mb_env_ids);
-          out = model->forward_sequence(in, T, starts.index_select(1, mb_env_ids));
+        std::vector<PolicyOutput> parts(static_cast<size_t>(cfg.shards));
+        if (cfg.shards == 1) {
+          idx = memory.defined() ? rows_of_envs(ids) : ids;
+          out = forward_minibatch(ids);
         } else {
-          out = model->forward(in);
+          std::vector<torch::Tensor> part_idx(parts.size());
+          for_each_part(shard_pool, cfg.shards, [&](int s) {
+            torch::AutoGradMode grad_on(true);
+            const auto [lo, hi] = part_bounds(ids.size(0), cfg.shards, s);
+            const torch::Tensor mine = ids.slice(0, lo, hi);
+            part_idx[static_cast<size_t>(s)] = memory.defined() ? rows_of_envs(mine) : mine;
+            parts[static_cast<size_t>(s)] = forward_minibatch(mine);
+          });
+          idx = torch::cat(part_idx);
+          // The loss sees the whole minibatch, as unsharded (advantages are
+          // normalised over it); its gradient then enters each part's graph
+          // at that part's outputs.
+          const PolicyOutput joined = concat(parts);
+          out.logits = joined.logits.detach().requires_grad_(true);
+          out.value = joined.value.detach().requires_grad_(true);
         }
         const Dist d{torch::log_softmax(out.logits, -1)};
         last = ppo_loss(d.log_prob(b_actions.index_select(0, idx)), b_logprobs.index_select(0, idx),
@@ -422,6 +491,25 @@ TrainResult train(const TrainConfig& cfg, const TrainOptions& opts) {
                         b_returns.index_select(0, idx), d.entropy(), cfg.ppo);
         opt.zero_grad();
         last.loss.backward();
+        if (cfg.shards > 1) {
+          std::vector<std::vector<torch::Tensor>> grads(parts.size());
+          std::vector<int64_t> offset(parts.size() + 1, 0);
+          for (size_t s = 0; s < parts.size(); ++s) offset[s + 1] = offset[s] + parts[s].value.size(0);
+          for_each_part(shard_pool, cfg.shards, [&](int si) {
+            const auto s = static_cast<size_t>(si);
+            grads[s] = torch::autograd::grad({parts[s].logits, parts[s].value}, params,
+                                             {out.logits.grad().slice(0, offset[s], offset[s + 1]),
+                                              out.value.grad().slice(0, offset[s], offset[s + 1])},
+                                             /*retain_graph=*/false, /*create_graph=*/false, /*allow_unused=*/true);
+          });
+          // Summed in part order, whichever thread finished first.
+          for (size_t i = 0; i < params.size(); ++i) {
+            torch::Tensor sum;
+            for (const auto& g : grads)
+              if (g[i].defined()) sum = sum.defined() ? sum + g[i] : g[i];
+            if (sum.defined()) params[i].mutable_grad() = sum;
+          }
+        }
         if (pg) average_gradients(*pg, model);
         torch::nn::utils::clip_grad_norm_(model->parameters(), cfg.ppo.max_grad_norm);
         opt.step();

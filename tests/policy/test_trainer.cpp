@@ -445,16 +445,20 @@ TrainConfig recurrent_3d(std::initializer_list<const char*> more) {
 // log-probabilities: one minibatch, one epoch, so the logged statistics are
 // taken before the only step. Episodes of at most 7 steps end inside the
 // 16-step rollouts.
+// Also in 3 shards, one env each: each part unrolls its own envs from their
+// own stored states.
 TEST_F(TrainerTest, RecurrentUnrollRecomputesTheRolloutLogProbs) {
+  for (const char* shards : {"shards=1", "shards=3"}) {
+  SCOPED_TRACE(shards);
   const TrainConfig cfg = recurrent_3d({"num_envs=3", "num_steps=16", "num_minibatches=1", "update_epochs=1",
-                                        "steps=144"});
+                                        "steps=144", shards});
   TrainOptions opts;
-  opts.out_dir = dir_;
+  opts.out_dir = dir_ / shards;
   opts.progress = false;
   const TrainResult r = train(cfg, opts);
   EXPECT_EQ(r.counters.updates, 3);
   EXPECT_GE(r.counters.episodes, 6);
-  std::ifstream in(dir_ / "metrics.csv");
+  std::ifstream in(opts.out_dir / "metrics.csv");
   std::string line;
   std::getline(in, line);
   int rows = 0;
@@ -468,11 +472,70 @@ TEST_F(TrainerTest, RecurrentUnrollRecomputesTheRolloutLogProbs) {
     ++rows;
   }
   EXPECT_EQ(rows, 3);
-  LoadedCheckpoint ck = load_checkpoint(dir_ / "checkpoint.pt");
+  LoadedCheckpoint ck = load_checkpoint(opts.out_dir / "checkpoint.pt");
   EXPECT_TRUE(ck.model->has_memory());
   const EvalResult e = evaluate(ck.model, ck.meta.config, 4, 0);
   EXPECT_EQ(e.episodes, 4);
   EXPECT_EQ(evaluate(ck.model, ck.meta.config, 4, 0).episode_length, e.episode_length);
+  }
+}
+
+// Largest difference between two checkpoints' weights.
+double max_weight_difference(const fs::path& a, const fs::path& b) {
+  LoadedCheckpoint ca = load_checkpoint(a), cb = load_checkpoint(b);
+  double worst = 0;
+  for (const auto& p : ca.model->named_parameters())
+    worst = std::max(worst, (p.value() - cb.model->named_parameters()[p.key()]).abs().max().item<double>());
+  return worst;
+}
+
+// A sharded run is the same run whatever the thread count, and follows the
+// unsharded one up to rounding: the parts' gradients sum to the minibatch's.
+// 5 envs make uneven parts (2 and 3 envs in the rollout, 2 and 3 rows of a
+// 5-row minibatch); with memory, parts of whole env sequences.
+TEST_F(TrainerTest, ShardsChangeRoundingOnlyAndThreadsNothing) {
+  TrainConfig flat;
+  for (const char* kv : {"model=sg_td", "distractors=0:5", "num_envs=5", "num_steps=2", "steps=40", "checkpoint_every=0"})
+    apply_override(&flat, kv);
+  const TrainConfig recurrent = recurrent_3d({"num_envs=4", "num_steps=8", "num_minibatches=1", "steps=64"});
+  for (const TrainConfig& base : {flat, recurrent}) {
+    SCOPED_TRACE(base.net.memory);
+    const fs::path root = dir_ / base.net.memory;
+    const auto run = [&](const char* name, int shards, int threads) {
+      TrainConfig cfg = base;
+      cfg.shards = shards;
+      cfg.threads = threads;
+      train(cfg, quiet_run_in(root / name));
+      return root / name;
+    };
+    const fs::path whole = run("whole", 1, 1), one = run("shards2_thread1", 2, 1), two = run("shards2_threads2", 2, 2);
+    expect_same_weights_and_generator(one / "checkpoint.pt", two / "checkpoint.pt");
+    EXPECT_EQ(untimed_rows(one / "metrics.csv"), untimed_rows(two / "metrics.csv"));
+    // One Adam step moves a weight by about lr (1e-3): a part's gradient lost
+    // or counted twice would show at that scale.
+    EXPECT_LT(max_weight_difference(whole / "checkpoint.pt", one / "checkpoint.pt"), 1e-5);
+  }
+}
+
+TEST(TrainConfig, ShardsMustFitTheBatches) {
+  const auto message = [](std::initializer_list<const char*> kvs) {
+    TrainConfig cfg;
+    for (const char* kv : kvs) apply_override(&cfg, kv);
+    try {
+      cfg.validate();
+    } catch (const std::invalid_argument& e) {
+      return std::string(e.what());
+    }
+    return std::string("valid");
+  };
+  EXPECT_EQ(message({"shards=2"}), "valid");
+  EXPECT_NE(message({"shards=0"}).find("'shards' must be 1..32"), std::string::npos) << message({"shards=0"});
+  EXPECT_NE(message({"num_envs=4", "shards=5"}).find("'shards' must be 1..4"), std::string::npos);
+  // 8 envs in 2 minibatches of whole envs: 4 envs a minibatch.
+  EXPECT_NE(message({"memory=gru", "num_envs=8", "shards=5"}).find("'shards' must be 1..4 (at most num_envs and the envs of a minibatch)"),
+            std::string::npos)
+      << message({"memory=gru", "num_envs=8", "shards=5"});
+  EXPECT_EQ(message({"memory=gru", "num_envs=8", "shards=4"}), "valid");
 }
 
 // Checkpoints land inside episodes (5-step rollouts, episodes up to 7 steps):
