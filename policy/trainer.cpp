@@ -446,9 +446,9 @@ TrainResult train(const TrainConfig& cfg, const TrainOptions& opts) {
     const auto rows_of_envs = [&](const torch::Tensor& env_ids) {
       return (torch::arange(T, torch::kInt64).unsqueeze(1) * N + env_ids.unsqueeze(0)).reshape({-1});
     };
-    // ids: envs with memory, rows without.
-    const auto forward_minibatch = [&](const torch::Tensor& ids) {
-      const torch::Tensor idx = memory.defined() ? rows_of_envs(ids) : ids;
+    // ids: envs with memory, rows without; idx: their rows.
+    const auto rows_of = [&](const torch::Tensor& ids) { return memory.defined() ? rows_of_envs(ids) : ids; };
+    const auto forward_minibatch = [&](const torch::Tensor& ids, const torch::Tensor& idx) {
       std::vector<const Observation*> mb_obs;
       const int64_t* ip = idx.data_ptr<int64_t>();
       for (int64_t k = 0; k < idx.numel(); ++k) mb_obs.push_back(&store[static_cast<size_t>(ip[k])]);
@@ -466,16 +466,16 @@ TrainResult train(const TrainConfig& cfg, const TrainOptions& opts) {
         PolicyOutput out;
         std::vector<PolicyOutput> parts(static_cast<size_t>(cfg.shards));
         if (cfg.shards == 1) {
-          idx = memory.defined() ? rows_of_envs(ids) : ids;
-          out = forward_minibatch(ids);
+          idx = rows_of(ids);
+          out = forward_minibatch(ids, idx);
         } else {
           std::vector<torch::Tensor> part_idx(parts.size());
           for_each_part(shard_pool, cfg.shards, [&](int s) {
             torch::AutoGradMode grad_on(true);
             const auto [lo, hi] = part_bounds(ids.size(0), cfg.shards, s);
             const torch::Tensor mine = ids.slice(0, lo, hi);
-            part_idx[static_cast<size_t>(s)] = memory.defined() ? rows_of_envs(mine) : mine;
-            parts[static_cast<size_t>(s)] = forward_minibatch(mine);
+            part_idx[static_cast<size_t>(s)] = rows_of(mine);
+            parts[static_cast<size_t>(s)] = forward_minibatch(mine, part_idx[static_cast<size_t>(s)]);
           });
           idx = torch::cat(part_idx);
           // The loss sees the whole minibatch, as unsharded (advantages are
