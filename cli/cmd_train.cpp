@@ -260,8 +260,6 @@ struct EvalArgs {
   CLI::Option *o_distractors, *o_dummy;
 };
 
-// --policy random|oracle: the scripted 3D policies on the task of the
-// key=value overrides (task=3d furniture=shelf distractors=4 width=64 ...).
 // {"target": n, "twin": n, ...}: how a 3D evaluation's episodes ended.
 nlohmann::json outcomes_json(const EvalResult& r) {
   nlohmann::json out = nlohmann::json::object();
@@ -269,6 +267,8 @@ nlohmann::json outcomes_json(const EvalResult& r) {
   return out;
 }
 
+// --policy random|oracle: the scripted 3D policies on the task of the
+// key=value overrides (task=3d furniture=shelf distractors=4 width=64 ...).
 void run_scripted_eval(const EvalArgs& a) {
   if (a.policy != "random" && a.policy != "oracle")
     throw std::invalid_argument("--policy must be random or oracle, got '" + a.policy + "'");
