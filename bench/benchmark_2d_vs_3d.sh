@@ -1,13 +1,16 @@
 #!/usr/bin/env bash
 # The 2D-vs-3D benchmark: the same model family trained on both tasks, 3 seeds
 # each (bench/benchmark_2d_sweep.json, bench/benchmark_3d_sweep.json), each run
-# evaluated on 1,000 held-out episodes; the random and privileged-oracle
+# evaluated on 1,000 held-out episodes; the best 3D model again at twice the
+# budget (bench/benchmark_3d_long_sweep.json); the random and privileged-oracle
 # policies on the same 3D episodes; an episode video per task. Writes
 # bench/results/benchmark_2d_vs_3d/: benchmark_2d_vs_3d.md and .html (tables,
-# SR and SPL curves, videos), summary.csv. Runs go to
+# SR and SPL curves, videos, the machine time taken), summary.csv. Runs go to
 # bench/results/benchmark_2d_vs_3d_runs/ (not in git).
 # Resumable: a rerun skips finished runs and resumes unfinished ones from their
-# checkpoints, and SIGINT stops it cleanly. About 10 hours on 2 cores.
+# checkpoints, and SIGINT stops it cleanly. Each call's wall time goes to
+# calls/ in the runs folder (kept up to date every 30 s, so a killed call
+# counts too); the page sums them. About 6 hours on 2 cores.
 # Set RELNAV_BIN to use another binary. REPORT_ONLY=1 writes the page from the
 # runs finished so far without training anything.
 set -euo pipefail
@@ -19,10 +22,14 @@ fi
 start=$(date +%s)
 runs=bench/results/benchmark_2d_vs_3d_runs
 out=bench/results/benchmark_2d_vs_3d
-mkdir -p "$runs" "$out"
+mkdir -p "$runs/calls" "$out"
 if [ -z "${REPORT_ONLY:-}" ]; then
+  (while :; do echo "$start $(date +%s)" >"$runs/calls/.$start.tmp" && mv "$runs/calls/.$start.tmp" "$runs/calls/$start"; sleep 30; done) &
+  clock=$!
+  trap 'kill $clock 2>/dev/null; echo "$start $(date +%s)" >"$runs/calls/$start"' EXIT
   "$RELNAV_BIN" sweep bench/benchmark_2d_sweep.json
   "$RELNAV_BIN" sweep bench/benchmark_3d_sweep.json
+  "$RELNAV_BIN" sweep bench/benchmark_3d_long_sweep.json
   # The scripted policies on the 3D evaluation episodes (eval seed 0), with
   # the 3D runs' task settings.
   task3d="task=3d distractors=4 width=64 height=64 max_episode_steps=60 failure_penalty=1 timeout_penalty=1"
@@ -44,4 +51,11 @@ if [ -z "${REPORT_ONLY:-}" ]; then
   done
 fi
 "$RELNAV_BIN" report "$runs" --out "$out" --name benchmark_2d_vs_3d --reference bench/benchmark_2d_vs_3d_reference.json
+[ -z "${REPORT_ONLY:-}" ] && echo "$start $(date +%s)" >"$runs/calls/$start"
+# The machine time: every call's wall time, summed.
+machine=$(cat "$runs"/calls/* 2>/dev/null | awk '{ s += $2 - $1; n++ } END { if (n) printf "Machine time of this benchmark: %.2f h of wall time on %d cores, over %d call(s) of bench/benchmark_2d_vs_3d.sh (training, evaluation, videos and this page).", s / 3600, '"$(nproc)"', n }')
+if [ -n "$machine" ]; then
+  printf '\n%s\n' "$machine" >>"$out/benchmark_2d_vs_3d.md"
+  sed -i "s|</body>|<p>$machine</p></body>|" "$out/benchmark_2d_vs_3d.html"
+fi
 echo "benchmark took $(( ($(date +%s) - start) / 60 )) min; tables: $out/benchmark_2d_vs_3d.md" >&2
