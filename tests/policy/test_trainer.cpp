@@ -444,34 +444,40 @@ TrainConfig recurrent_3d(std::initializer_list<const char*> more) {
 // stored initial states, done masks inside) gives back the rollout's
 // log-probabilities: one minibatch, one epoch, so the logged statistics are
 // taken before the only step. Episodes of at most 7 steps end inside the
-// 16-step rollouts.
+// 16-step rollouts, so most rollouts start mid-episode from a stored state.
+// A high learning rate sharpens the policy within 10 updates (entropy falls
+// from ln 4 to below 1), so that a state given to the wrong env moves the
+// log-probabilities well past the bound; rounding alone stays near 1e-9.
 // Also in 3 shards, one env each: each part unrolls its own envs from their
 // own stored states.
 TEST_F(TrainerTest, RecurrentUnrollRecomputesTheRolloutLogProbs) {
   for (const char* shards : {"shards=1", "shards=3"}) {
   SCOPED_TRACE(shards);
   const TrainConfig cfg = recurrent_3d({"num_envs=3", "num_steps=16", "num_minibatches=1", "update_epochs=1",
-                                        "steps=144", shards});
+                                        "steps=480", "lr=0.01", "anneal_lr=false", shards});
   TrainOptions opts;
   opts.out_dir = dir_ / shards;
   opts.progress = false;
   const TrainResult r = train(cfg, opts);
-  EXPECT_EQ(r.counters.updates, 3);
-  EXPECT_GE(r.counters.episodes, 6);
+  EXPECT_EQ(r.counters.updates, 10);
+  EXPECT_GE(r.counters.episodes, 20);
   std::ifstream in(opts.out_dir / "metrics.csv");
   std::string line;
   std::getline(in, line);
   int rows = 0;
+  double min_entropy = 10;
   while (std::getline(in, line)) {
     std::vector<double> v;
     std::stringstream ss(line);
     for (std::string cell; std::getline(ss, cell, ',');) v.push_back(std::stod(cell));
     ASSERT_EQ(v.size(), 17u);
-    EXPECT_LT(std::fabs(v[8]), 1e-6) << "approx_kl, update " << v[0];
+    EXPECT_LT(std::fabs(v[8]), 1e-7) << "approx_kl, update " << v[0];
     EXPECT_EQ(v[9], 0.0) << "clipfrac, update " << v[0];
+    min_entropy = std::min(min_entropy, v[7]);
     ++rows;
   }
-  EXPECT_EQ(rows, 3);
+  EXPECT_EQ(rows, 10);
+  EXPECT_LT(min_entropy, 1.0) << "the policy never sharpened, so the bound tells nothing";
   LoadedCheckpoint ck = load_checkpoint(opts.out_dir / "checkpoint.pt");
   EXPECT_TRUE(ck.model->has_memory());
   const EvalResult e = evaluate(ck.model, ck.meta.config, 4, 0);
