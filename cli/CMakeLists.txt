@@ -1,6 +1,6 @@
 # The relnav command line: a thin layer over the libraries. The commands are a
 # library so that tests can run the very parser main() runs, in process.
-add_library(relnav_cli STATIC run_cli.cpp cmd_env2d.cpp cmd_scene3d.cpp cmd_env3d.cpp cmd_train.cpp cmd_sweep.cpp
+add_library(relnav_cli STATIC run_cli.cpp cmd_env2d.cpp cmd_scene3d.cpp cmd_env3d.cpp cmd_train.cpp workers.cpp cmd_sweep.cpp
   cmd_attention.cpp cmd_record.cpp)
 target_include_directories(relnav_cli PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(relnav_cli PUBLIC relnav_sim relnav_policy relnav_experiments CLI11::CLI11

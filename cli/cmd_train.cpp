@@ -4,7 +4,6 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
-#include <cerrno>
 #include <csignal>
 #include <cstdio>
 #include <cstdlib>
@@ -18,6 +17,7 @@
 
 #include "cli/commands.h"
 #include "cli/number_flags.h"
+#include "cli/workers.h"
 #include "experiments/scripted_eval.h"
 #include "sim/env/json_strict.h"
 #include "sim/env/local_port.h"
@@ -160,49 +160,9 @@ int launch_workers(int nproc) {
     }
     pids.push_back(pid);
   }
-  int result = 0, live = nproc;
-  bool forwarded = false;
-  // After a worker fails, the others normally fail their next collective at
-  // once; one stuck in the rendezvous is killed after a grace period.
-  int polls_since_failure = -1;
-  std::vector<bool> ended(static_cast<size_t>(nproc), false);
-  auto signal_live = [&](int sig) {
-    for (int r = 0; r < nproc; ++r)
-      if (!ended[static_cast<size_t>(r)]) ::kill(pids[static_cast<size_t>(r)], sig);
-  };
-  while (live > 0) {
-    if (g_stop && !forwarded) {
-      signal_live(SIGTERM);
-      forwarded = true;
-    }
-    if (polls_since_failure >= 0 && ++polls_since_failure == 300) {
-      std::fprintf(stderr, "relnav: error: a worker failed; stopping the %d still running after 30 s\n", live);
-      signal_live(SIGKILL);
-    }
-    int status = 0;
-    const pid_t pid = ::waitpid(-1, &status, WNOHANG);
-    if (pid == 0 || (pid < 0 && errno == EINTR)) {
-      ::usleep(100000);
-      continue;
-    }
-    if (pid < 0) break;
-    int rank = -1;
-    for (int r = 0; r < nproc; ++r)
-      if (pids[static_cast<size_t>(r)] == pid) rank = r;
-    if (rank < 0) continue;
-    ended[static_cast<size_t>(rank)] = true;
-    --live;
-    int code = 0;
-    if (WIFEXITED(status)) {
-      code = WEXITSTATUS(status);
-    } else if (WIFSIGNALED(status)) {
-      code = 128 + WTERMSIG(status);
-      std::fprintf(stderr, "relnav: error: worker %d of %d ended by signal %d\n", rank, nproc, WTERMSIG(status));
-    }
-    if (code != 0 && (result == 0 || result == 130)) result = code;
-    if (code != 0 && code != 130 && polls_since_failure < 0) polls_since_failure = 0;
-  }
-  return result;
+  WorkerWait how;
+  how.stop_requested = [] { return g_stop != 0; };
+  return wait_for_workers(pids, how).result;
 }
 
 void run_train(const TrainArgs& a) {

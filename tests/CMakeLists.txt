@@ -54,8 +54,9 @@ target_compile_definitions(relnav_cli_tests PRIVATE RELNAV_BIN="$<TARGET_FILE:re
 add_dependencies(relnav_cli_tests relnav)
 gtest_discover_tests(relnav_cli_tests DISCOVERY_TIMEOUT 60)
 
-# The error contract per flag and per key, in process through the CLI library.
-add_executable(relnav_cli_fuzz_tests cli/test_cli_fuzz.cpp)
+# The error contract per flag and per key, in process through the CLI library;
+# the --nproc launcher's wait on its workers.
+add_executable(relnav_cli_fuzz_tests cli/test_cli_fuzz.cpp cli/test_workers.cpp)
 target_include_directories(relnav_cli_fuzz_tests PRIVATE ${PROJECT_SOURCE_DIR})
 target_link_libraries(relnav_cli_fuzz_tests PRIVATE relnav_cli GTest::gtest_main relnav_exe_defaults relnav_warnings)
 target_precompile_headers(relnav_cli_fuzz_tests PRIVATE ${PROJECT_SOURCE_DIR}/policy/pch.h)

@@ -1,0 +1,74 @@
+// The --nproc launcher's wait on its workers, with shell commands as workers.
+#include <signal.h>
+#include <spawn.h>
+#include <sys/wait.h>
+
+#include <chrono>
+#include <vector>
+
+#include <gtest/gtest.h>
+
+#include "cli/workers.h"
+
+extern char** environ;
+
+namespace relnav::cli {
+namespace {
+
+pid_t spawn_shell(const char* script) {
+  const char* argv[] = {"/bin/sh", "-c", script, nullptr};
+  pid_t pid = 0;
+  EXPECT_EQ(::posix_spawn(&pid, "/bin/sh", nullptr, nullptr, const_cast<char**>(argv), environ), 0);
+  return pid;
+}
+
+WorkerWait with_grace(std::chrono::milliseconds grace) {
+  WorkerWait how;
+  how.grace = grace;
+  return how;
+}
+
+TEST(Workers, AllSucceed) {
+  const WorkersEnded e = wait_for_workers({spawn_shell("exit 0"), spawn_shell("exit 0")}, with_grace(std::chrono::seconds(60)));
+  EXPECT_EQ(e.result, 0);
+  EXPECT_EQ(e.codes, (std::vector<int>{0, 0}));
+  EXPECT_FALSE(e.killed_after_grace);
+}
+
+TEST(Workers, AWorkerStillRunningAfterTheGraceIsKilled) {
+  const WorkersEnded e = wait_for_workers({spawn_shell("exit 3"), spawn_shell("exec sleep 30")},
+                                          with_grace(std::chrono::milliseconds(100)));
+  EXPECT_EQ(e.result, 3);
+  EXPECT_EQ(e.codes, (std::vector<int>{3, 128 + SIGKILL}));
+  EXPECT_TRUE(e.killed_after_grace);
+}
+
+TEST(Workers, TheOthersGetTheGraceToEndOnTheirOwn) {
+  const WorkersEnded e = wait_for_workers({spawn_shell("sleep 0.3; exit 1"), spawn_shell("exit 3")},
+                                          with_grace(std::chrono::seconds(60)));
+  EXPECT_EQ(e.codes, (std::vector<int>{1, 3}));
+  EXPECT_FALSE(e.killed_after_grace);
+  EXPECT_EQ(e.result, 3) << "the first failure to end is the result";
+}
+
+TEST(Workers, AStopIsForwardedAsSigterm) {
+  WorkerWait how = with_grace(std::chrono::seconds(60));
+  int polls = 0;
+  how.stop_requested = [&polls] { return ++polls > 2; };
+  const WorkersEnded e = wait_for_workers({spawn_shell("exec sleep 30"), spawn_shell("exec sleep 30")}, how);
+  EXPECT_EQ(e.codes, (std::vector<int>{128 + SIGTERM, 128 + SIGTERM}));
+  EXPECT_EQ(e.result, 128 + SIGTERM);
+  EXPECT_FALSE(e.killed_after_grace);
+}
+
+TEST(Workers, OnlyTheWorkersAreReaped) {
+  const pid_t other = spawn_shell("exit 7");
+  const WorkersEnded e = wait_for_workers({spawn_shell("sleep 0.2; exit 0")}, with_grace(std::chrono::seconds(60)));
+  EXPECT_EQ(e.result, 0);
+  int status = 0;
+  ASSERT_EQ(::waitpid(other, &status, 0), other);
+  EXPECT_EQ(WEXITSTATUS(status), 7);
+}
+
+}  // namespace
+}  // namespace relnav::cli
