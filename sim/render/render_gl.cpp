@@ -60,6 +60,24 @@ void main() {
 }
 )";
 
+// The segmentation alone: gl_Position as kVertexShader computes it, so the
+// depth test keeps the same surfaces, and no shading.
+const char* const kIdVertexShader = R"(#version 330 core
+layout(location = 0) in vec3 a_position;
+uniform mat4 u_model;
+uniform mat4 u_view_proj;
+void main() {
+  vec4 world = u_model * vec4(a_position, 1.0);
+  gl_Position = u_view_proj * world;
+}
+)";
+
+const char* const kIdFragmentShader = R"(#version 330 core
+uniform uint u_instance;
+layout(location = 0) out uint o_seg;
+void main() { o_seg = u_instance; }
+)";
+
 // Creating and destroying contexts touches Mesa's process-wide state.
 std::mutex& context_mutex() {
   static std::mutex m;
@@ -157,6 +175,7 @@ struct GpuPart {
 struct GpuMesh {
   GLuint vao = 0, vbo = 0, ibo = 0;
   std::vector<GpuPart> parts;
+  GLsizei index_count = 0;       // all parts', which lie back to back from offset 0
   bool cull_back_faces = false;  // Mesh::closed
   Box3 bounds;                   // bounds_of(the mesh), for the draw order
 };
@@ -221,11 +240,12 @@ struct GlRenderer::Impl {
   OSMesaContext ctx = nullptr;
   unsigned char dummy_buffer[4] = {};  // OSMesa needs a default framebuffer; we draw into the FBO
   int width = 0, height = 0, max_size = 0;
-  GLuint fbo = 0;
+  GLuint fbo = 0, id_fbo = 0;  // id_fbo: the seg and z renderbuffers of fbo only
   GLuint rb_rgb = 0, rb_seg = 0, rb_depth = 0, rb_z = 0;
-  GLuint program = 0;
+  GLuint program = 0, id_program = 0;
   GLint u_model = -1, u_normal_matrix = -1, u_view_proj = -1, u_eye = -1, u_forward = -1;
   GLint u_colour = -1, u_to_light = -1, u_ambient = -1, u_diffuse = -1, u_instance = -1;
+  GLint id_u_model = -1, id_u_view_proj = -1, id_u_instance = -1;
   std::vector<GpuMesh> meshes;
   Lighting lighting;
   std::vector<std::pair<float, size_t>> order;  // render()'s draw order, storage reused
@@ -260,45 +280,54 @@ struct GlRenderer::Impl {
     ctx = nullptr;
   }
 
-  void build_program() {
-    const GLuint vs = compile_shader(f, GL_VERTEX_SHADER, kVertexShader, "vertex");
+  GLuint link_program(const char* vertex, const char* fragment, const char* name) {
+    const GLuint vs = compile_shader(f, GL_VERTEX_SHADER, vertex, "vertex");
     GLuint fs = 0;
     try {
-      fs = compile_shader(f, GL_FRAGMENT_SHADER, kFragmentShader, "fragment");
+      fs = compile_shader(f, GL_FRAGMENT_SHADER, fragment, "fragment");
     } catch (...) {
       f.DeleteShader(vs);
       throw;
     }
-    program = f.CreateProgram();
-    f.AttachShader(program, vs);
-    f.AttachShader(program, fs);
-    f.LinkProgram(program);
+    const GLuint prog = f.CreateProgram();
+    f.AttachShader(prog, vs);
+    f.AttachShader(prog, fs);
+    f.LinkProgram(prog);
     f.DeleteShader(vs);  // flagged only; the program keeps them alive
     f.DeleteShader(fs);
     GLint ok = GL_FALSE;
-    f.GetProgramiv(program, GL_LINK_STATUS, &ok);
+    f.GetProgramiv(prog, GL_LINK_STATUS, &ok);
     if (ok != GL_TRUE) {
       char log[1024] = {};
-      f.GetProgramInfoLog(program, sizeof log, nullptr, log);
-      throw std::runtime_error(std::string("GlRenderer: shader program does not link: ") +
+      f.GetProgramInfoLog(prog, sizeof log, nullptr, log);
+      throw std::runtime_error(std::string("GlRenderer: ") + name + " shader program does not link: " +
                                one_line(log));
     }
-    auto loc = [&](const char* name) {
-      const GLint l = f.GetUniformLocation(program, name);
+    return prog;
+  }
+
+  void build_program() {
+    program = link_program(kVertexShader, kFragmentShader, "the");
+    id_program = link_program(kIdVertexShader, kIdFragmentShader, "the id-only");
+    auto loc = [&](GLuint prog, const char* name) {
+      const GLint l = f.GetUniformLocation(prog, name);
       if (l < 0) throw std::runtime_error(std::string("GlRenderer: no uniform ") + name);
       return l;
     };
-    u_model = loc("u_model");
-    u_normal_matrix = loc("u_normal_matrix");
-    u_view_proj = loc("u_view_proj");
-    u_eye = loc("u_eye");
-    u_forward = loc("u_forward");
-    u_colour = loc("u_colour");
-    u_to_light = loc("u_to_light");
-    u_ambient = loc("u_ambient");
-    u_diffuse = loc("u_diffuse");
-    u_instance = loc("u_instance");
-    check_gl(f, "building the shader program");
+    u_model = loc(program, "u_model");
+    u_normal_matrix = loc(program, "u_normal_matrix");
+    u_view_proj = loc(program, "u_view_proj");
+    u_eye = loc(program, "u_eye");
+    u_forward = loc(program, "u_forward");
+    u_colour = loc(program, "u_colour");
+    u_to_light = loc(program, "u_to_light");
+    u_ambient = loc(program, "u_ambient");
+    u_diffuse = loc(program, "u_diffuse");
+    u_instance = loc(program, "u_instance");
+    id_u_model = loc(id_program, "u_model");
+    id_u_view_proj = loc(id_program, "u_view_proj");
+    id_u_instance = loc(id_program, "u_instance");
+    check_gl(f, "building the shader programs");
   }
 
   // Attaches freshly allocated renderbuffers: in a core context a name becomes
@@ -319,7 +348,13 @@ struct GlRenderer::Impl {
     f.FramebufferRenderbuffer(GL_FRAMEBUFFER, GL_DEPTH_ATTACHMENT, GL_RENDERBUFFER, rb_z);
     const GLenum draw[3] = {GL_COLOR_ATTACHMENT0, GL_COLOR_ATTACHMENT1, GL_COLOR_ATTACHMENT2};
     f.DrawBuffers(3, draw);
-    check_gl(f, "creating the framebuffer");
+    f.GenFramebuffers(1, &id_fbo);
+    f.BindFramebuffer(GL_FRAMEBUFFER, id_fbo);
+    f.FramebufferRenderbuffer(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_RENDERBUFFER, rb_seg);
+    f.FramebufferRenderbuffer(GL_FRAMEBUFFER, GL_DEPTH_ATTACHMENT, GL_RENDERBUFFER, rb_z);
+    const GLenum id_draw[1] = {GL_COLOR_ATTACHMENT0};
+    f.DrawBuffers(1, id_draw);
+    check_gl(f, "creating the framebuffers");
     check_complete();
   }
 
@@ -336,13 +371,61 @@ struct GlRenderer::Impl {
   }
 
   void check_complete() {
-    f.BindFramebuffer(GL_FRAMEBUFFER, fbo);
-    const GLenum status = f.CheckFramebufferStatus(GL_FRAMEBUFFER);
-    if (status != GL_FRAMEBUFFER_COMPLETE) {
-      char buf[64];
-      std::snprintf(buf, sizeof buf, "GlRenderer: framebuffer incomplete (status 0x%04x)", status);
-      throw std::runtime_error(buf);
+    for (const GLuint fb : {fbo, id_fbo}) {
+      f.BindFramebuffer(GL_FRAMEBUFFER, fb);
+      const GLenum status = f.CheckFramebufferStatus(GL_FRAMEBUFFER);
+      if (status != GL_FRAMEBUFFER_COMPLETE) {
+        char buf[64];
+        std::snprintf(buf, sizeof buf, "GlRenderer: framebuffer incomplete (status 0x%04x)", status);
+        throw std::runtime_error(buf);
+      }
     }
+  }
+
+  // The items to draw, in render()'s order (into `order`).
+  void sort_visible(const std::vector<DrawItem>& items, const Mat4f& vp, const float eye[3]) {
+    for (size_t i = 0; i < items.size(); ++i)
+      if (items[i].mesh < 0 || items[i].mesh >= static_cast<int>(meshes.size()))
+        throw std::out_of_range("GlRenderer::render: draw item " + std::to_string(i) + " has mesh handle " +
+                                std::to_string(items[i].mesh) + " but " + std::to_string(meshes.size()) +
+                                " meshes are uploaded");
+    // Near things first: the depth test then rejects what they hide before it
+    // is shaded, which halves the fragment work of the standard scene. Only
+    // exact depth ties depend on the order (the first drawn wins); the order
+    // is a pure function of the inputs, so images stay bitwise reproducible.
+    // What lies outside the view is not drawn (it would draw nothing).
+    order.clear();
+    for (size_t i = 0; i < items.size(); ++i)
+      if (!meshes[items[i].mesh].parts.empty() &&
+          !(frustum_culling && outside_frustum(meshes[items[i].mesh], items[i].model, vp)))
+        order.emplace_back(far_corner_distance2(meshes[items[i].mesh], items[i].model, eye), i);
+    std::sort(order.begin(), order.end());
+  }
+
+  // Draws `order`'s items; draw(item, mesh) sets the item's uniforms and draws
+  // its mesh, whose VAO is bound.
+  template <typename Draw>
+  void draw_sorted(const std::vector<DrawItem>& items, Draw draw) {
+    // The projection flips y, which turns counter-clockwise (outside) faces
+    // clockwise on screen; a mirroring model matrix turns them back.
+    bool culling = false;
+    GLenum front = 0;
+    for (const auto& [distance2, index] : order) {
+      const DrawItem& item = items[index];
+      const GpuMesh& mesh = meshes[item.mesh];
+      if (mesh.cull_back_faces != culling) {
+        culling = mesh.cull_back_faces;
+        culling ? f.Enable(GL_CULL_FACE) : f.Disable(GL_CULL_FACE);
+      }
+      if (culling) {
+        const GLenum want = det3(item.model) > 0 ? GL_CW : GL_CCW;
+        if (want != front) f.FrontFace(front = want);
+      }
+      f.BindVertexArray(mesh.vao);
+      draw(item, mesh);
+    }
+    f.BindVertexArray(0);
+    if (culling) f.Disable(GL_CULL_FACE);
   }
 };
 
@@ -438,6 +521,7 @@ int GlRenderer::upload_mesh(const Mesh& mesh) {
     GpuPart gp;
     gp.index_count = static_cast<GLsizei>(part.indices.size());
     gp.index_offset_bytes = indices.size() * sizeof(uint32_t);
+    gpu.index_count += gp.index_count;
     gp.colour = part.colour;
     for (uint32_t i : part.indices) indices.push_back(static_cast<uint32_t>(base + i));
     gpu.parts.push_back(gp);
@@ -467,13 +551,19 @@ int GlRenderer::upload_mesh(const Mesh& mesh) {
   return static_cast<int>(m.meshes.size()) - 1;
 }
 
-void GlRenderer::render(const Camera& cam, const std::vector<DrawItem>& items,
-                        RenderOutput* out) {
-  Impl& m = *impl_;
-  const gl::Functions& f = m.f;
-  if (!out) throw std::invalid_argument("GlRenderer::render: out is null");
+namespace {
 
-  // Camera frame, in double so the matrices are as exact as float allows.
+// The camera's view-projection matrix (y negated: GL rows then come out top
+// row first, as the images store them, so the readbacks need no flip), its
+// eye and unit forward. std::invalid_argument on a bad camera.
+struct Frame {
+  Mat4f view_proj{};
+  float eye[3] = {0, 0, 0};
+  float forward[3] = {0, 0, 0};
+};
+
+Frame camera_frame(const Camera& cam, int width, int height) {
+  // In double so the matrices are as exact as float allows.
   if (!finite(cam.position) || !finite(cam.forward) || !finite(cam.up))
     throw std::invalid_argument("GlRenderer::render: camera position/forward/up must be finite");
   if (!(cam.hfov_deg > 0 && cam.hfov_deg < 180))
@@ -496,36 +586,42 @@ void GlRenderer::render(const Camera& cam, const std::vector<DrawItem>& items,
   const Vec3d up = cross(right, fw);
   const Vec3d eye = to_d(cam.position);
 
-  for (size_t i = 0; i < items.size(); ++i)
-    if (items[i].mesh < 0 || items[i].mesh >= static_cast<int>(m.meshes.size()))
-      throw std::out_of_range("GlRenderer::render: draw item " + std::to_string(i) +
-                              " has mesh handle " + std::to_string(items[i].mesh) + " but " +
-                              std::to_string(m.meshes.size()) + " meshes are uploaded");
-
-  // Projection with y negated: GL rows then come out top row first, as the
-  // images store them, so the readback needs no flip. (It also mirrors the
-  // winding, which nothing here depends on: no culling, two-sided lighting.)
+  // The y flip also mirrors the winding; culling accounts for it.
   const double n = cam.near_m, fa = cam.far_m;
   const double sx = 1 / std::tan(cam.hfov_deg * M_PI / 360);
-  const double sy = sx * m.width / m.height;
+  const double sy = sx * width / height;
   const double view[3][4] = {{right[0], right[1], right[2], -dot(right, eye)},
                              {up[0], up[1], up[2], -dot(up, eye)},
                              {-fw[0], -fw[1], -fw[2], dot(fw, eye)}};
   const double a = (fa + n) / (n - fa), b = 2 * fa * n / (n - fa);
-  Mat4f vp{};
+  Frame fr;
   for (int c = 0; c < 4; ++c) {
-    vp[c * 4 + 0] = static_cast<float>(sx * view[0][c]);
-    vp[c * 4 + 1] = static_cast<float>(-sy * view[1][c]);
-    vp[c * 4 + 2] = static_cast<float>(a * view[2][c] + (c == 3 ? b : 0));
-    vp[c * 4 + 3] = static_cast<float>(-view[2][c]);
+    fr.view_proj[c * 4 + 0] = static_cast<float>(sx * view[0][c]);
+    fr.view_proj[c * 4 + 1] = static_cast<float>(-sy * view[1][c]);
+    fr.view_proj[c * 4 + 2] = static_cast<float>(a * view[2][c] + (c == 3 ? b : 0));
+    fr.view_proj[c * 4 + 3] = static_cast<float>(-view[2][c]);
   }
+  for (int k = 0; k < 3; ++k) {
+    fr.eye[k] = cam.position[k];
+    fr.forward[k] = static_cast<float>(fw[k]);
+  }
+  return fr;
+}
+
+}  // namespace
+
+void GlRenderer::render(const Camera& cam, const std::vector<DrawItem>& items,
+                        RenderOutput* out) {
+  Impl& m = *impl_;
+  const gl::Functions& f = m.f;
+  if (!out) throw std::invalid_argument("GlRenderer::render: out is null");
+  const Frame fr = camera_frame(cam, m.width, m.height);
+  m.sort_visible(items, fr.view_proj, fr.eye);
 
   const Lighting& L = m.lighting;
   const Vec3d ld = to_d(L.direction);
   const Vec3d to_light = scaled(ld, -1 / std::sqrt(dot(ld, ld)));
   const float to_light_f[3] = {float(to_light[0]), float(to_light[1]), float(to_light[2])};
-  const float eye_f[3] = {cam.position[0], cam.position[1], cam.position[2]};
-  const float fw_f[3] = {float(fw[0]), float(fw[1]), float(fw[2])};
 
   m.make_current();
   f.BindFramebuffer(GL_FRAMEBUFFER, m.fbo);
@@ -539,51 +635,23 @@ void GlRenderer::render(const Camera& cam, const std::vector<DrawItem>& items,
   f.ClearBufferfv(GL_DEPTH, 0, &far_z);
 
   f.UseProgram(m.program);
-  f.UniformMatrix4fv(m.u_view_proj, 1, GL_FALSE, vp.data());
-  f.Uniform3fv(m.u_eye, 1, eye_f);
-  f.Uniform3fv(m.u_forward, 1, fw_f);
+  f.UniformMatrix4fv(m.u_view_proj, 1, GL_FALSE, fr.view_proj.data());
+  f.Uniform3fv(m.u_eye, 1, fr.eye);
+  f.Uniform3fv(m.u_forward, 1, fr.forward);
   f.Uniform3fv(m.u_to_light, 1, to_light_f);
   f.Uniform1f(m.u_ambient, L.ambient);
   f.Uniform1f(m.u_diffuse, L.diffuse);
-  // Near things first: the depth test then rejects what they hide before it is
-  // shaded, which halves the fragment work of the standard scene. Only exact
-  // depth ties depend on the order (the first drawn wins); the order is a pure
-  // function of the inputs, so images stay bitwise reproducible.
-  // What lies outside the view is not drawn (it would draw nothing).
-  m.order.clear();
-  for (size_t i = 0; i < items.size(); ++i)
-    if (!m.meshes[items[i].mesh].parts.empty() &&
-        !(m.frustum_culling && outside_frustum(m.meshes[items[i].mesh], items[i].model, vp)))
-      m.order.emplace_back(far_corner_distance2(m.meshes[items[i].mesh], items[i].model, eye_f), i);
-  std::sort(m.order.begin(), m.order.end());
-  // The projection flips y, which turns counter-clockwise (outside) faces
-  // clockwise on screen; a mirroring model matrix turns them back.
-  bool culling = false;
-  GLenum front = 0;
-  for (const auto& [distance2, index] : m.order) {
-    const DrawItem& item = items[index];
-    const GpuMesh& mesh = m.meshes[item.mesh];
-    if (mesh.cull_back_faces != culling) {
-      culling = mesh.cull_back_faces;
-      culling ? f.Enable(GL_CULL_FACE) : f.Disable(GL_CULL_FACE);
-    }
-    if (culling) {
-      const GLenum want = det3(item.model) > 0 ? GL_CW : GL_CCW;
-      if (want != front) f.FrontFace(front = want);
-    }
+  m.draw_sorted(items, [&](const DrawItem& item, const GpuMesh& mesh) {
     const std::array<float, 9> nm = normal_matrix(item.model);
     f.UniformMatrix4fv(m.u_model, 1, GL_FALSE, item.model.data());
     f.UniformMatrix3fv(m.u_normal_matrix, 1, GL_FALSE, nm.data());
     f.Uniform1ui(m.u_instance, item.instance_id);
-    f.BindVertexArray(mesh.vao);
     for (const GpuPart& part : mesh.parts) {
       f.Uniform3fv(m.u_colour, 1, part.colour.data());
       f.DrawElements(GL_TRIANGLES, part.index_count, GL_UNSIGNED_INT,
                      reinterpret_cast<const void*>(part.index_offset_bytes));
     }
-  }
-  f.BindVertexArray(0);
-  if (culling) f.Disable(GL_CULL_FACE);
+  });
 
   out->rgb.resize(m.height, m.width, 3);
   out->seg.resize(m.height, m.width, 1);
@@ -595,6 +663,34 @@ void GlRenderer::render(const Camera& cam, const std::vector<DrawItem>& items,
   f.ReadBuffer(GL_COLOR_ATTACHMENT2);
   f.ReadPixels(0, 0, m.width, m.height, GL_RED, GL_FLOAT, out->depth.data.data());
   check_gl(f, "render");
+}
+
+void GlRenderer::render_ids(const Camera& cam, const std::vector<DrawItem>& items, ImageU16* seg) {
+  Impl& m = *impl_;
+  const gl::Functions& f = m.f;
+  if (!seg) throw std::invalid_argument("GlRenderer::render_ids: seg is null");
+  const Frame fr = camera_frame(cam, m.width, m.height);
+  m.sort_visible(items, fr.view_proj, fr.eye);
+
+  m.make_current();
+  f.BindFramebuffer(GL_FRAMEBUFFER, m.id_fbo);
+  f.Viewport(0, 0, m.width, m.height);
+  const GLuint no_id[4] = {0, 0, 0, 0};
+  const float far_z = 1;
+  f.ClearBufferuiv(GL_COLOR, 0, no_id);
+  f.ClearBufferfv(GL_DEPTH, 0, &far_z);
+  f.UseProgram(m.id_program);
+  f.UniformMatrix4fv(m.id_u_view_proj, 1, GL_FALSE, fr.view_proj.data());
+  m.draw_sorted(items, [&](const DrawItem& item, const GpuMesh& mesh) {
+    f.UniformMatrix4fv(m.id_u_model, 1, GL_FALSE, item.model.data());
+    f.Uniform1ui(m.id_u_instance, item.instance_id);
+    f.DrawElements(GL_TRIANGLES, mesh.index_count, GL_UNSIGNED_INT, nullptr);
+  });
+
+  seg->resize(m.height, m.width, 1);
+  f.ReadBuffer(GL_COLOR_ATTACHMENT0);
+  f.ReadPixels(0, 0, m.width, m.height, GL_RED_INTEGER, GL_UNSIGNED_SHORT, seg->data.data());
+  check_gl(f, "render_ids");
 }
 
 void GlRenderer::set_frustum_culling(bool on) { impl_->frustum_culling = on; }

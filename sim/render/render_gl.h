@@ -109,6 +109,10 @@ class GlRenderer {
   // reused). std::invalid_argument on a bad camera, std::out_of_range on an
   // unknown mesh handle, std::runtime_error on a GL error.
   void render(const Camera& camera, const std::vector<DrawItem>& items, RenderOutput* out);
+  // The seg image alone, bitwise as render() writes it (the same vertex
+  // transform, draw order and culling), without shading or the RGB and depth
+  // images: for counting what a view sees. Same errors as render().
+  void render_ids(const Camera& camera, const std::vector<DrawItem>& items, ImageU16* seg);
 
  private:
   struct Impl;

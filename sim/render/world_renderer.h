@@ -18,6 +18,7 @@ class WorldRenderer {
   WorldRenderer& operator=(WorldRenderer&&) noexcept;
   GlRenderer& gl();
   void render(const World3D& world, const Camera& camera, RenderOutput* out);
+  void render_ids(const World3D& world, const Camera& camera, ImageU16* seg);  // GlRenderer::render_ids
 
  private:
   struct Impl;

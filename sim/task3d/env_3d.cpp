@@ -29,9 +29,9 @@ WorldRenderer& thread_renderer(int width, int height) {
 }
 
 // Pixels per body id in a segmentation (index = id; ids above n ignored).
-void count_pixels(const RenderOutput& view, int n, std::vector<int>* pixels) {
+void count_pixels(const ImageU16& seg, int n, std::vector<int>* pixels) {
   pixels->assign(static_cast<size_t>(n) + 1, 0);
-  for (uint16_t id : view.seg.data)
+  for (uint16_t id : seg.data)
     if (id <= n) ++(*pixels)[id];
 }
 
@@ -41,9 +41,9 @@ void pixels_seen_from(const World3D& world, const AgentPose3& pose, const Scene3
                       std::vector<int>* pixels) {
   AgentPose3 p = pose;
   p.position[2] = 0.f;
-  thread_local RenderOutput view;  // reused: these renders come many at a time
-  thread_renderer(scene.width, scene.height).render(world, agent_camera(p, scene), &view);
-  count_pixels(view, world.num_bodies(), pixels);
+  thread_local ImageU16 seg;  // reused: these renders come many at a time
+  thread_renderer(scene.width, scene.height).render_ids(world, agent_camera(p, scene), &seg);
+  count_pixels(seg, world.num_bodies(), pixels);
 }
 
 // Distance in x-y from (x, y) to a rectangle (0 inside it).
@@ -298,7 +298,7 @@ void Env3D::render_and_observe() {
     obs_.depth.data[i] = d > 0 ? d : kInf;
   }
   const int n = w.num_bodies();
-  count_pixels(view_, n, &pixels_);
+  count_pixels(view_.seg, n, &pixels_);
   // Seen once, known for the rest of the episode (the agent's memory).
   const int thr = cfg_.visible_pixel_threshold();
   bool grew = false;

@@ -439,6 +439,50 @@ TEST(RenderGl, DrawOrderDoesNotChangeTheImage) {
   EXPECT_GT(pixels_with_id(a, 500), 0u);
 }
 
+// Witness searches count pixels from id-only renders; they must see exactly
+// what the agent's full render would.
+TEST(RenderGl, IdOnlyRenderIsTheFullRendersSegBitwise) {
+  GlRenderer r(80, 60);
+  const int box = r.upload_mesh(unit_box());
+  const int solid = r.upload_mesh(closed_box());
+  const int wall = r.upload_mesh(quad(0, {8, 0, 0}, 10, 10));
+  std::vector<DrawItem> items = many_boxes(box);
+  for (size_t i = 0; i < items.size(); i += 2) items[i].mesh = solid;
+  items.push_back({solid, translate_scale({2.5f, -0.6f, 0.3f}, {-0.8f, 1.2f, 1}), 400});  // mirrored
+  items.push_back({wall, kIdentity4, 500});
+  int views = 0;
+  for (const std::array<int, 2>& size : {std::array<int, 2>{80, 60}, std::array<int, 2>{33, 47}}) {
+    r.resize(size[0], size[1]);
+    for (float yaw = -0.6f; yaw <= 0.61f; yaw += 0.2f)
+      for (float pitch : {-0.2f, 0.f, 0.15f}) {
+        Camera cam = camera_x(75);
+        cam.forward = {std::cos(yaw), std::sin(yaw), pitch};
+        RenderOutput full;
+        ImageU16 ids;
+        r.render(cam, items, &full);
+        r.render_ids(cam, items, &ids);
+        EXPECT_TRUE(ids == full.seg) << "yaw " << yaw << " pitch " << pitch;
+        ++views;
+      }
+  }
+  EXPECT_EQ(views, 42);
+  // Neither render leaves state that changes the other.
+  RenderOutput before, after;
+  ImageU16 ids;
+  r.render(camera_x(), items, &before);
+  r.render_ids(camera_x(), items, &ids);
+  r.render(camera_x(), items, &after);
+  EXPECT_TRUE(before.rgb == after.rgb && before.depth == after.depth && before.seg == after.seg);
+  EXPECT_GT(pixels_with_id(before, 500), 0u);
+
+  expect_throw_with<std::invalid_argument>([&] { r.render_ids(camera_x(), items, nullptr); }, "seg is null");
+  Camera bad = camera_x();
+  bad.forward = {0, 0, 0};
+  expect_throw_with<std::invalid_argument>([&] { r.render_ids(bad, items, &ids); }, "forward is zero");
+  expect_throw_with<std::out_of_range>([&] { r.render_ids(camera_x(), {{9, kIdentity4, 1}}, &ids); },
+                                       "mesh handle 9 but 3 meshes");
+}
+
 // llvmpipe rasterises all contexts of one library copy under one lock, so a
 // thread that renders beside another gets its own copy of the driver.
 TEST(RenderGl, ConcurrentThreadsRenderThroughTheirOwnDriverCopies) {

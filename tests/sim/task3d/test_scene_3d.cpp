@@ -189,6 +189,10 @@ TEST(Scene3D, CullingAndDrawOrderLeaveImagesUnchanged) {
         EXPECT_TRUE(fast.rgb == all.rgb);
         EXPECT_TRUE(fast.depth == all.depth);
         EXPECT_TRUE(fast.seg == all.seg);
+        ImageU16 ids;
+        gl.set_frustum_culling(true);
+        gl.render_ids(cam, culled, &ids);
+        EXPECT_TRUE(ids == fast.seg) << "the id-only render (witness views) sees what the agent sees";
         if (!near_target) {
           gl.render(cam, unculled, &plain);
           EXPECT_TRUE(fast.rgb == plain.rgb);
