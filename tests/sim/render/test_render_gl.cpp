@@ -416,14 +416,22 @@ TEST(RenderGl, ClosedMeshesLookTheSameWithTheirBackFacesCulled) {
   EXPECT_EQ(pixels_with_id(inside_plain, 7), 64u * 48u);
 }
 
-TEST(RenderGl, DrawOrderDoesNotChangeTheImage) {
-  GlRenderer r(80, 60);
+// many_boxes, every other one a closed box, and a wall (id 500) behind them;
+// uploads 3 meshes to `r`, the closed box's handle in *solid.
+std::vector<DrawItem> boxes_before_a_wall(GlRenderer& r, int* solid) {
   const int box = r.upload_mesh(unit_box());
-  const int solid = r.upload_mesh(closed_box());
+  *solid = r.upload_mesh(closed_box());
   const int wall = r.upload_mesh(quad(0, {8, 0, 0}, 10, 10));
   std::vector<DrawItem> items = many_boxes(box);
-  for (size_t i = 0; i < items.size(); i += 2) items[i].mesh = solid;
+  for (size_t i = 0; i < items.size(); i += 2) items[i].mesh = *solid;
   items.push_back({wall, kIdentity4, 500});
+  return items;
+}
+
+TEST(RenderGl, DrawOrderDoesNotChangeTheImage) {
+  GlRenderer r(80, 60);
+  int solid = -1;
+  const std::vector<DrawItem> items = boxes_before_a_wall(r, &solid);
   Camera cam = camera_x(75);
   cam.forward = {1, 0.1f, -0.05f};
   RenderOutput a, b, c;
@@ -443,13 +451,9 @@ TEST(RenderGl, DrawOrderDoesNotChangeTheImage) {
 // what the agent's full render would.
 TEST(RenderGl, IdOnlyRenderIsTheFullRendersSegBitwise) {
   GlRenderer r(80, 60);
-  const int box = r.upload_mesh(unit_box());
-  const int solid = r.upload_mesh(closed_box());
-  const int wall = r.upload_mesh(quad(0, {8, 0, 0}, 10, 10));
-  std::vector<DrawItem> items = many_boxes(box);
-  for (size_t i = 0; i < items.size(); i += 2) items[i].mesh = solid;
+  int solid = -1;
+  std::vector<DrawItem> items = boxes_before_a_wall(r, &solid);
   items.push_back({solid, translate_scale({2.5f, -0.6f, 0.3f}, {-0.8f, 1.2f, 1}), 400});  // mirrored
-  items.push_back({wall, kIdentity4, 500});
   int views = 0;
   for (const std::array<int, 2>& size : {std::array<int, 2>{80, 60}, std::array<int, 2>{33, 47}}) {
     r.resize(size[0], size[1]);
