@@ -46,7 +46,8 @@ if [ -z "${REPORT_ONLY:-}" ]; then
     model=$([ "$task" = 2d ] && echo rgb_sg_td || echo rgbd_sg_td)
     video="$out/episodes_${task}_${model}.mp4"
     ck="$runs/$task/$model/seed1/checkpoint.pt"
-    [ -s "$video" ] || [ ! -s "$runs/$task/$model/seed1/eval.json" ] ||
+    # A video older than its checkpoint is from an earlier run: recorded again.
+    [ "$video" -nt "$ck" ] || [ ! -s "$runs/$task/$model/seed1/eval.json" ] ||
       "$RELNAV_BIN" record --task "$task" --checkpoint "$ck" --episodes 4 --seed 0 --out "$video"
   done
 fi
