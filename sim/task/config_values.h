@@ -57,6 +57,18 @@ T parse_value(const std::string& key, const std::string& v) {
   }
 }
 
+// A float member as JSON: the double its shortest decimal text names, so that
+// config.json shows 0.01 for 0.01f (not 0.009999999776482582); the exact
+// value where that text would not read back as the same float.
+inline nlohmann::json float_json(float f) {
+  char text[32];
+  const auto written = std::to_chars(text, text + sizeof text, f);
+  double d = 0;
+  const auto read = std::from_chars(text, written.ptr, d);
+  if (written.ec != std::errc() || read.ec != std::errc() || static_cast<float>(d) != f) return static_cast<double>(f);
+  return d;
+}
+
 // One key of a config struct C: how to set it from text and read it as JSON.
 template <typename C>
 struct ConfigKey {
@@ -74,7 +86,14 @@ ConfigKey<C> scalar_key(const char* key, Ref ref) {
             auto& m = ref(c);
             m = parse_value<std::decay_t<decltype(m)>>(k, v);
           },
-          [ref](const C& c) { return nlohmann::json(ref(c)); }};
+          [ref](const C& c) {
+            const auto& m = ref(c);
+            if constexpr (std::is_same_v<std::decay_t<decltype(m)>, float>) {
+              return float_json(m);
+            } else {
+              return nlohmann::json(m);
+            }
+          }};
 }
 
 #define RELNAV_MEMBER(expr) [](auto& c) -> auto& { return c.expr; }

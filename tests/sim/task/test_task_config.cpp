@@ -57,5 +57,29 @@ TEST(TaskConfig, UnknownKeysAreNamedWithTheKnownOnes) {
   }
 }
 
+TEST(TaskConfig, FloatKeysAreWrittenAsTypedAndReadBackToTheSameFloat) {
+  const auto& keys = task_config_keys();
+  auto key = [&](const std::string& name) -> const ConfigKey<TaskConfig>& {
+    for (const auto& k : keys)
+      if (name == k.key) return k;
+    throw std::logic_error("no key " + name);
+  };
+  TaskConfig c;
+  set(&c, "task", "3d");
+  EXPECT_EQ(key("time_penalty").get(c).dump(), "0.01");  // the default 0.01f
+  for (const std::string text : {"0.1", "0.3", "1e-07", "3.4028235e+38", "1.17549435e-38", "1.4e-45"}) {
+    set(&c, "time_penalty", text);
+    const float f = c.nav3d.time_penalty;
+    const std::string written = key("time_penalty").get(c).dump();
+    TaskConfig back;
+    set(&back, "task", "3d");
+    set(&back, "time_penalty", written);
+    EXPECT_EQ(back.nav3d.time_penalty, f) << text << " written as " << written;
+  }
+  set(&c, "time_penalty", "0.3");
+  EXPECT_EQ(key("time_penalty").get(c).dump(), "0.3");
+  EXPECT_EQ(float_json(1.4e-45f).dump(), "1e-45");  // the smallest denormal, shortest text
+}
+
 }  // namespace
 }  // namespace relnav
