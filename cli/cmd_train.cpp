@@ -100,7 +100,7 @@ TrainConfig config_for_resume(const TrainArgs& a, int workers) {
 void catch_stop_signals() {
   g_stop = 0;
   struct sigaction sa {};
-  sa.sa_handler = on_stop;  // no SA_RESTART: a launcher's waitpid wakes up
+  sa.sa_handler = on_stop;  // only sets the flag: training reads it between updates, the launcher in its wait loop
   sigemptyset(&sa.sa_mask);
   sigaction(SIGINT, &sa, nullptr);
   sigaction(SIGTERM, &sa, nullptr);
