@@ -16,7 +16,7 @@
 #include "policy/checkpoint.h"
 #include "policy/distributed.h"
 #include "policy/torch_runtime.h"
-#include "sim/env/local_port.h"
+#include "sim/base/local_port.h"
 
 namespace {
 

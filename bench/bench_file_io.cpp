@@ -1,4 +1,4 @@
-// What durable writes cost (sim/io/file_io.h): a small file written with
+// What durable writes cost (sim/base/file_io.h): a small file written with
 // Sync::kNow (fsync of the file and its folder), the same without syncing
 // (Sync::kByCaller), a StagedDir of four such files committed with its own
 // syncfs (play_3d's one episode), and sixteen such folders committed unsynced
@@ -8,7 +8,7 @@
 #include <filesystem>
 #include <string>
 
-#include "sim/io/file_io.h"
+#include "sim/base/file_io.h"
 
 namespace fs = std::filesystem;
 

@@ -25,7 +25,7 @@
 #include "policy/torch_runtime.h"
 #include "policy/trainer.h"
 #include "sim/env/batched_env.h"
-#include "sim/env/rng.h"
+#include "sim/base/rng.h"
 #include "sim/task/task_config.h"
 
 namespace {

@@ -9,9 +9,10 @@
 
 #include "cli/commands.h"
 #include "cli/number_flags.h"
+#include "sim/task/task_config.h"
 #include "sim/task2d/env_2d.h"
 #include "sim/io/episode_io_2d.h"
-#include "sim/io/file_io.h"
+#include "sim/base/file_io.h"
 
 namespace relnav::cli {
 

@@ -15,7 +15,7 @@
 #include "cli/scene3d_flags.h"
 #include "experiments/play_3d.h"
 #include "sim/env/episode_loop.h"
-#include "sim/io/file_io.h"
+#include "sim/base/file_io.h"
 #include "sim/task3d/env_3d.h"
 #include "sim/task3d/oracle_3d.h"
 
@@ -93,13 +93,14 @@ void run_env3d(const Env3DArgs& a) {
   check_scene3d_flags(a.furniture, a.distractors, a.width, a.height);
   if (a.max_steps < 1)
     throw std::invalid_argument("--max-steps must be at least 1, got " + std::to_string(a.max_steps));
-  Env3DConfig cfg;
-  cfg.scene.furniture = a.furniture;
-  cfg.scene.num_distractors = a.distractors;
-  cfg.scene.width = a.width;
-  cfg.scene.height = a.height;
-  cfg.max_episode_steps = a.max_steps;
-  cfg.validate();
+  TaskConfig task;
+  task.kind = parse_task_kind("3d");
+  task.nav3d.scene.furniture = a.furniture;
+  task.distractors = std::to_string(a.distractors);
+  task.width = a.width;
+  task.height = a.height;
+  task.nav3d.max_episode_steps = a.max_steps;
+  task.validate();
   fs::path dir(a.out);
   if (!dir.has_filename()) dir = dir.parent_path();  // "runs/ep/" names runs/ep
   if (dir.empty() || dir.filename() == "." || dir.filename() == "..")
@@ -107,7 +108,7 @@ void run_env3d(const Env3DArgs& a) {
   check_out_dir(dir);
 
   experiments::PlayOptions3D o;
-  o.env = cfg;
+  o.task = task;
   o.seed = a.seed;
   o.dir = dir;
   o.quit_hint = a.interactive;

@@ -24,7 +24,7 @@ using namespace experiments;
 namespace fs = std::filesystem;
 
 struct RecordArgs {
-  std::string task = "2d", checkpoint, policy, out, frames_dir, distractors, dummy_types, furniture;
+  std::string task = task_name(TaskConfig().kind), checkpoint, policy, out, frames_dir, distractors, dummy_types, furniture;
   long long seed = 0;
   int episodes = 4;
   double fps = 10, hold = 1.0;
@@ -68,11 +68,10 @@ RecordPlan plan_2d(const RecordArgs& a) {
   }
   if (a.has_distractors) set_config_value(&cfg, "distractors", a.distractors);
   if (a.has_dummy_types) set_config_value(&cfg, "dummy_types", a.dummy_types);
-  const Env2DConfig env_cfg = cfg.task.env_2d();
-  env_cfg.validate();
+  cfg.task.validate();
   RecordPlan p = common_plan(a);
   p.checkpoint = std::move(ck);
-  p.env2d = env_cfg;
+  p.task = cfg.task.for_evaluation();
   return p;
 }
 
@@ -89,17 +88,17 @@ int parse_count(const std::string& flag, const std::string& v) {
   return lo;
 }
 
-RecordPlan plan_3d(const RecordArgs& a) {
+RecordPlan plan_3d(const RecordArgs& a, const TaskConfig& requested) {
   if (a.has_dummy_types) throw std::invalid_argument("--dummy-types applies to --task 2d only");
   TrainConfig cfg;
-  cfg.task.kind = TaskKind::k3D;
+  cfg.task = requested;
   LoadedCheckpoint ck;
   if (!a.checkpoint.empty()) {
     cfg = read_checkpoint_meta(a.checkpoint).config;  // the task first: no model built for the wrong one
     check_checkpoint_task(a, cfg);
   }
-  Env3DConfig env_cfg = cfg.task.env_3d();
-  Scene3DConfig& scene = env_cfg.scene;
+  const Env3DConfig env_cfg = cfg.task.env_3d();
+  const Scene3DConfig& scene = env_cfg.scene;
   const int distractors = a.has_distractors ? parse_count("--distractors", a.distractors) : scene.num_distractors;
   const std::string furniture = a.has_furniture ? a.furniture : scene.furniture;
   const int width = a.has_width ? a.width : scene.width, height = a.has_height ? a.height : scene.height;
@@ -110,24 +109,35 @@ RecordPlan plan_3d(const RecordArgs& a) {
                                 "x" + std::to_string(scene.height) + " images");
   if (a.has_max_steps && a.max_steps < 1)
     throw std::invalid_argument("--max-steps must be at least 1, got " + std::to_string(a.max_steps));
-  scene.num_distractors = distractors;
-  scene.furniture = furniture;
-  scene.width = width;
-  scene.height = height;
-  if (a.has_max_steps) env_cfg.max_episode_steps = a.max_steps;
-  env_cfg.curriculum_start_prob = 0;  // a training aid: videos show the episodes evaluation plays
-  env_cfg.validate();
+  cfg.task.distractors = std::to_string(distractors);
+  cfg.task.nav3d.scene.furniture = furniture;
+  cfg.task.width = width;
+  cfg.task.height = height;
+  if (a.has_max_steps) cfg.task.nav3d.max_episode_steps = a.max_steps;
+  // Videos show the episodes evaluation plays.
+  const TaskConfig task = cfg.task.for_evaluation();
+  task.validate();
   if (!a.checkpoint.empty()) ck = load_checkpoint(a.checkpoint);
   RecordPlan p = common_plan(a);
-  p.task = TaskKind::k3D;
+  p.task = task;
   p.checkpoint = std::move(ck);
-  p.env3d = env_cfg;
   return p;
 }
 
+// The task --task names, with its defaults.
+TaskConfig requested_task(const std::string& name) {
+  TaskConfig task;
+  try {
+    task.kind = parse_task_kind(name);
+  } catch (const std::invalid_argument& e) {
+    const std::string why = e.what();
+    throw std::invalid_argument("--task: " + why.substr(why.find("unknown task")));
+  }
+  return task;
+}
+
 void run_record(const RecordArgs& a) {
-  if (a.task != "2d" && a.task != "3d")
-    throw std::invalid_argument("--task: unknown task '" + a.task + "' (known: 2d, 3d)");
+  const TaskConfig requested = requested_task(a.task);
   if (a.checkpoint.empty() == a.policy.empty())
     throw std::invalid_argument("give exactly one of --checkpoint and --policy");
   if (!a.policy.empty() && a.policy != "random" && a.policy != "oracle")
@@ -137,7 +147,7 @@ void run_record(const RecordArgs& a) {
   if (!(a.hold > 0 && a.hold <= 10)) throw std::invalid_argument("--hold must be in (0, 10] seconds");
   if (a.seed < 0 || a.seed >= (1ll << 31)) throw std::invalid_argument("--seed must be in 0..2^31-1");
   if (fs::path(a.out).extension() != ".mp4") throw std::invalid_argument("--out must name an .mp4 file");
-  if (a.task == "3d") record_video(plan_3d(a));
+  if (requested.has_navigation()) record_video(plan_3d(a, requested));
   else record_video(plan_2d(a));
 }
 

@@ -11,7 +11,7 @@
 #include "cli/number_flags.h"
 #include "cli/scene3d_flags.h"
 #include "sim/io/episode_io_3d.h"
-#include "sim/io/file_io.h"
+#include "sim/base/file_io.h"
 #include "sim/task3d/env_3d.h"
 #include "sim/task3d/scene_3d.h"
 #include "sim/physics/world_3d.h"

@@ -12,9 +12,9 @@
 #include "cli/number_flags.h"
 #include "experiments/report.h"
 #include "experiments/sweep.h"
-#include "sim/env/env_var.h"
-#include "sim/env/local_port.h"
-#include "sim/io/file_io.h"
+#include "sim/base/env_var.h"
+#include "sim/base/local_port.h"
+#include "sim/base/file_io.h"
 
 namespace relnav::cli {
 
@@ -151,7 +151,7 @@ void run_report_command(const ReportArgs& a) {
 void add_sweep_command(CLI::App& app) {
   auto a = std::make_shared<SweepArgs>();
   CLI::App* c = app.add_subcommand("sweep", "Run a grid of training runs in parallel processes (resumable)");
-  c->add_option("file", a->file, "Sweep file (JSON, see README)")->required();
+  c->add_option("file", a->file, "Sweep file (JSON, see docs/file-formats.md)")->required();
   c->add_option("--out", a->out, "Folder of the runs (default: the file's \"out\")");
   add_number_option(c, "--jobs", &a->jobs, 1, kMaxThreads, "Runs at once (default: the file's, else one per core)");
   c->add_flag("--dry-run", a->dry_run, "Print each run and its config, run nothing (with --slurm: write the job script, submit nothing)");

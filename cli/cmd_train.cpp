@@ -19,12 +19,12 @@
 #include "cli/number_flags.h"
 #include "cli/workers.h"
 #include "experiments/scripted_eval.h"
-#include "sim/env/json_strict.h"
-#include "sim/env/local_port.h"
-#include "sim/env/thread_pool.h"
+#include "sim/base/json_strict.h"
+#include "sim/base/local_port.h"
+#include "sim/base/thread_pool.h"
 #include "policy/checkpoint.h"
 #include "policy/trainer.h"
-#include "sim/io/file_io.h"
+#include "sim/base/file_io.h"
 
 namespace relnav::cli {
 
@@ -220,10 +220,10 @@ struct EvalArgs {
   CLI::Option *o_distractors, *o_dummy;
 };
 
-// {"target": n, "twin": n, ...}: how a 3D evaluation's episodes ended.
+// {"target": n, "twin": n, ...}: how a navigation task's evaluation episodes ended.
 nlohmann::json outcomes_json(const EvalResult& r) {
   nlohmann::json out = nlohmann::json::object();
-  for (int o = 0; o < kNumOutcomes3D; ++o) out[outcome_name(static_cast<Outcome3D>(o))] = r.outcomes[static_cast<size_t>(o)];
+  for (int o = 0; o < kNumOutcomes; ++o) out[outcome_name(static_cast<Outcome>(o))] = r.outcomes[static_cast<size_t>(o)];
   return out;
 }
 
@@ -244,7 +244,7 @@ void run_scripted_eval(const EvalArgs& a) {
     if (!task_key) throw std::invalid_argument("'" + o + "': --policy takes task keys only");
     apply_override(&cfg, o);
   }
-  if (cfg.task.kind != TaskKind::k3D) throw std::invalid_argument("--policy: the scripted policies play the 3d task");
+  if (!cfg.task.has_navigation()) throw std::invalid_argument("--policy: the scripted policies play the 3d task");
   cfg.task.validate();
   const int threads = a.threads > 0 ? a.threads : num_cores();
   const experiments::ScriptedEvalResult r =
@@ -259,7 +259,7 @@ void run_scripted_eval(const EvalArgs& a) {
                               {"episodes", r.eval.episodes},
                               {"seed", a.seed},
                               {"policy", a.policy},
-                              {"task", "3d"},
+                              {"task", task_name(cfg.task.kind)},
                               {"furniture", env.scene.furniture},
                               {"distractors", env.scene.num_distractors},
                               {"width", env.scene.width},
@@ -299,7 +299,7 @@ void run_eval(const EvalArgs& a) {
                               {"dummy_types", cfg.task.dummy_types},
                               {"trained_env_steps", ck.meta.counters.env_steps},
                               {"checkpoint", a.checkpoint}};
-  if (cfg.task.kind == TaskKind::k3D) {
+  if (cfg.task.has_navigation()) {
     out["spl"] = r.spl;
     out["episode_length"] = r.episode_length;
     out["outcomes"] = outcomes_json(r);

@@ -7,7 +7,7 @@
 
 int main(int argc, char** argv) {
   // libgomp reads OMP_WAIT_POLICY as it loads, before main, and its default
-  // spins (README, "Training"): run once more with passive waiting unless the
+  // spins (docs/training.md, "CPU runtime settings"): run once more with passive waiting unless the
   // user chose.
   if (std::getenv("OMP_WAIT_POLICY") == nullptr) {
     ::setenv("OMP_WAIT_POLICY", "PASSIVE", 1);

@@ -10,7 +10,7 @@
 #include <string>
 #include <type_traits>
 
-#include "sim/env/limits.h"
+#include "sim/base/limits.h"
 #include "sim/task/config_values.h"
 
 namespace relnav::cli {

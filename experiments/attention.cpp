@@ -13,9 +13,9 @@
 #include <opencv2/imgproc.hpp>
 
 #include "policy/checkpoint.h"
-#include "policy/trainer.h"
+#include "sim/env/evaluation.h"
 #include "sim/env/batched_env.h"
-#include "sim/io/file_io.h"
+#include "sim/base/file_io.h"
 #include "sim/io/graph_picture.h"
 #include "sim/task2d/env_2d.h"
 #include "sim/task2d/render_2d.h"
@@ -75,13 +75,13 @@ void write_attention_figure(const AttentionOptions& a) {
   for (const auto& [step, path] : picked) {
     LoadedCheckpoint ck = load_checkpoint(path);
     const TrainConfig& cfg = ck.meta.config;
-    if (cfg.task.kind != TaskKind::k2D)
+    if (cfg.task.has_navigation())
       throw std::invalid_argument(path.string() + ": attention pictures are for the 2d task");
     if (ck.model->spec().pooling != GraphPooling::kLearned && ck.model->spec().pooling != GraphPooling::kTaskDriven)
       throw std::invalid_argument(path.string() + ": model '" + cfg.model +
                                   "' has no node attention (use a _td or _ln model)");
-    const Env2DConfig env_cfg = cfg.task.env_2d();
-    BatchedEnv envs(1, [&env_cfg](int) { return std::make_unique<Env2D>(env_cfg); }, 0, 1, kManualReset);
+    const TaskConfig task = cfg.task.for_evaluation();
+    BatchedEnv envs(1, [&task](int) { return task.make_env(); }, 0, 1, kManualReset);
     envs.reset({0}, {eval_episode_seed(static_cast<uint64_t>(a.seed), a.episode)});
     const Env2D& env = static_cast<const Env2D&>(envs.env(0));
     const Observation& obs = env.observation();

@@ -11,7 +11,7 @@
 #include "sim/env/episode_loop.h"
 #include "sim/io/episode_io_2d.h"
 #include "sim/io/episode_io_3d.h"
-#include "sim/io/file_io.h"
+#include "sim/base/file_io.h"
 #include "sim/io/graph_json.h"
 #include "sim/io/graph_picture.h"
 
@@ -59,7 +59,7 @@ void write_frames(const Env3D& env, const fs::path& dir, int step) {
 }  // namespace
 
 void play_episode_3d(const PlayOptions3D& o) {
-  BatchedEnv envs(1, [&o](int) { return std::make_unique<Env3D>(o.env); }, 0, 1, kManualReset);
+  BatchedEnv envs(1, [&o](int) { return o.task.make_env(); }, 0, 1, kManualReset);
   const Env3D& env = static_cast<const Env3D&>(envs.env(0));
   std::unique_ptr<StagedDir> staged;  // removed unless committed: no half-written episode
   json steps = json::array(), actions = json::array(), rewards = json::array();
@@ -126,7 +126,7 @@ void play_episode_3d(const PlayOptions3D& o) {
       {"furniture", env.scene().furniture},
       {"target_body_id", env.scene().target_id},
       {"twin_body_id", env.scene().twin_id},
-      {"max_episode_steps", o.env.max_episode_steps},
+      {"max_episode_steps", o.task.nav3d.max_episode_steps},
       {"actions", actions},
       {"rewards", rewards},
       {"return", r4(total)},

@@ -1,17 +1,18 @@
 // One 3D navigate-and-choose episode played step by step, with every step's
-// frames and the episode record written to a folder (README, "relnav env3d").
+// frames and the episode record written to a folder (docs/file-formats.md, "Episode folders of relnav env3d").
 #pragma once
 
 #include <cstdint>
 #include <filesystem>
 #include <functional>
 
+#include "sim/task/task_config.h"
 #include "sim/task3d/env_3d.h"
 
 namespace relnav::experiments {
 
 struct PlayOptions3D {
-  Env3DConfig env;
+  TaskConfig task;  // a validated navigation task
   uint64_t seed = 0;
   std::filesystem::path dir;  // the episode folder: filled under a temporary name, then renamed into place
   bool quit_hint = false;     // the start line mentions "q quit"

@@ -11,9 +11,11 @@
 #include <opencv2/imgproc.hpp>
 
 #include "experiments/video.h"
-#include "policy/trainer.h"
+#include "sim/env/evaluation.h"
+#include "sim/task2d/env_2d.h"
+#include "sim/task3d/env_3d.h"
 #include "sim/env/episode_loop.h"
-#include "sim/env/rng.h"
+#include "sim/base/rng.h"
 #include "sim/io/episode_io_3d.h"
 #include "sim/task3d/oracle_3d.h"
 
@@ -78,9 +80,9 @@ std::string outcome_3d(const Env3D& env, const StepOutput& so) {
 void record_2d(RecordPlan& p) {
   const RecordPlan& a = p;
   LoadedCheckpoint& ck = p.checkpoint;
-  const Env2DConfig& env_cfg = p.env2d;
+  const TaskConfig& task = p.task;
   const std::string who = who_of(ck, a.policy);
-  BatchedEnv envs(1, [&env_cfg](int) { return std::make_unique<Env2D>(env_cfg); }, 0, 1, kManualReset);
+  BatchedEnv envs(1, [&task](int) { return task.make_env(); }, 0, 1, kManualReset);
   const Env2D& env = static_cast<const Env2D&>(envs.env(0));
   const EnvSpec& spec = env.spec();
 
@@ -153,38 +155,52 @@ void record_2d(RecordPlan& p) {
               sink.frames(), kFrameW, kFrameH, a.fps, fs::absolute(out).c_str());
 }
 
-void record_3d(RecordPlan& p) {
-  const RecordPlan& a = p;
-  LoadedCheckpoint& ck = p.checkpoint;
-  const Env3DConfig& env_cfg = p.env3d;
-  const std::string who = who_of(ck, a.policy);
-  BatchedEnv envs(1, [&env_cfg](int) { return std::make_unique<Env3D>(env_cfg); }, 0, 1, kManualReset);
-  const Env3D& env = static_cast<const Env3D&>(envs.env(0));
-  const EnvSpec& spec = env.spec();
-  // One fixed scale for the whole video (per-frame scaling would flicker):
-  // the room's longer side, so most of the room spans the colours; farther is red.
-  const float max_depth = std::max(env_cfg.scene.room_size[0], env_cfg.scene.room_size[1]);
-  char depth_label[48];
-  std::snprintf(depth_label, sizeof depth_label, "depth: blue 0 m .. red %.1f m", max_depth);
+// A 3D recording: the panels of each step's frame, the episode's end held,
+// a line per episode and the summary.
+class Recorder3D {
+ public:
+  explicit Recorder3D(RecordPlan& p)
+      : a_(p),
+        ck_(p.checkpoint),
+        env_cfg_(p.task.env_3d()),
+        who_(who_of(ck_, p.policy)),
+        envs_(1, [&task = p.task](int) { return task.make_env(); }, 0, 1, kManualReset),
+        env_(static_cast<const Env3D&>(envs_.env(0))),
+        spec_(env_.spec()),
+        sink_(fs::path(p.out), p.frames_dir, p.fps, {kFrame3W, kFrame3H}),
+        hold_frames_(std::max(1, static_cast<int>(p.fps * p.hold + 0.5))) {
+    // One fixed scale for the whole video (per-frame scaling would flicker):
+    // the room's longer side, so most of the room spans the colours; farther is red.
+    max_depth_ = std::max(env_cfg_.scene.room_size[0], env_cfg_.scene.room_size[1]);
+    std::snprintf(depth_label_, sizeof depth_label_, "depth: blue 0 m .. red %.1f m", max_depth_);
+  }
 
-  const fs::path out(a.out);
-  VideoSink sink(out, a.frames_dir, a.fps, {kFrame3W, kFrame3H});
-  const int hold_frames = std::max(1, static_cast<int>(a.fps * a.hold + 0.5));
-  int wins = 0;
-  double spl_sum = 0;
-  std::vector<int> lengths;
+  void run() {
+    EpisodeHooks hooks;
+    hooks.on_start = [this](int, int64_t k) { start(k); };
+    hooks.act = [this](const std::vector<int>&, std::vector<int>* actions) { (*actions)[0] = act(); };
+    hooks.on_step = [this](int, int64_t k, int, const StepOutput& so) { stepped(k, so); };
+    play_episodes(envs_, a_.episodes,
+                  [this](int64_t k) { return eval_episode_seed(static_cast<uint64_t>(a_.seed), k); }, hooks);
+    sink_.commit();
+    std::string lens;
+    for (int l : lengths_) lens += (lens.empty() ? "" : ",") + std::to_string(l);
+    std::printf("recorded %d episodes (%d successes, mean SPL %.3f, steps %s), %d frames of %dx%d at %g fps -> %s\n",
+                a_.episodes, wins_, spl_sum_ / a_.episodes, lens.c_str(), sink_.frames(), kFrame3W, kFrame3H, a_.fps,
+                fs::absolute(fs::path(a_.out)).c_str());
+  }
 
+ private:
   // The panels of the current observation; the text is added by the caller.
-  std::vector<Vec3f> path;
-  auto panels = [&](const Observation& obs, const std::vector<float>& weights, cv::Scalar border) {
+  cv::Mat panels(const Observation& obs, const std::vector<float>& weights, cv::Scalar border) const {
     cv::Mat f(kFrame3H, kFrame3W, CV_8UC3, cv::Scalar(255, 255, 255));
     cv::Mat rgb = fit(to_bgr(obs.rgb), kView3, kView3, {0, 0, 0});
     caption(rgb, "RGB " + std::to_string(obs.rgb.width) + "x" + std::to_string(obs.rgb.height));
-    cv::Mat depth = fit(depth_colour(obs.depth, max_depth), kView3, kView3, {0, 0, 0});
-    caption(depth, depth_label);
-    const cv::Mat map = to_bgr(render_topdown_3d(env.scene(), kTopdown3, path));
+    cv::Mat depth = fit(depth_colour(obs.depth, max_depth_), kView3, kView3, {0, 0, 0});
+    caption(depth, depth_label_);
+    const cv::Mat map = to_bgr(render_topdown_3d(env_.scene(), kTopdown3, path_));
     // The partial graph is small at first: a larger dpi keeps its labels readable.
-    cv::Mat graph = graph_panel(obs.graph, spec.vocabulary, weights, kGraph3W, kCol3, 108);
+    cv::Mat graph = graph_panel(obs.graph, spec_.vocabulary, weights, kGraph3W, kCol3, 108);
     caption(graph, weights.empty() ? "partial scene graph" : "partial scene graph: attention blue low .. red high");
     const int x1 = kPad + kView3 + kPad, x2 = x1 + kTopdown3 + kPad;
     rgb.copyTo(f(cv::Rect(kPad, kTop, kView3, kView3)));
@@ -193,101 +209,115 @@ void record_3d(RecordPlan& p) {
     graph.copyTo(f(cv::Rect(x2, kTop, kGraph3W, kCol3)));
     cv::rectangle(f, cv::Rect(kPad - 3, kTop - 3, kView3 + 6, kView3 + 6), border, 3);
     return f;
-  };
+  }
 
-  uint64_t seed = 0;
-  Oracle3D oracle;
-  Rng rng;
-  char title[256];
-  double ret = 0;
-  Decision d;
-  cv::Mat frame;
-  int step = 0;
-  torch::Tensor memory;  // the recurrent state, with memory
-  EpisodeHooks hooks;
-  hooks.on_start = [&](int, int64_t k) {
-    if (ck.model) memory = ck.model->initial_memory(1);
-    seed = eval_episode_seed(static_cast<uint64_t>(a.seed), k);
-    path.assign(1, env.agent().position);
-    oracle = Oracle3D();
-    rng.reseed(derive_seed(static_cast<uint64_t>(a.seed), static_cast<uint64_t>(k)));
-    std::snprintf(title, sizeof title, "episode %d/%d   goal: %s   policy: %s", static_cast<int>(k) + 1,
-                  a.episodes, env.observation().goal.text.c_str(), who.c_str());
-    ret = 0;
-  };
-  hooks.act = [&](const std::vector<int>&, std::vector<int>* actions) {
-    const Observation& obs = env.observation();
-    d = Decision{};
-    if (ck.model) {
-      d = model_decision(ck.model, obs, &memory);
-    } else if (a.policy == "oracle") {
-      d.action = oracle.act(env);
-      d.probs.assign(static_cast<size_t>(spec.num_actions()), 0.f);
-      d.probs[static_cast<size_t>(d.action)] = 1.f;
+  void start(int64_t k) {
+    if (ck_.model) memory_ = ck_.model->initial_memory(1);
+    seed_ = eval_episode_seed(static_cast<uint64_t>(a_.seed), k);
+    path_.assign(1, env_.agent().position);
+    oracle_ = Oracle3D();
+    rng_.reseed(derive_seed(static_cast<uint64_t>(a_.seed), static_cast<uint64_t>(k)));
+    std::snprintf(title_, sizeof title_, "episode %d/%d   goal: %s   policy: %s", static_cast<int>(k) + 1,
+                  a_.episodes, env_.observation().goal.text.c_str(), who_.c_str());
+    return_ = 0;
+  }
+
+  int act() {
+    const Observation& obs = env_.observation();
+    d_ = Decision{};
+    if (ck_.model) {
+      d_ = model_decision(ck_.model, obs, &memory_);
+    } else if (a_.policy == "oracle") {
+      d_.action = oracle_.act(env_);
+      d_.probs.assign(static_cast<size_t>(spec_.num_actions()), 0.f);
+      d_.probs[static_cast<size_t>(d_.action)] = 1.f;
     } else {
-      d.action = static_cast<int>(rng.uniform_int(0, spec.num_actions() - 1));
-      d.probs.assign(static_cast<size_t>(spec.num_actions()), 1.f / spec.num_actions());
+      d_.action = static_cast<int>(rng_.uniform_int(0, spec_.num_actions() - 1));
+      d_.probs.assign(static_cast<size_t>(spec_.num_actions()), 1.f / spec_.num_actions());
     }
     // The frame shows what the agent saw, what it did there and what that earned.
-    frame = panels(obs, d.node_weights, {200, 200, 200});
-    step = env.episode_steps();
-    (*actions)[0] = d.action;
-  };
-  hooks.on_step = [&](int, int64_t k, int, const StepOutput& so) {
-    ret += so.reward;
-    path.push_back(env.agent().position);
+    frame_ = panels(obs, d_.node_weights, {200, 200, 200});
+    step_ = env_.episode_steps();
+    return d_.action;
+  }
+
+  void stepped(int64_t k, const StepOutput& so) {
+    return_ += so.reward;
+    path_.push_back(env_.agent().position);
     char line[256];
-    std::snprintf(line, sizeof line, "step %d/%d   action %s (p %.2f)   reward %+.3f   return %+.3f", step + 1,
-                  env_cfg.max_episode_steps, spec.action_names[static_cast<size_t>(d.action)].c_str(),
-                  d.probs[static_cast<size_t>(d.action)], so.reward, ret);
+    std::snprintf(line, sizeof line, "step %d/%d   action %s (p %.2f)   reward %+.3f   return %+.3f", step_ + 1,
+                  env_cfg_.max_episode_steps, spec_.action_names[static_cast<size_t>(d_.action)].c_str(),
+                  d_.probs[static_cast<size_t>(d_.action)], so.reward, return_);
     std::string probs = "P:";
-    for (int i = 0; i < spec.num_actions(); ++i) {
+    for (int i = 0; i < spec_.num_actions(); ++i) {
       char one[48];
-      std::snprintf(one, sizeof one, "  %s %.2f", spec.action_names[static_cast<size_t>(i)].c_str(),
-                    d.probs[static_cast<size_t>(i)]);
+      std::snprintf(one, sizeof one, "  %s %.2f", spec_.action_names[static_cast<size_t>(i)].c_str(),
+                    d_.probs[static_cast<size_t>(i)]);
       probs += one;
     }
-    text(frame, title, {kPad, 20}, 0.55);
-    text(frame, line, {kPad, kTop + kCol3 + 20}, 0.5);
-    text(frame, probs, {kPad, kTop + kCol3 + 42}, 0.45, {90, 90, 90});
-    sink.emit(frame, step == 0 ? hold_frames : 1);  // the first view held: time to read the goal
-    if (!so.done) return;
+    text(frame_, title_, {kPad, 20}, 0.55);
+    text(frame_, line, {kPad, kTop + kCol3 + 20}, 0.5);
+    text(frame_, probs, {kPad, kTop + kCol3 + 42}, 0.45, {90, 90, 90});
+    sink_.emit(frame_, step_ == 0 ? hold_frames_ : 1);  // the first view held: time to read the goal
+    if (so.done) ended(k, so);
+  }
 
-    // The end: where it stopped, the outcome in the border, held.
-    const Observation& obs = env.observation();
+  // The end: where it stopped, the outcome in the border, held.
+  void ended(int64_t k, const StepOutput& so) {
+    const Observation& obs = env_.observation();
     const bool won = so.info.success;
-    wins += won;
-    spl_sum += so.info.spl;
-    lengths.push_back(env.episode_steps());
+    wins_ += won;
+    spl_sum_ += so.info.spl;
+    lengths_.push_back(env_.episode_steps());
     const std::vector<float> weights =
-        ck.model ? model_decision(ck.model, obs, &memory, false).node_weights : std::vector<float>{};
+        ck_.model ? model_decision(ck_.model, obs, &memory_, false).node_weights : std::vector<float>{};
     const cv::Scalar col = won ? cv::Scalar(40, 160, 40) : cv::Scalar(40, 40, 200);
     cv::Mat f = panels(obs, weights, col);
-    const std::string why = outcome_3d(env, so);
-    std::snprintf(line, sizeof line, "after step %d   %s: %s   SPL %.2f   return %+.3f", env.episode_steps(),
-                  won ? "SUCCESS" : "FAILURE", why.c_str(), so.info.spl, ret);
-    text(f, title, {kPad, 20}, 0.55);
+    const std::string why = outcome_3d(env_, so);
+    char line[256];
+    std::snprintf(line, sizeof line, "after step %d   %s: %s   SPL %.2f   return %+.3f", env_.episode_steps(),
+                  won ? "SUCCESS" : "FAILURE", why.c_str(), so.info.spl, return_);
+    text(f, title_, {kPad, 20}, 0.55);
     cv::putText(f, line, {kPad, kTop + kCol3 + 26}, cv::FONT_HERSHEY_SIMPLEX, 0.6, col, 2, cv::LINE_AA);
-    sink.emit(f, hold_frames);
+    sink_.emit(f, hold_frames_);
     std::printf("episode %d: seed %llu, %d steps, %s (%s), SPL %.3f, return %.3f\n", static_cast<int>(k) + 1,
-                static_cast<unsigned long long>(seed), env.episode_steps(), won ? "SUCCESS" : "FAILURE",
-                why.c_str(), so.info.spl, ret);
-  };
-  play_episodes(envs, a.episodes, [&a](int64_t k) { return eval_episode_seed(static_cast<uint64_t>(a.seed), k); },
-                hooks);
-  sink.commit();
-  std::string lens;
-  for (int l : lengths) lens += (lens.empty() ? "" : ",") + std::to_string(l);
-  std::printf("recorded %d episodes (%d successes, mean SPL %.3f, steps %s), %d frames of %dx%d at %g fps -> %s\n",
-              a.episodes, wins, spl_sum / a.episodes, lens.c_str(), sink.frames(), kFrame3W, kFrame3H, a.fps,
-              fs::absolute(out).c_str());
-}
+                static_cast<unsigned long long>(seed_), env_.episode_steps(), won ? "SUCCESS" : "FAILURE",
+                why.c_str(), so.info.spl, return_);
+  }
+
+  const RecordPlan& a_;
+  LoadedCheckpoint& ck_;
+  const Env3DConfig env_cfg_;
+  const std::string who_;
+  BatchedEnv envs_;
+  const Env3D& env_;
+  const EnvSpec& spec_;
+  VideoSink sink_;
+  const int hold_frames_;
+  float max_depth_ = 0;
+  char depth_label_[48];
+  int wins_ = 0;
+  double spl_sum_ = 0;
+  std::vector<int> lengths_;
+  std::vector<Vec3f> path_;
+  uint64_t seed_ = 0;
+  Oracle3D oracle_;
+  Rng rng_;
+  char title_[256];
+  double return_ = 0;
+  Decision d_;
+  cv::Mat frame_;
+  int step_ = 0;
+  torch::Tensor memory_;  // the recurrent state, with memory
+};
+
+void record_3d(RecordPlan& p) { Recorder3D(p).run(); }
 
 }  // namespace
 
 void record_video(RecordPlan plan) {
   if (plan.checkpoint.model) plan.checkpoint.model->eval();
-  if (plan.task == TaskKind::k3D) record_3d(plan);
+  if (plan.task.has_navigation()) record_3d(plan);
   else record_2d(plan);
 }
 

@@ -17,11 +17,9 @@ namespace relnav::experiments {
 
 // What to record, checked and resolved (the command line does that).
 struct RecordPlan {
-  TaskKind task = TaskKind::k2D;
+  TaskConfig task;               // validated, as evaluation plays it (TaskConfig::for_evaluation)
   LoadedCheckpoint checkpoint;   // its model plays; without one, `policy` does
   std::string policy;            // "random" or "oracle"
-  Env2DConfig env2d;             // the env of `task`
-  Env3DConfig env3d;
   uint64_t seed = 0;             // evaluation seed of the episodes
   int episodes = 4;
   double fps = 10, hold = 1.0;   // hold: seconds each state is shown (3D: the first and last)

@@ -4,7 +4,8 @@
 #include <stdexcept>
 
 #include "sim/env/episode_loop.h"
-#include "sim/env/rng.h"
+#include "sim/base/rng.h"
+#include "sim/task3d/env_3d.h"
 #include "sim/task3d/oracle_3d.h"
 
 namespace relnav::experiments {
@@ -15,14 +16,11 @@ ScriptedEvalResult evaluate_scripted_3d(const TaskConfig& task_in, const std::st
     throw std::invalid_argument("scripted policy must be random or oracle, got '" + policy + "'");
   if (episodes < 1) throw std::invalid_argument("evaluation needs at least one episode");
   if (threads < 1) throw std::invalid_argument("evaluation needs at least one thread");
-  if (task_in.kind != TaskKind::k3D) throw std::invalid_argument("the scripted policies play the 3d task");
-  TaskConfig task = task_in;
-  task.nav3d.curriculum_start_prob = 0;
+  if (!task_in.has_navigation()) throw std::invalid_argument("the scripted policies play the 3d task");
+  const TaskConfig task = task_in.for_evaluation();
   task.validate();
-  const Env3DConfig env_cfg = task.env_3d();
-  const int n = static_cast<int>(std::min<int64_t>(16, episodes));
-  BatchedEnv envs(n, [&env_cfg](int) { return std::make_unique<Env3D>(env_cfg); }, 0, std::min(n, threads),
-                  kManualReset);
+  const int n = static_cast<int>(std::min<int64_t>(task.eval_batch_envs(), episodes));
+  BatchedEnv envs(n, [&task](int) { return task.make_env(); }, 0, std::min(n, threads), kManualReset);
   std::vector<Oracle3D> oracles(static_cast<size_t>(n));
   std::vector<Rng> rngs(static_cast<size_t>(n));
   ScriptedEvalResult r;
@@ -45,10 +43,9 @@ ScriptedEvalResult evaluate_scripted_3d(const TaskConfig& task_in, const std::st
   };
   hooks.on_step = [&](int i, int64_t k, int, const StepOutput& o) {
     if (!o.done) return;
-    const Outcome3D oc = episode_outcome(env3d(i), o);
-    if (oc != Outcome3D::kTarget) r.failures.push_back({k, o.info.episode_seed, oc, o.info.episode_steps});
+    if (o.info.outcome != Outcome::kTarget)
+      r.failures.push_back({k, o.info.episode_seed, o.info.outcome, o.info.episode_steps});
     tally.add(o);
-    tally.add_outcome(oc);
   };
   play_episodes(envs, episodes, [seed](int64_t k) { return eval_episode_seed(seed, k); }, hooks);
   std::sort(r.failures.begin(), r.failures.end(),

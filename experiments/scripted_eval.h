@@ -1,23 +1,22 @@
 // Held-out evaluation of the scripted 3D policies (the random walk and the
 // privileged oracle): the reference rows of a benchmark, and the check that
 // every episode can be solved. Same episodes as `eval` of a checkpoint
-// (eval_episode_seed), same SR / SPL / length definitions.
+// (eval_episode_seed, sim/env/evaluation.h), same SR / SPL / length definitions.
 #pragma once
 
 #include <cstdint>
 #include <string>
 #include <vector>
 
-#include "policy/trainer.h"
+#include "sim/env/evaluation.h"
 #include "sim/task/task_config.h"
-#include "sim/task3d/outcome_3d.h"
 
 namespace relnav::experiments {
 
 struct ScriptedFailure {
   int64_t episode = 0;
   uint64_t seed = 0;
-  Outcome3D outcome = Outcome3D::kNothing;
+  Outcome outcome = Outcome::kNothing;
   int steps = 0;
 };
 
@@ -30,7 +29,8 @@ struct ScriptedEvalResult {
 };
 
 // `policy` is "random" (uniform actions from a per-episode RNG) or "oracle".
-// The task must be 3D; its curriculum start is ignored. Deterministic for any
+// The task must have navigation (3D); it is played as evaluation plays it
+// (TaskConfig::for_evaluation). Deterministic for any
 // `threads` (>= 1).
 ScriptedEvalResult evaluate_scripted_3d(const TaskConfig& task, const std::string& policy, int64_t episodes,
                                         uint64_t seed, int threads);

@@ -9,7 +9,7 @@
 #include <opencv2/imgproc.hpp>
 #include <opencv2/videoio.hpp>
 
-#include "sim/io/file_io.h"
+#include "sim/base/file_io.h"
 #include "sim/io/graph_picture.h"
 
 namespace relnav::experiments {

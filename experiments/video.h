@@ -15,7 +15,7 @@
 
 #include "graph/scene_graph.h"
 #include "sim/env/image.h"
-#include "sim/io/file_io.h"
+#include "sim/base/file_io.h"
 
 namespace relnav::experiments {
 

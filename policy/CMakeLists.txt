@@ -9,11 +9,13 @@ add_library(relnav_policy
   ppo.cpp
   train_config.cpp
   checkpoint.cpp
+  resume_state.cpp
   trainer.cpp
+  evaluate.cpp
   torch_runtime.cpp
   distributed.cpp)
 target_include_directories(relnav_policy PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(relnav_policy
-  PUBLIC relnav_graph relnav_sim ${TORCH_LIBRARIES}
+  PUBLIC relnav_graph relnav_base relnav_env relnav_task ${TORCH_LIBRARIES}
   PRIVATE relnav_warnings OpenMP::OpenMP_CXX)
 target_precompile_headers(relnav_policy PRIVATE pch.h)

@@ -6,8 +6,8 @@
 #include <stdexcept>
 
 #include "sim/task2d/env_2d.h"
-#include "sim/env/json_strict.h"
-#include "sim/io/file_io.h"
+#include "sim/base/json_strict.h"
+#include "sim/base/file_io.h"
 
 namespace relnav {
 
@@ -17,8 +17,9 @@ using nlohmann::json;
 namespace {
 
 // Format 2 adds "digest" to the metadata and keeps the optimiser state as
-// its serialised bytes, so that the digest covers them; format 1 (before
-// 2026-12-17) is still read, without the check.
+// its serialised bytes, so that the digest covers them; format 1 (the earlier
+// format, bench/results/README.md "Format history") is still read, without
+// the check.
 constexpr const char* kFormat = "relnav-checkpoint-2";
 constexpr const char* kFormatV1 = "relnav-checkpoint-1";
 

@@ -1,6 +1,6 @@
 #include "policy/distributed.h"
 
-#include "sim/env/env_var.h"
+#include "sim/base/env_var.h"
 
 #include <torch/csrc/distributed/c10d/PrefixStore.hpp>
 #include <torch/csrc/distributed/c10d/ProcessGroupGloo.hpp>

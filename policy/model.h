@@ -47,7 +47,7 @@ struct ModelConfig {
   int head_hidden = 128;   // actor and critic MLPs
   float max_depth = 10.f;  // metres that map to 1; farther is clipped
   // Recurrent core: "none", or "gru" (a GRU cell over the fused embedding whose
-  // state the actor and critic read; README, "Memory").
+  // state the actor and critic read; docs/training.md, "Memory").
   std::string memory = "none";
   int memory_dim = 128;
   // From the task (model_config_for fills them).

@@ -14,7 +14,7 @@ namespace relnav {
 
 struct ResNetConfig {
   int in_channels = 3;
-  // Sized for 2 cores (README, "The RGB encoder"); resnet_flops gives the cost.
+  // Sized for 2 cores (docs/training.md, "The RGB encoder"); resnet_flops gives the cost.
   std::vector<int> widths = {32, 64, 128};
   int blocks_per_stage = 2;
   int pool_grid = 4;  // final map average-pooled to pool_grid x pool_grid; 1 = global

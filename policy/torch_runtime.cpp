@@ -15,7 +15,7 @@
 #include <string>
 #include <vector>
 
-#include "sim/env/thread_pool.h"
+#include "sim/base/thread_pool.h"
 
 namespace relnav {
 
@@ -35,13 +35,13 @@ namespace {
 // LibTorch's CPU tensors come from malloc. With batch and graph sizes that
 // change every step (episodes ending at different times, 0-75 distractors)
 // the freed blocks rarely fit the next requests, and glibc's heap grew without
-// bound while the bytes in use stayed flat (issue 14, class 10: evaluation on
-// 0:75 went from 213 to 498 MB in 20,000 episodes). This pool keeps freed
+// bound while the bytes in use stayed flat (issue 14, class 10; figures in
+// bench/results/README.md, "CPU runtime"). This pool keeps freed
 // blocks by size class (4 per power of two, a request may take a block up to
 // an octave larger) for reuse. Idle bytes are bounded by the larger of
 // kIdleFloor and twice the peak live bytes (a step's forward and backward
-// passes peak in different classes; at 1x, training churned and ran 2x
-// slower); past the bound the blocks idle longest go back. Blocks from 1 MiB
+// passes peak in different classes; a bound of 1x made training churn, see
+// the same page); past the bound the blocks idle longest go back. Blocks from 1 MiB
 // are mappings of their own, so one handed back returns to the system whole
 // instead of leaving a hole in the heap.
 class PooledCpuAllocator final : public c10::Allocator {

@@ -24,8 +24,8 @@ void quiet_known_warnings();
 // glibc serves every allocation above its mmap threshold (at most 32 MiB) with
 // a fresh mmap and unmaps it on free, so each training step page-faults its
 // activations in again. In a VM a page fault is slow: at batch 128 the CNN
-// spent most of its time there (5.7 M minor faults in a 90 s run, and 10x fewer
-// with this). Taking big blocks from the heap and never trimming it makes
+// spent most of its time there (bench/results/README.md, "CPU runtime").
+// Taking big blocks from the heap and never trimming it makes
 // memory reused instead; the cost is that the process keeps its peak size.
 void keep_freed_memory();
 

@@ -4,7 +4,7 @@
 #include <stdexcept>
 #include <string>
 
-#include "sim/env/limits.h"
+#include "sim/base/limits.h"
 
 namespace relnav {
 
@@ -106,7 +106,7 @@ void apply_override(TrainConfig* cfg, const std::string& assignment) {
 
 void apply_json(TrainConfig* cfg, const json& j) {
   if (!j.is_object()) throw std::invalid_argument("config must be a JSON object of key: value");
-  // Each key takes its own JSON type (README, "Config files"): a number is
+  // Each key takes its own JSON type (docs/training.md, "Checks"): a number is
   // never read from a string, nor a string from a list.
   const json types = config_to_json(*cfg);
   for (const auto& [key, value] : j.items()) {
@@ -135,10 +135,10 @@ void TrainConfig::validate() const {
   auto fail = [](const std::string& m) { throw std::invalid_argument(m); };
   const ModelSpec spec = model_spec(model);  // throws with the list of names
   task.validate();
-  if (task.kind == TaskKind::k2D && spec.depth)
+  if (!task.has_depth() && spec.depth)
     fail("config key 'model': " + model + " reads depth, which the 2d task has not (use task=3d)");
   if (steps < 1) fail("config key 'steps' must be at least 1");
-  if (num_envs < 1 || num_envs > 4096) fail("config key 'num_envs' must be 1..4096");
+  if (num_envs < 1 || num_envs > kMaxEnvs) fail("config key 'num_envs' must be 1.." + std::to_string(kMaxEnvs));
   if (num_steps < 1) fail("config key 'num_steps' must be at least 1");
   if (update_epochs < 1) fail("config key 'update_epochs' must be at least 1");
   if (num_minibatches < 1 || num_minibatches > batch_size())

@@ -20,13 +20,13 @@ struct TrainConfig {
   std::string model = "rgb_sg_td";
   int64_t steps = 50000;            // environment steps in all
   uint64_t seed = 1;
-  int num_envs = 32;                // 32 x 2 per update: README, "Training defaults"
+  int num_envs = 32;                // 32 x 2 per update: docs/training.md, "Training defaults"
   int num_steps = 2;                // rollout length per env and update
   int update_epochs = 4;
   int num_minibatches = 2;
   double lr = 1e-3;
   bool anneal_lr = true;
-  // CleanRL's, but ent_coef 0.05 (README, "Training defaults").
+  // CleanRL's, but ent_coef 0.05 (docs/training.md, "Training defaults").
   PpoHyper ppo = [] {
     PpoHyper p;
     p.ent_coef = 0.05;

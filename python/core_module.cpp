@@ -19,9 +19,10 @@
 #include <vector>
 
 #include "sim/env/batched_env.h"
-#include "sim/env/rng.h"
+#include "sim/env/evaluation.h"
+#include "sim/base/rng.h"
 #include "sim/task/task_config.h"
-#include "sim/env/limits.h"
+#include "sim/base/limits.h"
 
 namespace py = pybind11;
 
@@ -221,7 +222,8 @@ py::dict end_info(const EnvSpec& spec, const EpisodeInfo& info) {
   d["success"] = info.success;
   d["episode_steps"] = info.episode_steps;
   d["num_distractors"] = info.num_distractors;
-  if (spec.task == "3d") {
+  d["outcome"] = outcome_name(info.outcome);
+  if (spec.has_navigation) {
     d["spl"] = info.spl;
     d["shortest_path"] = info.shortest_path;
     d["path_length"] = info.path_length;
@@ -339,8 +341,9 @@ class PyVecEnv {
   // place by the next call, with frames drawn straight into them.
   PyVecEnv(const std::map<std::string, std::string>& config, int num_envs, int num_threads, bool copy) {
     const TaskConfig cfg = task_config_from(config);
-    if (num_envs < 1 || num_envs > 4096)
-      throw std::invalid_argument("num_envs must be 1..4096, not " + std::to_string(num_envs));
+    if (num_envs < 1 || num_envs > kMaxEnvs)
+      throw std::invalid_argument("num_envs must be 1.." + std::to_string(kMaxEnvs) + ", not " +
+                                  std::to_string(num_envs));
     if (num_threads < 0 || num_threads > kMaxThreads)
       throw std::invalid_argument("num_threads must be 0.." + std::to_string(kMaxThreads) + " (0: one per core), not " +
                                   std::to_string(num_threads));
@@ -484,7 +487,7 @@ class PyVecEnv {
   // where the env's episode ended in this step.
   void add_end_info(py::dict* info, const std::vector<uint8_t>& ended) const {
     const int n = num_envs();
-    const bool nav = batch_->spec().task == "3d";
+    const bool nav = batch_->spec().has_navigation;
     py::array_t<bool> mask(n), success(n);
     py::array_t<int64_t> steps(n), distractors(n), correct(n);
     py::array_t<double> spl(n), shortest(n), path(n);
@@ -530,8 +533,8 @@ class PyVecEnv {
 double batched_steps_per_second(const std::map<std::string, std::string>& config, int num_envs,
                                 int num_threads, int steps, uint64_t seed) {
   const TaskConfig cfg = task_config_from(config);
-  if (num_envs < 1 || num_envs > 4096 || num_threads < 0 || num_threads > kMaxThreads || steps < 1)
-    throw std::invalid_argument("num_envs must be 1..4096, num_threads 0.." + std::to_string(kMaxThreads) +
+  if (num_envs < 1 || num_envs > kMaxEnvs || num_threads < 0 || num_threads > kMaxThreads || steps < 1)
+    throw std::invalid_argument("num_envs must be 1.." + std::to_string(kMaxEnvs) + ", num_threads 0.." + std::to_string(kMaxThreads) +
                                 ", steps at least 1");
   py::gil_scoped_release nogil;
   BatchedEnv batch(num_envs, [&cfg](int) { return cfg.make_env(); }, seed, num_threads, kManualReset);

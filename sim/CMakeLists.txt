@@ -8,6 +8,7 @@ function(relnav_room name)
   target_link_libraries(${name} PRIVATE relnav_warnings)
 endfunction()
 
+add_subdirectory(base)
 add_subdirectory(env)
 add_subdirectory(task2d)
 add_subdirectory(asset)
@@ -19,5 +20,5 @@ add_subdirectory(task)
 add_subdirectory(io)
 
 add_library(relnav_sim INTERFACE)
-target_link_libraries(relnav_sim INTERFACE relnav_env relnav_task2d relnav_asset relnav_physics relnav_render
+target_link_libraries(relnav_sim INTERFACE relnav_base relnav_env relnav_task2d relnav_asset relnav_physics relnav_render
   relnav_nav relnav_task3d relnav_task relnav_io)

@@ -7,15 +7,16 @@ add_executable(relnav_core_tests
   graph/test_relations_3d.cpp
   sim/io/test_graph_json.cpp
   sim/io/test_graph_picture.cpp
-  sim/env/test_rng.cpp
+  sim/base/test_rng.cpp
   sim/asset/test_mesh.cpp
   sim/asset/test_asset_catalog.cpp
-  sim/env/test_thread_pool.cpp
+  sim/base/test_thread_pool.cpp
   sim/task2d/test_raster_2d.cpp
   sim/task2d/test_env_2d.cpp
   sim/env/test_batched_env.cpp
-  sim/env/test_json_strict.cpp
-  sim/io/test_file_io.cpp
+  sim/env/test_evaluation.cpp
+  sim/base/test_json_strict.cpp
+  sim/base/test_file_io.cpp
   sim/nav/test_nav_grid.cpp
   sim/task/test_task_config.cpp)
 target_include_directories(relnav_core_tests PRIVATE ${PROJECT_SOURCE_DIR})
@@ -89,3 +90,15 @@ if(RELNAV_BUILD_PYTHON)
       "PYTHONPATH=${PROJECT_BINARY_DIR}/python;RELNAV_BIN=$<TARGET_FILE:relnav>;RELNAV_BUILD_DIR=${PROJECT_BINARY_DIR};PYTHONDONTWRITEBYTECODE=1")
   endforeach()
 endif()
+
+# The sweep file's parser, the Slurm script writer and the report's
+# statistics, in process through the experiments library.
+add_executable(relnav_experiments_tests
+  experiments/test_sweep_file.cpp
+  experiments/test_slurm_script.cpp
+  experiments/test_report_stats.cpp)
+target_include_directories(relnav_experiments_tests PRIVATE ${PROJECT_SOURCE_DIR})
+target_link_libraries(relnav_experiments_tests PRIVATE relnav_experiments GTest::gtest_main relnav_exe_defaults
+  relnav_warnings)
+target_precompile_headers(relnav_experiments_tests PRIVATE ${PROJECT_SOURCE_DIR}/policy/pch.h)
+gtest_discover_tests(relnav_experiments_tests DISCOVERY_TIMEOUT 60)

@@ -7,7 +7,7 @@ the C++ simulator.
 
     envs = relnav.make_vec("3d", num_envs=8, num_threads=2, distractors=4, width=64, height=64)
 
-Config keywords are relnav's task keys (`relnav train`'s, README "Training"),
+Config keywords are relnav's task keys (`relnav train`'s, docs/training.md "Config keys"),
 checked by the same C++ code: a bad key or value raises ValueError with the
 message the command line prints.
 """
@@ -44,5 +44,5 @@ def make_vec(task, num_envs=1, num_threads=1, copy=True, **config):
 
 
 def task_keys():
-    """The config keys make() and make_vec() take, in the README's order."""
+    """The config keys make() and make_vec() take, in the documented order (docs/training.md)."""
     return list(_core.task_keys())

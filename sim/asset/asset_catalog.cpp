@@ -16,7 +16,7 @@
 
 #include <nlohmann/json.hpp>
 
-#include "sim/env/json_strict.h"
+#include "sim/base/json_strict.h"
 
 #ifndef RELNAV_ASSETS_DIR
 #define RELNAV_ASSETS_DIR "assets"

@@ -1,5 +1,5 @@
 // Triangle meshes as the 3D world hands them to the renderer and to Bullet.
-// Units are metres; axes are right-handed with +z up (see README, "3D conventions").
+// Units are metres; axes are right-handed with +z up (see docs/task-3d.md, "Conventions").
 #pragma once
 
 #include <array>

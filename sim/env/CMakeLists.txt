@@ -1,4 +1,4 @@
-# The Env contract, observations, random numbers, batched stepping, and the
-# strict JSON reader every user-facing file goes through.
-relnav_room(relnav_env thread_pool.cpp batched_env.cpp episode_loop.cpp json_strict.cpp)
-target_link_libraries(relnav_env PUBLIC relnav_graph Threads::Threads nlohmann_json::nlohmann_json)
+# The Env contract, observations, batched stepping, the episode engine and the
+# evaluation contract every task and policy shares.
+relnav_room(relnav_env batched_env.cpp episode_loop.cpp evaluation.cpp)
+target_link_libraries(relnav_env PUBLIC relnav_base relnav_graph)

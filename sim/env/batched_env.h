@@ -1,8 +1,8 @@
 // N environments stepped together across a thread pool (EnvPool style). Env i
 // owns an RNG seeded from (seed, i) that draws its episode seeds, so every
 // observation is the same whatever the thread count. Episode seeds drawn here
-// are below 2^63: seeds from kEvalSeedBase up are left to evaluation, so that
-// held-out episodes never occur in training.
+// are below 2^63: seeds from kEvalSeedBase up are left to evaluation
+// (sim/env/evaluation.h), so that held-out episodes never occur in training.
 #pragma once
 
 #include <array>
@@ -13,14 +13,13 @@
 #include <vector>
 
 #include "sim/env/env.h"
-#include "sim/env/rng.h"
-#include "sim/env/thread_pool.h"
+#include "sim/env/evaluation.h"
+#include "sim/base/rng.h"
+#include "sim/base/thread_pool.h"
 
 namespace relnav {
 
 using EnvFactory = std::function<std::unique_ptr<Env>(int index)>;
-
-inline constexpr uint64_t kEvalSeedBase = 1ull << 63;
 
 // Where a batch stands, for checkpoints: each env's RNG, current episode and
 // the actions taken in it so far (envs are deterministic, so replaying them

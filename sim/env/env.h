@@ -33,13 +33,22 @@ struct EnvSpec {
   std::vector<std::string> action_names;  // index = action id
   Vocabulary vocabulary;                  // node categories
   int max_episode_steps = 1;
+  // The agent moves through a world before it chooses (SPL, geodesic
+  // shaping, outcomes such as the step limit); false for a one-step choice.
+  bool has_navigation = false;
   // Bounds on any observation's scene graph (padded arrays, Python spaces).
   int max_nodes = 0, max_edges = 0;
   int num_actions() const { return static_cast<int>(action_names.size()); }
 };
 
+// How an episode ended: its target chosen, a look-alike in another relation
+// (the twin), nothing within reach, or the step limit. kNone until done.
+enum class Outcome : int { kNone = -1, kTarget = 0, kTwin, kNothing, kStepLimit };
+inline constexpr int kNumOutcomes = 4;
+
 struct EpisodeInfo {
   bool success = false;     // meaningful once done
+  Outcome outcome = Outcome::kNone;  // set by every task on the episode's last step
   int correct_action = -1;  // for single-choice tasks; -1 where not defined
   int episode_steps = 0;
   int num_distractors = 0;

@@ -7,7 +7,7 @@
 
 #include "sim/io/graph_json.h"
 #include "sim/io/graph_picture.h"
-#include "sim/io/file_io.h"
+#include "sim/base/file_io.h"
 
 namespace relnav {
 

@@ -1,4 +1,4 @@
-// The files `relnav env2d` writes for one episode (formats in README).
+// The files `relnav env2d` writes for one episode (formats in docs/file-formats.md, "Episode folders of relnav env2d").
 #pragma once
 
 #include <cstdint>
@@ -7,7 +7,7 @@
 
 #include <nlohmann/json.hpp>
 
-#include "sim/io/file_io.h"
+#include "sim/base/file_io.h"
 #include "sim/task2d/env_2d.h"
 
 namespace relnav {

@@ -12,7 +12,7 @@
 #include "sim/io/graph_json.h"
 #include "sim/io/graph_picture.h"
 #include "sim/io/episode_io_2d.h"
-#include "sim/io/file_io.h"
+#include "sim/base/file_io.h"
 
 namespace relnav {
 
@@ -131,129 +131,174 @@ std::vector<uint8_t> encode_png_u16(const ImageU16& img) {
   return png;
 }
 
-ImageU8 render_topdown_3d(const Scene3D& sc, int size, const std::vector<Vec3f>& path) {
-  if (size < 128 || size > 4096) throw std::invalid_argument("render_topdown_3d: size must be 128-4096");
-  const World3D& w = *sc.world;
-  const Box3& room = w.spec().room;
-  const int legend_h = 96, margin = 16;
-  const int width = size, height = size + legend_h;
-  cv::Mat img(height, width, CV_8UC3, cv::Scalar(255, 255, 255));
-  const float span = std::max(room.max[0] - room.min[0], room.max[1] - room.min[1]);
-  const float scale = float(size - 2 * margin) / span;  // pixels per metre
-  // World x up the image, world y to the left: the agent's view from above.
-  auto px = [&](float x, float y) {
-    return cv::Point2f(margin + (room.max[1] - y) * scale, margin + (room.max[0] - x) * scale);
-  };
-  auto rect = [&](const Box3& b) {
+namespace {
+
+// The room from above on a canvas: world x up the image, world y to the
+// left (the agent's view from above), a legend band below.
+class TopDown {
+ public:
+  static constexpr int kLegendH = 96, kMargin = 16;
+
+  TopDown(const Scene3D& sc, int size)
+      : sc_(sc),
+        w_(*sc.world),
+        room_(w_.spec().room),
+        size_(size),
+        img_(size + kLegendH, size, CV_8UC3, cv::Scalar(255, 255, 255)),
+        scale_(float(size - 2 * kMargin) / std::max(room_.max[0] - room_.min[0], room_.max[1] - room_.min[1])) {}
+
+  cv::Point2f px(float x, float y) const {
+    return cv::Point2f(kMargin + (room_.max[1] - y) * scale_, kMargin + (room_.max[0] - x) * scale_);
+  }
+  cv::Rect rect(const Box3& b) const {
     const cv::Point2f a = px(b.max[0], b.max[1]), c = px(b.min[0], b.min[1]);
     return cv::Rect(cv::Point(int(std::lround(a.x)), int(std::lround(a.y))),
                     cv::Point(int(std::lround(c.x)), int(std::lround(c.y))));
-  };
-  const auto font = cv::FONT_HERSHEY_SIMPLEX;
-
-  // Room floor and walls.
-  cv::rectangle(img, rect(room), cv::Scalar(232, 236, 238), cv::FILLED);
-  cv::rectangle(img, rect(room), cv::Scalar(60, 60, 60), 3);
-
-  const AssetCatalog& cat = w.catalog();
-  std::map<std::string, cv::Scalar> legend;  // object categories present
-  for (const BodyInfo& b : w.infos()) {
-    if (b.kind != AssetKind::kFurniture) continue;
-    const cv::Rect r = rect(w.body(b.id).aabb);
-    cv::rectangle(img, r, asset_bgr(cat.at(b.category)), cv::FILLED);
-    cv::rectangle(img, r, cv::Scalar(40, 40, 40), 1);
-    cv::putText(img, b.name, cv::Point(r.x, r.y - 4), font, 0.4, cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
   }
+  void label(const std::string& s, cv::Point at, cv::Scalar colour = cv::Scalar(0, 0, 0)) {
+    cv::putText(img_, s, at, kFont, 0.4, colour, 1, cv::LINE_AA);
+  }
+
+  void draw_room() {
+    cv::rectangle(img_, rect(room_), cv::Scalar(232, 236, 238), cv::FILLED);
+    cv::rectangle(img_, rect(room_), cv::Scalar(60, 60, 60), 3);
+  }
+
+  void draw_furniture() {
+    for (const BodyInfo& b : w_.infos()) {
+      if (b.kind != AssetKind::kFurniture) continue;
+      const cv::Rect r = rect(w_.body(b.id).aabb);
+      cv::rectangle(img_, r, asset_bgr(w_.catalog().at(b.category)), cv::FILLED);
+      cv::rectangle(img_, r, cv::Scalar(40, 40, 40), 1);
+      label(b.name, cv::Point(r.x, r.y - 4));
+    }
+  }
+
   // Objects, drawn low to high so the top of a stack shows.
-  std::vector<const BodyInfo*> objects;
-  for (const BodyInfo& b : w.infos())
-    if (b.kind == AssetKind::kObject) objects.push_back(&b);
-  std::stable_sort(objects.begin(), objects.end(), [&w](const BodyInfo* a, const BodyInfo* b) {
-    return w.body(a->id).aabb.max[2] < w.body(b->id).aabb.max[2];
-  });
-  for (const BodyInfo* b : objects) {
-    const cv::Scalar colour = asset_bgr(cat.at(b->category));
-    legend.emplace(b->category, colour);
-    const cv::Rect r = rect(w.body(b->id).aabb);
-    cv::rectangle(img, r, colour, cv::FILLED);
-    cv::rectangle(img, r, cv::Scalar(0, 0, 0), 1);
+  void draw_objects() {
+    std::vector<const BodyInfo*> objects;
+    for (const BodyInfo& b : w_.infos())
+      if (b.kind == AssetKind::kObject) objects.push_back(&b);
+    const World3D& w = w_;
+    std::stable_sort(objects.begin(), objects.end(), [&w](const BodyInfo* a, const BodyInfo* b) {
+      return w.body(a->id).aabb.max[2] < w.body(b->id).aabb.max[2];
+    });
+    for (const BodyInfo* b : objects) {
+      const cv::Scalar colour = asset_bgr(w_.catalog().at(b->category));
+      legend_.emplace(b->category, colour);
+      const cv::Rect r = rect(w_.body(b->id).aabb);
+      cv::rectangle(img_, r, colour, cv::FILLED);
+      cv::rectangle(img_, r, cv::Scalar(0, 0, 0), 1);
+    }
   }
-  for (int k = 0; k < 2; ++k) {
-    const BodyState& b = w.body(k == 0 ? sc.target_id : sc.twin_id);
-    const cv::Scalar ring = k == 0 ? cv::Scalar(40, 170, 40) : cv::Scalar(40, 40, 210);
-    const cv::Point2f c = px(b.aabb.centre()[0], b.aabb.centre()[1]);
-    const Vec3f e = b.aabb.size();
-    const int radius = int(std::lround(0.5f * std::max(e[0], e[1]) * scale)) + 6;
-    cv::circle(img, c, radius, ring, 2, cv::LINE_AA);
-    cv::putText(img, k == 0 ? "target" : "twin", cv::Point(int(c.x) - 18, int(c.y) + radius + 12), font, 0.4,
-                ring, 1, cv::LINE_AA);
+
+  void draw_target_and_twin() {
+    for (int k = 0; k < 2; ++k) {
+      const BodyState& b = w_.body(k == 0 ? sc_.target_id : sc_.twin_id);
+      const cv::Scalar ring = k == 0 ? cv::Scalar(40, 170, 40) : cv::Scalar(40, 40, 210);
+      const cv::Point2f c = px(b.aabb.centre()[0], b.aabb.centre()[1]);
+      const Vec3f e = b.aabb.size();
+      const int radius = int(std::lround(0.5f * std::max(e[0], e[1]) * scale_)) + 6;
+      cv::circle(img_, c, radius, ring, 2, cv::LINE_AA);
+      label(k == 0 ? "target" : "twin", cv::Point(int(c.x) - 18, int(c.y) + radius + 12), ring);
+    }
   }
 
   // The path so far, under the agent, with a dot where it started.
-  if (!path.empty()) {
+  void draw_path(const std::vector<Vec3f>& path) {
+    if (path.empty()) return;
     std::vector<cv::Point> pts;
     for (const Vec3f& p : path) {
       const cv::Point2f q = px(p[0], p[1]);
       pts.emplace_back(int(std::lround(q.x)), int(std::lround(q.y)));
     }
-    cv::polylines(img, pts, false, cv::Scalar(0, 140, 255), 2, cv::LINE_AA);
-    cv::circle(img, pts.front(), 4, cv::Scalar(0, 100, 200), cv::FILLED, cv::LINE_AA);
+    cv::polylines(img_, pts, false, cv::Scalar(0, 140, 255), 2, cv::LINE_AA);
+    cv::circle(img_, pts.front(), 4, cv::Scalar(0, 100, 200), cv::FILLED, cv::LINE_AA);
   }
 
   // The agent: a disc, its heading and the camera's horizontal field of view.
-  const cv::Point2f a = px(sc.agent.position[0], sc.agent.position[1]);
-  const double half = 0.5 * sc.camera.hfov_deg * 3.14159265358979323846 / 180;
-  for (double s : {-1.0, 1.0}) {
-    const double ang = sc.agent.yaw + s * half;
-    const cv::Point2f end = px(sc.agent.position[0] + float(2.0 * std::cos(ang)),
-                               sc.agent.position[1] + float(2.0 * std::sin(ang)));
-    cv::line(img, a, end, cv::Scalar(200, 150, 90), 1, cv::LINE_AA);
+  void draw_agent() {
+    const Vec3f& at = sc_.agent.position;
+    const double yaw = sc_.agent.yaw;
+    const cv::Point2f a = px(at[0], at[1]);
+    const double half = 0.5 * sc_.camera.hfov_deg * 3.14159265358979323846 / 180;
+    for (double s : {-1.0, 1.0}) {
+      const double ang = yaw + s * half;
+      const cv::Point2f end = px(at[0] + float(2.0 * std::cos(ang)), at[1] + float(2.0 * std::sin(ang)));
+      cv::line(img_, a, end, cv::Scalar(200, 150, 90), 1, cv::LINE_AA);
+    }
+    const cv::Point2f head = px(at[0] + float(0.6 * std::cos(yaw)), at[1] + float(0.6 * std::sin(yaw)));
+    cv::circle(img_, a, int(std::lround(0.2f * scale_)), cv::Scalar(200, 110, 30), cv::FILLED, cv::LINE_AA);
+    cv::arrowedLine(img_, a, head, cv::Scalar(120, 50, 0), 2, cv::LINE_AA, 0, 0.3);
+    label("agent", cv::Point(int(a.x) + 12, int(a.y) + 16), cv::Scalar(120, 50, 0));
   }
-  const cv::Point2f head = px(sc.agent.position[0] + float(0.6 * std::cos(sc.agent.yaw)),
-                              sc.agent.position[1] + float(0.6 * std::sin(sc.agent.yaw)));
-  cv::circle(img, a, int(std::lround(0.2f * scale)), cv::Scalar(200, 110, 30), cv::FILLED, cv::LINE_AA);
-  cv::arrowedLine(img, a, head, cv::Scalar(120, 50, 0), 2, cv::LINE_AA, 0, 0.3);
-  cv::putText(img, "agent", cv::Point(int(a.x) + 12, int(a.y) + 16), font, 0.4, cv::Scalar(120, 50, 0), 1,
-              cv::LINE_AA);
 
   // Legend: goal, markers, then one swatch per object category present.
-  const int y0 = size + 4;
-  // Evaluation seeds have 19 digits: shrink the line rather than cut it off.
-  const std::string goal_line = "goal: " + sc.goal.text + "   (x up, y left; seed " + std::to_string(sc.seed) + ")";
-  double goal_font = 0.45;
-  while (goal_font > 0.3 && cv::getTextSize(goal_line, font, goal_font, 1, nullptr).width > width - 2 * margin)
-    goal_font -= 0.05;
-  cv::putText(img, goal_line, cv::Point(margin, y0 + 14), font, goal_font, cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
-  cv::circle(img, cv::Point(margin + 6, y0 + 32), 6, cv::Scalar(40, 170, 40), 2, cv::LINE_AA);
-  cv::putText(img, "target", cv::Point(margin + 18, y0 + 36), font, 0.4, cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
-  cv::circle(img, cv::Point(margin + 86, y0 + 32), 6, cv::Scalar(40, 40, 210), 2, cv::LINE_AA);
-  cv::putText(img, "twin", cv::Point(margin + 98, y0 + 36), font, 0.4, cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
-  cv::circle(img, cv::Point(margin + 156, y0 + 32), 6, cv::Scalar(200, 110, 30), cv::FILLED, cv::LINE_AA);
-  cv::putText(img, "agent + heading", cv::Point(margin + 168, y0 + 36), font, 0.4, cv::Scalar(0, 0, 0), 1,
-              cv::LINE_AA);
-  if (!path.empty()) {
-    cv::line(img, cv::Point(margin + 290, y0 + 32), cv::Point(margin + 306, y0 + 32), cv::Scalar(0, 140, 255), 2,
-             cv::LINE_AA);
-    cv::putText(img, "path", cv::Point(margin + 312, y0 + 36), font, 0.4, cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
-  }
-  int x = margin, row = y0 + 58;
-  for (const auto& [name, colour] : legend) {
-    if (x + 90 > width) {
-      x = margin;
-      row += 22;
+  void draw_legend(bool with_path) {
+    const int y0 = size_ + 4, m = kMargin;
+    // Evaluation seeds have 19 digits: shrink the line rather than cut it off.
+    const std::string goal_line = "goal: " + sc_.goal.text + "   (x up, y left; seed " + std::to_string(sc_.seed) + ")";
+    double goal_font = 0.45;
+    while (goal_font > 0.3 && cv::getTextSize(goal_line, kFont, goal_font, 1, nullptr).width > size_ - 2 * m)
+      goal_font -= 0.05;
+    cv::putText(img_, goal_line, cv::Point(m, y0 + 14), kFont, goal_font, cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
+    cv::circle(img_, cv::Point(m + 6, y0 + 32), 6, cv::Scalar(40, 170, 40), 2, cv::LINE_AA);
+    label("target", cv::Point(m + 18, y0 + 36));
+    cv::circle(img_, cv::Point(m + 86, y0 + 32), 6, cv::Scalar(40, 40, 210), 2, cv::LINE_AA);
+    label("twin", cv::Point(m + 98, y0 + 36));
+    cv::circle(img_, cv::Point(m + 156, y0 + 32), 6, cv::Scalar(200, 110, 30), cv::FILLED, cv::LINE_AA);
+    label("agent + heading", cv::Point(m + 168, y0 + 36));
+    if (with_path) {
+      cv::line(img_, cv::Point(m + 290, y0 + 32), cv::Point(m + 306, y0 + 32), cv::Scalar(0, 140, 255), 2,
+               cv::LINE_AA);
+      label("path", cv::Point(m + 312, y0 + 36));
     }
-    cv::rectangle(img, cv::Rect(x, row - 10, 12, 12), colour, cv::FILLED);
-    cv::rectangle(img, cv::Rect(x, row - 10, 12, 12), cv::Scalar(0, 0, 0), 1);
-    cv::putText(img, name, cv::Point(x + 16, row), font, 0.4, cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
-    x += 90;
+    int x = m, row = y0 + 58;
+    for (const auto& [name, colour] : legend_) {
+      if (x + 90 > size_) {
+        x = m;
+        row += 22;
+      }
+      cv::rectangle(img_, cv::Rect(x, row - 10, 12, 12), colour, cv::FILLED);
+      cv::rectangle(img_, cv::Rect(x, row - 10, 12, 12), cv::Scalar(0, 0, 0), 1);
+      label(name, cv::Point(x + 16, row));
+      x += 90;
+    }
   }
 
-  cv::Mat rgb;
-  cv::cvtColor(img, rgb, cv::COLOR_BGR2RGB);
-  ImageU8 out;
-  out.resize(height, width, 3);
-  std::copy(rgb.data, rgb.data + out.data.size(), out.data.begin());
-  return out;
+  ImageU8 rgb() const {
+    cv::Mat rgb;
+    cv::cvtColor(img_, rgb, cv::COLOR_BGR2RGB);
+    ImageU8 out;
+    out.resize(img_.rows, img_.cols, 3);
+    std::copy(rgb.data, rgb.data + out.data.size(), out.data.begin());
+    return out;
+  }
+
+ private:
+  static constexpr auto kFont = cv::FONT_HERSHEY_SIMPLEX;
+  const Scene3D& sc_;
+  const World3D& w_;
+  const Box3& room_;
+  const int size_;
+  cv::Mat img_;
+  const float scale_;  // pixels per metre
+  std::map<std::string, cv::Scalar> legend_;  // object categories present
+};
+
+}  // namespace
+
+ImageU8 render_topdown_3d(const Scene3D& sc, int size, const std::vector<Vec3f>& path) {
+  if (size < 128 || size > 4096) throw std::invalid_argument("render_topdown_3d: size must be 128-4096");
+  TopDown map(sc, size);
+  map.draw_room();
+  map.draw_furniture();
+  map.draw_objects();
+  map.draw_target_and_twin();
+  map.draw_path(path);
+  map.draw_agent();
+  map.draw_legend(!path.empty());
+  return map.rgb();
 }
 
 void write_scene_3d(const Scene3D& sc, const RenderOutput& view, const SceneGraph& graph,

@@ -1,4 +1,4 @@
-// The files `relnav scene3d` writes for one 3D scene (formats in README, "3D world").
+// The files `relnav scene3d` writes for one 3D scene (formats in docs/file-formats.md, "Scene folders").
 #pragma once
 
 #include <cstdint>
@@ -7,7 +7,7 @@
 
 #include <nlohmann/json.hpp>
 
-#include "sim/io/file_io.h"
+#include "sim/base/file_io.h"
 #include "sim/render/render_gl.h"
 #include "sim/task3d/scene_3d.h"
 

@@ -1,4 +1,4 @@
-// graph.json: the scene graph as the CLI writes it (format in README).
+// graph.json: the scene graph as the CLI writes it (format in docs/file-formats.md, "graph.json").
 #pragma once
 
 #include <nlohmann/json.hpp>

@@ -13,7 +13,7 @@
 //   SettleResult r = world.settle();
 //   world.relation(2 /*bowl*/, 1 /*shelf*/);  // kOnTop
 //
-// Conventions (README, "3D world"): metres, right-handed, +z up, gravity
+// Conventions (docs/task-3d.md, "Conventions"): metres, right-handed, +z up, gravity
 // -9.81 m/s^2 along z, floor top at z = 0. Body ids are 1..N in spec order
 // (0 = nothing, as in the renderer's segmentation). Quaternions are stored
 // [x, y, z, w]. Static bodies (furniture, walls, floor) turn about +z by

@@ -7,8 +7,8 @@
 //
 // Why several copies of the driver: llvmpipe keeps one rasteriser per process
 // copy of the library and rasterises every context's frames under one mutex, so
-// two threads rendering through one copy take turns (README, "Rendering
-// speed"). A thread that renders while another thread holds a
+// two threads rendering through one copy take turns (docs/task-3d.md,
+// "Rendering"). A thread that renders while another thread holds a
 // driver gets a private copy of libOSMesa, loaded with dlmopen into its own link
 // namespace (own globals, own rasteriser); its images are bitwise those of the
 // process's own copy. RELNAV_GL_PRIVATE_DRIVERS=0 turns the copies off (every

@@ -6,6 +6,37 @@ namespace relnav {
 
 using nlohmann::json;
 
+namespace {
+
+// The whole text as a long, nothing else ("+5", " 5" and "5x" are not).
+bool parse_long(const std::string& s, long* out) {
+  try {
+    *out = parse_number<long>("", s);
+    return true;
+  } catch (const std::invalid_argument&) {
+    return false;
+  }
+}
+
+}  // namespace
+
+void parse_distractor_range(const std::string& spec, int* min, int* max) {
+  const size_t colon = spec.find(':');
+  long lo = 0, hi = 0;
+  const bool ok = colon == std::string::npos
+                      ? parse_long(spec, &lo) && (hi = lo, true)
+                      : parse_long(spec.substr(0, colon), &lo) && parse_long(spec.substr(colon + 1), &hi);
+  if (!ok) throw std::invalid_argument("--distractors '" + spec + "': expected MIN:MAX or N");
+  if (lo < 0 || hi < 0)
+    throw std::invalid_argument("--distractors '" + spec + "': counts must not be negative");
+  if (lo > hi) throw std::invalid_argument("--distractors '" + spec + "': MIN > MAX");
+  if (hi > kMaxDistractors2D)
+    throw std::invalid_argument("--distractors '" + spec + "': at most " +
+                                std::to_string(kMaxDistractors2D));
+  *min = static_cast<int>(lo);
+  *max = static_cast<int>(hi);
+}
+
 const char* task_name(TaskKind kind) { return kind == TaskKind::k3D ? "3d" : "2d"; }
 
 TaskKind parse_task_kind(const std::string& name) {
@@ -62,6 +93,16 @@ std::unique_ptr<Env> TaskConfig::make_env() const {
   if (kind == TaskKind::k3D) return std::make_unique<Env3D>(env_3d());
   return std::make_unique<Env2D>(env_2d());
 }
+
+TaskConfig TaskConfig::for_evaluation() const {
+  TaskConfig c = *this;
+  c.nav3d.curriculum_start_prob = 0;
+  return c;
+}
+
+bool TaskConfig::has_navigation() const { return kind == TaskKind::k3D; }
+bool TaskConfig::has_depth() const { return kind == TaskKind::k3D; }
+int TaskConfig::eval_batch_envs() const { return has_navigation() ? 16 : 64; }
 
 const std::vector<ConfigKey<TaskConfig>>& task_config_keys() {
   using Key = ConfigKey<TaskConfig>;

@@ -1,6 +1,6 @@
 // The task an experiment runs, as one plain config: which task, the settings
 // both tasks share, and each task's own. Its keys are the task's share of
-// `relnav train`'s config keys (README, "Training"); the same table serves
+// `relnav train`'s config keys (docs/training.md, "Config keys"); the same table serves
 // config files, key=value overrides and config.json. The one place that turns
 // a task name into an env.
 #pragma once
@@ -17,6 +17,10 @@
 namespace relnav {
 
 enum class TaskKind { k2D, k3D };
+
+// "MIN:MAX" or "N", at most kMaxDistractors2D. Throws std::invalid_argument
+// "--distractors '...': ..." (the 3D task then takes one count).
+void parse_distractor_range(const std::string& spec, int* min, int* max);
 
 const char* task_name(TaskKind kind);  // "2d", "3d"
 // Throws std::invalid_argument "config key 'task': unknown task ..." for anything else.
@@ -39,6 +43,14 @@ struct TaskConfig {
   void validate() const;
   EnvSpec spec() const;
   std::unique_ptr<Env> make_env() const;  // of a validated config
+  // This task as evaluation plays it: training aids (the curriculum start) off.
+  TaskConfig for_evaluation() const;
+  // What the task is, for the layers above that must not compare kinds.
+  bool has_navigation() const;  // EnvSpec::has_navigation
+  bool has_depth() const;       // EnvSpec::has_depth
+  // How many envs evaluation steps at once: a navigation env holds a physics
+  // world and a navigation grid, so fewer.
+  int eval_batch_envs() const;
 };
 
 // The task keys in their documented order: task, distractors, dummy_types,

@@ -68,6 +68,7 @@ StepOutput Env2D::step(int action) {
   out.observation = &obs_;
   out.info.correct_action = scene_.correct_action();
   out.info.success = action == out.info.correct_action;
+  out.info.outcome = out.info.success ? Outcome::kTarget : Outcome::kTwin;  // the other half holds the twin
   out.info.episode_steps = 1;
   out.info.num_distractors = scene_.num_distractors();
   out.info.episode_seed = episode_seed_;

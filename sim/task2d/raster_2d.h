@@ -1,5 +1,5 @@
 // Anti-aliased 2D fills for the choice task. OpenCV's LINE_AA polygons were
-// too slow for the task's step rate (README, "The 2D relational choice task"),
+// too slow for the task's step rate (docs/task-2d.md, "Drawing"),
 // so shapes are filled by coverage spans instead: each row is solid between the fully covered bounds and only the ~1 px edge
 // band is shaded. Coverage is clamp(signed distance + 0.5, 0, 1), the usual
 // distance-based approximation of pixel area. Pixel (x, y) is centred at

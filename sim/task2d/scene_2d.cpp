@@ -92,23 +92,6 @@ std::vector<int> parse_dummy_types(const std::string& spec) {
   return out;
 }
 
-void parse_distractor_range(const std::string& spec, int* min, int* max) {
-  const size_t colon = spec.find(':');
-  long lo = 0, hi = 0;
-  const bool ok = colon == std::string::npos
-                      ? parse_int(spec, &lo) && (hi = lo, true)
-                      : parse_int(spec.substr(0, colon), &lo) && parse_int(spec.substr(colon + 1), &hi);
-  if (!ok) throw std::invalid_argument("--distractors '" + spec + "': expected MIN:MAX or N");
-  if (lo < 0 || hi < 0)
-    throw std::invalid_argument("--distractors '" + spec + "': counts must not be negative");
-  if (lo > hi) throw std::invalid_argument("--distractors '" + spec + "': MIN > MAX");
-  if (hi > kMaxDistractors2D)
-    throw std::invalid_argument("--distractors '" + spec + "': at most " +
-                                std::to_string(kMaxDistractors2D));
-  *min = static_cast<int>(lo);
-  *max = static_cast<int>(hi);
-}
-
 int Scene2D::correct_action() const {
   const bool want_above = goal_relation == EdgeType::kAbove;
   const Side s = want_above ? above_side : (above_side == Side::kLeft ? Side::kRight : Side::kLeft);

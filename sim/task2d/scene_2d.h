@@ -9,7 +9,7 @@
 
 #include "graph/relations_2d.h"
 #include "graph/scene_graph.h"
-#include "sim/env/rng.h"
+#include "sim/base/rng.h"
 
 namespace relnav {
 
@@ -50,8 +50,6 @@ struct Env2DConfig {
 
 // "3" (the first three dummy types) or "triangle,star". Throws std::invalid_argument.
 std::vector<int> parse_dummy_types(const std::string& spec);
-// "MIN:MAX" or "N". Throws std::invalid_argument.
-void parse_distractor_range(const std::string& spec, int* min, int* max);
 
 enum class Side : int { kLeft = 0, kRight = 1, kNone = 2 };
 

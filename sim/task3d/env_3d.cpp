@@ -107,6 +107,7 @@ EnvSpec env_3d_spec(const Env3DConfig& cfg) {
   s.width = cfg.scene.width;
   s.height = cfg.scene.height;
   s.has_depth = true;
+  s.has_navigation = true;
   s.action_names = {"move_forward", "turn_left", "turn_right", "choose"};
   s.vocabulary = vocabulary_3d();
   s.max_episode_steps = cfg.max_episode_steps;
@@ -396,6 +397,10 @@ StepOutput Env3D::step(int action) {
   out.info.shortest_path = shortest_path_;
   out.info.path_length = path_length_;
   out.info.spl = out.done ? spl(success, shortest_path_, path_length_) : 0.0;
+  if (out.done) out.info.outcome = out.truncated ? Outcome::kStepLimit
+                                   : chosen_id_ == 0 ? Outcome::kNothing
+                                   : success ? Outcome::kTarget
+                                             : Outcome::kTwin;
   return out;
 }
 

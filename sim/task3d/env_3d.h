@@ -1,57 +1,6 @@
-// The 3D navigate-and-choose task (README, "3D world" / "The 3D task"): the
-// agent walks the room of a standard relational scene (sim/task3d/scene_3d.h), sees
-// RGB-D and a partial scene graph, and ends the episode with `choose` next to
-// the object it believes is the goal's target.
-//
-//   Env3D env(Env3DConfig{});
-//   const Observation& obs = env.reset(7);   // rgb, depth, partial graph, goal
-//   StepOutput out = env.step(kActForward);  // move_forward, turn_left, turn_right, choose
-//
-// Actions: 0 move_forward (move_step metres along the heading, stopped short of
-// furniture and walls), 1 turn_left / 2 turn_right (turn_deg about +z), 3 choose.
-//
-// The agent is a kinematic disc of agent_radius on the floor. It collides with
-// furniture footprints (world AABBs, x-y) and the room's walls, never with
-// objects: floor objects do not block it and are not pushed. Physics is not
-// stepped per action (nothing the agent touches moves), so the world stays as
-// it settled at reset and contacts are read once.
-//
-// Choose rule: the candidates are the objects of the goal's target category
-// (the target and its twin) with at least visible_pixel_threshold() pixels in
-// the current segmentation whose world AABB lies within choose_radius of the
-// agent centre in x-y (distance from the centre to the AABB's footprint). The
-// nearest candidate (lowest body id on a tie) is chosen; success iff it is the
-// target. No candidate: failure.
-//
-// Solvable by construction: reset keeps a scene only with a witness, a
-// viewpoint the agent can walk to from the start (a NavGrid cell on a 0.1 m
-// lattice connected to the start's, within choose_radius - 0.2 m of the
-// target's footprint centre) and a reachable
-// heading there (the lattice heading nearest the target) from which the
-// target covers at least twice the visibility threshold and choose picks it,
-// not the twin; and choose picks it too from the walkable poses 0.15 m from
-// it (8 directions, stopped short of furniture), facing the target, so that
-// an agent arriving near it succeeds as well. Candidates are tried nearest
-// the start first (straight-line); a scene without one is redrawn from the
-// seed (Scene3D::attempts and rejections count it, as for a scene that did
-// not settle).
-//
-// Rewards per step: -time_penalty, plus shaping_scale * (geodesic distance to
-// the choose region before the step - after it) for moves, plus success_reward
-// on a successful choose or -failure_penalty on a failed one. Reaching the step
-// limit ends the episode (done + truncated, a failure) with -timeout_penalty.
-//
-// The choose region is the set of NavGrid cells (obstacles: furniture
-// footprints grown by agent_radius; the room's walls) whose centres lie within
-// choose_radius of the target's footprint centre. Geodesic distances to it come
-// from NavGrid::distance_field; shortest_path is its value at the start, and
-// SPL = spl(success, shortest_path, path_length) with path_length the x-y
-// distance the agent actually moved.
-//
-// Threads: rendering uses one WorldRenderer per thread and image size
-// (thread_local, created on the thread's first render, meshes uploaded on first
-// use), because an OSMesa context belongs to one thread. So an Env3D may be
-// stepped from any thread (BatchedEnv's pool), one call at a time.
+// Env3D, the 3D navigate-and-choose task on the standard scene, with its
+// settings (Env3DConfig) and actions (Action3D). Its rules (actions, choose
+// rule, rewards, solvability, threads) are specified in docs/task-3d.md.
 #pragma once
 
 #include <cstdint>
@@ -60,7 +9,7 @@
 
 #include "sim/env/env.h"
 #include "sim/nav/nav_grid.h"
-#include "sim/env/rng.h"
+#include "sim/base/rng.h"
 #include "sim/task3d/scene_3d.h"
 
 namespace relnav {

@@ -7,7 +7,7 @@
 #include <stdexcept>
 #include <utility>
 
-#include "sim/env/rng.h"
+#include "sim/base/rng.h"
 
 namespace relnav {
 

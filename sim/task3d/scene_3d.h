@@ -5,7 +5,7 @@
 // categories. Placed, dropped, settled by physics, then verified with the
 // relation rules; a scene that fails is resampled.
 //
-// Frame (README, "3D world"): the agent stands at the origin facing +x, +y is
+// Frame (docs/task-3d.md, "Conventions"): the agent stands at the origin facing +x, +y is
 // its left, +z up. Furniture centres are at (forward_distance, +-lateral_offset),
 // turned so that their open fronts face the agent (-x).
 #pragma once

@@ -9,7 +9,7 @@
 #include <map>
 #include <string>
 
-#include "sim/io/file_io.h"
+#include "sim/base/file_io.h"
 #include "tests/temp_dir_test.h"
 
 namespace relnav {

@@ -8,7 +8,7 @@
 #include <algorithm>
 #include <string>
 
-#include "sim/io/file_io.h"
+#include "sim/base/file_io.h"
 #include "tests/cli/cli_test_util.h"
 
 namespace relnav {

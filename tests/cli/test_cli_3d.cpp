@@ -10,7 +10,7 @@
 #include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
 
-#include "sim/io/file_io.h"
+#include "sim/base/file_io.h"
 #include "tests/cli/cli_test_util.h"
 
 namespace relnav {

@@ -4,7 +4,7 @@
 #include <string>
 #include <vector>
 
-#include "sim/env/local_port.h"
+#include "sim/base/local_port.h"
 #include "tests/cli/cli_test_util.h"
 
 namespace relnav {

@@ -16,7 +16,7 @@
 
 #include "cli/commands.h"
 #include "policy/train_config.h"
-#include "sim/io/file_io.h"
+#include "sim/base/file_io.h"
 #include "tests/temp_dir_test.h"
 
 namespace relnav {

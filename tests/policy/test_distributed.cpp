@@ -14,7 +14,7 @@
 
 #include "policy/checkpoint.h"
 #include "policy/trainer.h"
-#include "sim/env/local_port.h"
+#include "sim/base/local_port.h"
 #include "tests/policy/trainer_test_util.h"
 #include "tests/temp_dir_test.h"
 

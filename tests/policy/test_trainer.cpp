@@ -12,7 +12,7 @@
 
 #include "sim/env/batched_env.h"
 #include "sim/task2d/env_2d.h"
-#include "sim/io/file_io.h"
+#include "sim/base/file_io.h"
 #include "tests/policy/trainer_test_util.h"
 #include "tests/temp_dir_test.h"
 
@@ -282,12 +282,6 @@ TEST_F(TrainerTest, MutatedCheckpointsAreRefusedOrLoadExactlyWhatWasSaved) {
   }
 }
 
-TEST(Evaluate, UsesSeedsTrainingNeverDraws) {
-  EXPECT_GE(eval_episode_seed(0, 0), kEvalSeedBase);
-  EXPECT_GT(eval_episode_seed(1, 0), eval_episode_seed(0, 999999));
-  EXPECT_THROW(eval_episode_seed(1ull << 31, 0), std::invalid_argument);
-}
-
 // The CI training run: the default model and config must lift SR well above
 // chance on the no-distractor task within about a minute (here: 4k steps in
 // 51 s, eval SR 1.000). The graph-only sg_td needs more gradient steps per
@@ -315,7 +309,9 @@ TEST_F(TrainerTest, TinyTrainingRunLearnsTheTask) {
 #endif
   EXPECT_EQ(e.episodes, 1000);
   EXPECT_DOUBLE_EQ(e.episode_length, 1.0);  // one choice per episode
-  for (int64_t n : e.outcomes) EXPECT_EQ(n, 0) << "outcome counts are 3D only";
+  // A choice of the target or of its twin, nothing else.
+  EXPECT_EQ(e.outcomes[static_cast<size_t>(Outcome::kTarget)], std::llround(e.success_rate * 1000));
+  EXPECT_EQ(e.outcomes[static_cast<size_t>(Outcome::kTarget)] + e.outcomes[static_cast<size_t>(Outcome::kTwin)], 1000);
   std::ifstream metrics(dir_ / "metrics.csv");
   std::string header;
   std::getline(metrics, header);
@@ -365,7 +361,7 @@ TEST_F(TrainerTest, ThreeDTaskTrainsChecksAndEvaluates) {
   int64_t ended = 0;
   for (int64_t n : e.outcomes) ended += n;
   EXPECT_EQ(ended, 3);
-  EXPECT_EQ(static_cast<double>(e.outcomes[static_cast<size_t>(Outcome3D::kTarget)]), e.success_rate * 3);
+  EXPECT_EQ(static_cast<double>(e.outcomes[static_cast<size_t>(Outcome::kTarget)]), e.success_rate * 3);
   // Same seeds, same episodes.
   const EvalResult again = evaluate(ck.model, ck.meta.config, 3, 0);
   EXPECT_EQ(again.episode_length, e.episode_length);

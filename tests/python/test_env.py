@@ -40,6 +40,7 @@ def test_2d_api_types_shapes_and_spaces(env2d):
         assert terminated and not truncated  # one choice per episode
         assert info["success"] == (reward > 0)
         assert info["correct_action"] in (0, 1) and info["success"] == (info["correct_action"] == seed % 2)
+        assert info["outcome"] == ("target" if info["success"] else "twin")
 
 
 def test_3d_api_depth_truncation_and_growing_graph(env3d):
@@ -56,6 +57,7 @@ def test_3d_api_depth_truncation_and_growing_graph(env3d):
         assert not terminated
         assert truncated == (t == 11)  # max_episode_steps=12
     assert info["episode_steps"] == 12 and not info["success"] and "spl" in info
+    assert info["outcome"] == "step_limit"
     assert nodes == sorted(nodes) and nodes[-1] > nodes[0]  # a graph that only grows
     assert (obs["depth"] > 0).all() and np.isfinite(obs["depth"]).any()
 

@@ -1,5 +1,5 @@
 #include "sim/asset/asset_catalog.h"
-#include "sim/io/file_io.h"
+#include "sim/base/file_io.h"
 #include "tests/temp_dir_test.h"
 
 #include <gtest/gtest.h>

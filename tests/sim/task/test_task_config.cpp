@@ -9,6 +9,47 @@ namespace {
 
 void set(TaskConfig* c, const std::string& key, const std::string& value) { set_task_config_value(c, key, value); }
 
+TEST(TaskConfig, DistractorRangesAreParsedWholeAndBounded) {
+  int lo, hi;
+  EXPECT_THROW(parse_distractor_range("5:2", &lo, &hi), std::invalid_argument);
+  EXPECT_THROW(parse_distractor_range("-1:2", &lo, &hi), std::invalid_argument);
+  EXPECT_THROW(parse_distractor_range("a:b", &lo, &hi), std::invalid_argument);
+  EXPECT_THROW(parse_distractor_range("0:9999", &lo, &hi), std::invalid_argument);
+  EXPECT_THROW(parse_distractor_range("", &lo, &hi), std::invalid_argument);
+  EXPECT_THROW(parse_distractor_range(" 5", &lo, &hi), std::invalid_argument);
+  EXPECT_THROW(parse_distractor_range("1:+5", &lo, &hi), std::invalid_argument);
+  parse_distractor_range("0:75", &lo, &hi);
+  EXPECT_EQ(lo, 0);
+  EXPECT_EQ(hi, 75);
+  parse_distractor_range("8", &lo, &hi);
+  EXPECT_EQ(lo, 8);
+  EXPECT_EQ(hi, 8);
+}
+
+TEST(TaskConfig, EvaluationCopyTurnsTheCurriculumOffAndNothingElse) {
+  TaskConfig c;
+  set(&c, "task", "3d");
+  set(&c, "curriculum_start_prob", "0.5");
+  set(&c, "shaping_scale", "2");
+  const TaskConfig e = c.for_evaluation();
+  EXPECT_EQ(e.nav3d.curriculum_start_prob, 0.f);
+  EXPECT_EQ(c.nav3d.curriculum_start_prob, 0.5f);
+  EXPECT_EQ(e.nav3d.shaping_scale, 2.f);
+  EXPECT_EQ(e.kind, TaskKind::k3D);
+}
+
+TEST(TaskConfig, CapabilitiesAgreeWithTheSpec) {
+  for (const char* task : {"2d", "3d"}) {
+    TaskConfig c;
+    set(&c, "task", task);
+    if (c.has_navigation()) set(&c, "distractors", "2");
+    const EnvSpec spec = c.spec();
+    EXPECT_EQ(c.has_navigation(), spec.has_navigation) << task;
+    EXPECT_EQ(c.has_depth(), spec.has_depth) << task;
+    EXPECT_EQ(spec.task, task);
+  }
+}
+
 TEST(TaskConfig, SharedKeysReachEitherTasksEnvFromOnePlace) {
   TaskConfig c;
   set(&c, "distractors", "3");

@@ -365,17 +365,6 @@ TEST(Env2D, OtherImageSizesWork) {
 }
 
 TEST(Env2DConfig, RejectsBadSettings) {
-  int lo, hi;
-  EXPECT_THROW(parse_distractor_range("5:2", &lo, &hi), std::invalid_argument);
-  EXPECT_THROW(parse_distractor_range("-1:2", &lo, &hi), std::invalid_argument);
-  EXPECT_THROW(parse_distractor_range("a:b", &lo, &hi), std::invalid_argument);
-  EXPECT_THROW(parse_distractor_range("0:9999", &lo, &hi), std::invalid_argument);
-  parse_distractor_range("0:75", &lo, &hi);
-  EXPECT_EQ(lo, 0);
-  EXPECT_EQ(hi, 75);
-  parse_distractor_range("8", &lo, &hi);
-  EXPECT_EQ(lo, 8);
-  EXPECT_EQ(hi, 8);
   EXPECT_THROW(parse_dummy_types("0"), std::invalid_argument);
   EXPECT_THROW(parse_dummy_types("7"), std::invalid_argument);
   EXPECT_THROW(parse_dummy_types("triangle,blob"), std::invalid_argument);

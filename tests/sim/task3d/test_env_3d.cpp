@@ -261,6 +261,7 @@ TEST(Env3D, ChooseNextToTheTargetSucceeds) {
     EXPECT_FALSE(out.truncated);
     EXPECT_TRUE(out.info.success);
     EXPECT_EQ(env.chosen_id(), env.scene().target_id);
+    EXPECT_EQ(out.info.outcome, Outcome::kTarget);
     EXPECT_FLOAT_EQ(out.reward, 10.f - 0.01f);
     EXPECT_EQ(out.info.episode_steps, 1);
     EXPECT_EQ(out.info.spl, 1.0);  // a teleport moves no path
@@ -278,6 +279,7 @@ TEST(Env3D, ChooseNextToTheTwinFailsWithThePenalty) {
     EXPECT_TRUE(out.done);
     EXPECT_FALSE(out.info.success);
     EXPECT_EQ(env.chosen_id(), env.scene().twin_id);
+    EXPECT_EQ(out.info.outcome, Outcome::kTwin);
     EXPECT_FLOAT_EQ(out.reward, -5.f - 0.01f);
     EXPECT_EQ(out.info.spl, 0.0);
   }
@@ -290,6 +292,7 @@ TEST(Env3D, ChooseAtTheStartFindsNothingAndFails) {
   EXPECT_TRUE(out.done);
   EXPECT_FALSE(out.info.success);
   EXPECT_EQ(env.chosen_id(), 0);
+  EXPECT_EQ(out.info.outcome, Outcome::kNothing);
   EXPECT_FLOAT_EQ(out.reward, -5.01f);
 }
 
@@ -312,10 +315,15 @@ TEST(Env3D, StepLimitTruncatesAsAFailure) {
   c.max_episode_steps = 5;
   Env3D env(c);
   env.reset(12);
-  for (int k = 0; k < 4; ++k) EXPECT_FALSE(env.step(kActTurnLeft).done);
+  for (int k = 0; k < 4; ++k) {
+    const StepOutput mid = env.step(kActTurnLeft);
+    EXPECT_FALSE(mid.done);
+    EXPECT_EQ(mid.info.outcome, Outcome::kNone);
+  }
   const StepOutput out = env.step(kActTurnLeft);
   EXPECT_TRUE(out.done);
   EXPECT_TRUE(out.truncated);
+  EXPECT_EQ(out.info.outcome, Outcome::kStepLimit);
   EXPECT_FALSE(out.info.success);
   EXPECT_EQ(out.info.episode_steps, 5);
   EXPECT_FLOAT_EQ(out.reward, -0.01f);

@@ -1,4 +1,4 @@
-#include "sim/env/rng.h"
+#include "sim/base/rng.h"
 
 #include <gtest/gtest.h>
 

@@ -1,4 +1,4 @@
-#include "sim/env/thread_pool.h"
+#include "sim/base/thread_pool.h"
 
 #include <gtest/gtest.h>
 

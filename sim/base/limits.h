@@ -7,4 +7,7 @@ namespace relnav {
 // workers) that any setting may ask for.
 inline constexpr int kMaxThreads = 256;
 
+// The most envs one batch may step (train's num_envs, the Python vector env).
+inline constexpr int kMaxEnvs = 4096;
+
 }  // namespace relnav

@@ -1,4 +1,4 @@
-#include "sim/io/file_io.h"
+#include "sim/base/file_io.h"
 
 #include <fcntl.h>
 #include <unistd.h>

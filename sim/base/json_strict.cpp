@@ -1,4 +1,4 @@
-#include "sim/env/json_strict.h"
+#include "sim/base/json_strict.h"
 
 #include <set>
 #include <stdexcept>

@@ -1,0 +1,167 @@
+#include "experiments/report_tables.h"
+
+#include <algorithm>
+#include <cstdio>
+
+namespace relnav::experiments {
+
+using ordered = nlohmann::ordered_json;
+
+const std::vector<CurveMetric> kCurveMetrics = {
+    {"sr", "SR", "success rate (last 500 training episodes)", &RunRecord::curve, &SettingColumns::sr_curve},
+    {"spl", "SPL", "SPL (last 500 training episodes)", &RunRecord::spl_curve, &SettingColumns::spl_curve},
+};
+
+namespace {
+
+// The evaluation's columns only 3D settings have, in the table's order.
+struct EvalColumn {
+  const char* head;
+  Stats ModelStats::*stats;  // over seeds
+  double RunRecord::*value;  // a scripted policy's
+  const char* format;
+};
+const EvalColumn kSplColumns[] = {
+    {"SPL", &ModelStats::spl, &RunRecord::eval_spl, "%.3f"},
+    {"episode length", &ModelStats::length, &RunRecord::eval_length, "%.1f"},
+};
+
+std::string steps_text(double s) {
+  if (s >= 1e6) return number_text("%.2fM", s / 1e6);
+  if (s >= 1e3) return number_text("%.1fk", s / 1e3);
+  return number_text("%.0f", s);
+}
+
+std::string mean_std(const Stats& st, const char* f) { return number_text(f, st.mean) + " ± " + number_text(f, st.std); }
+
+void add_unique(std::vector<std::string>* v, const std::string& s) {
+  if (std::find(v->begin(), v->end(), s) == v->end()) v->push_back(s);
+}
+
+std::string model_title(const ordered& ref, const std::string& model) {
+  return ref.value("model_titles", ordered::object()).value(model, model);
+}
+
+std::vector<std::string> head_cells(const SettingColumns& c, double sr_mark) {
+  std::vector<std::string> head = {"model", "SR (ours)", "seeds"};
+  if (c.reference) head.push_back("SR (report)");
+  if (c.spl)
+    for (const EvalColumn& e : kSplColumns) head.push_back(e.head);
+  head.insert(head.end(), {"env steps to training SR " + number_text("%g", sr_mark), "env steps per run",
+                           "train time per run"});
+  if (c.speed) head.push_back("env steps/s");
+  return head;
+}
+
+std::string reach_cell(const ModelStats& m) {
+  const size_t runs = m.runs.size(), reached = static_cast<size_t>(m.reach.n);
+  if (reached == 0) return "not reached";
+  return steps_text(m.reach.mean) +
+         (reached < runs ? " (" + std::to_string(reached) + "/" + std::to_string(runs) + " seeds)" : "");
+}
+
+std::vector<std::string> model_cells(const ModelStats& m, const std::string& title, const std::string& reference,
+                                     const SettingColumns& c) {
+  std::vector<std::string> cells = {title, m.sr.n ? mean_std(m.sr, "%.3f") : "not evaluated",
+                                    std::to_string(m.sr.n) + "/" + std::to_string(m.runs.size())};
+  if (c.reference) cells.push_back(reference);
+  if (c.spl)
+    for (const EvalColumn& e : kSplColumns) {
+      const Stats& st = m.*e.stats;
+      cells.push_back(st.n == 0 ? "—" : mean_std(st, e.format));
+    }
+  cells.push_back(reach_cell(m));
+  cells.push_back(steps_text(m.steps.mean));
+  cells.push_back(number_text("%.0f s", m.wall.mean));
+  if (c.speed) cells.push_back(m.speed.n == 0 ? "—" : number_text("%.0f", m.speed.mean));
+  return cells;
+}
+
+// A scripted policy: one evaluation, its standard error in place of a spread over seeds.
+std::vector<std::string> scripted_cells(const RunRecord& r, const std::string& title, const SettingColumns& c) {
+  std::vector<std::string> cells = {
+      title, number_text("%.3f", r.eval_sr) + " (s.e. " + number_text("%.3f", r.eval_se) + ")", "—"};
+  if (c.reference) cells.push_back("—");
+  if (c.spl)
+    for (const EvalColumn& e : kSplColumns) cells.push_back(r.has_spl ? number_text(e.format, r.*e.value) : "—");
+  cells.insert(cells.end(), {"no training", "—", "—"});
+  if (c.speed) cells.push_back("—");
+  return cells;
+}
+
+// The setting's plots, without curves yet: the metrics it has.
+std::vector<SettingPlot> setting_plots(const std::string& setting, const std::string& title, const SettingColumns& c) {
+  std::vector<SettingPlot> plots;
+  for (const CurveMetric& m : kCurveMetrics) {
+    if (!(c.*m.shown)) continue;
+    SettingPlot p;
+    p.metric = &m;
+    p.png = std::string(m.key) + "_" + setting + ".png";
+    p.dat = std::string(m.key) + "_" + setting + ".dat";
+    p.title = title + "\\n" + m.name + " vs environment steps (mean, band ±1 std over seeds)";
+    p.alt = std::string(m.name) + " vs environment steps, " + setting;
+    plots.push_back(std::move(p));
+  }
+  return plots;
+}
+
+}  // namespace
+
+std::string number_text(const char* format, double v) {
+  char buf[64];
+  std::snprintf(buf, sizeof buf, format, v);
+  return buf;
+}
+
+ReportTables report_head(const ordered& ref) {
+  ReportTables t;
+  t.title = ref.value("title", std::string("Sweep report"));
+  if (ref.contains("note")) t.note = ref.at("note").get<std::string>();
+  return t;
+}
+
+std::vector<std::string> report_settings(const std::vector<RunRecord>& runs, const ordered& ref) {
+  std::vector<std::string> settings;
+  const ordered ref_settings = ref.value("settings", ordered::object());
+  for (auto it = ref_settings.begin(); it != ref_settings.end(); ++it)
+    for (const RunRecord& r : runs)
+      if (r.setting == it.key()) add_unique(&settings, it.key());
+  for (const RunRecord& r : runs) add_unique(&settings, r.setting);
+  return settings;
+}
+
+std::vector<std::string> report_models(const std::vector<RunRecord>& runs, const ordered& ref) {
+  std::vector<std::string> models;
+  const ordered model_titles = ref.value("model_titles", ordered::object());
+  for (auto it = model_titles.begin(); it != model_titles.end(); ++it)
+    for (const RunRecord& r : runs)
+      if (r.model == it.key()) add_unique(&models, it.key());
+  for (const RunRecord& r : runs) add_unique(&models, r.model);
+  return models;
+}
+
+SettingTable setting_table(const std::vector<RunRecord>& runs, const ordered& ref,
+                           const std::vector<std::string>& models, const std::string& setting, double sr_mark) {
+  const ordered rs = ref.value("settings", ordered::object()).value(setting, ordered::object());
+  const ordered ref_models = rs.value("models", ordered::object());
+  SettingTable t;
+  t.setting = setting;
+  t.title = rs.value("title", setting);
+  SettingColumns c = setting_columns(runs, setting);
+  c.reference = !ref_models.empty();
+  t.head = head_cells(c, sr_mark);
+  t.plots = setting_plots(setting, t.title, c);
+  for (const std::string& m : models) {
+    const ModelStats st = model_stats(runs, setting, m, sr_mark);
+    if (st.runs.empty()) continue;
+    const std::string published = c.reference ? ref_models.value(m, std::string("—")) : std::string();
+    t.rows.push_back(model_cells(st, model_title(ref, m), published, c));
+    for (SettingPlot& p : t.plots) p.curves.emplace_back(model_title(ref, m), band_curve(st.runs, 100, p.metric->curve));
+  }
+  for (const RunRecord& r : runs)
+    if (r.setting == setting && r.scripted) t.rows.push_back(scripted_cells(r, model_title(ref, r.model + " policy"), c));
+  if (rs.contains("note")) t.note = rs.at("note").get<std::string>();
+  return t;
+}
+
+}  // namespace relnav::experiments

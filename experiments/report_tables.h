@@ -1,0 +1,67 @@
+// What a report's Markdown and HTML show, before either is written: its
+// title, a table per setting (cells as text) and the curves of each
+// setting's plots.
+#pragma once
+
+#include <optional>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "experiments/report_stats.h"
+
+namespace relnav::experiments {
+
+// `format` (printf's, of one double) applied to `v`.
+std::string number_text(const char* format, double v);
+
+// A training curve the report plots per setting.
+struct CurveMetric {
+  const char* key;              // the plot's files: <key>_<setting>.png and .dat
+  const char* name;             // "SR": in the plot's title and its alt text
+  const char* axis;             // the y axis' label
+  Curve RunRecord::*curve;      // the runs' curve of it
+  bool SettingColumns::*shown;  // whether a setting has the plot
+};
+extern const std::vector<CurveMetric> kCurveMetrics;  // SR, SPL
+
+// A setting's plot of one metric: each model's band curve over seeds.
+struct SettingPlot {
+  const CurveMetric* metric = nullptr;
+  std::string png, dat;  // file names
+  std::string title;     // gnuplot's title (its "\n" breaks the line)
+  std::vector<std::pair<std::string, BandCurve>> curves;  // model title, curve
+  // "SR vs environment steps, <setting>": the picture's alt text.
+  std::string alt;
+};
+
+struct SettingTable {
+  std::string setting, title;
+  std::vector<std::string> head;
+  std::vector<std::vector<std::string>> rows;  // trained models, then scripted policies
+  std::vector<SettingPlot> plots;
+  std::optional<std::string> note;
+};
+
+struct ReportTables {
+  std::string title;
+  std::optional<std::string> note;
+  std::vector<SettingTable> settings;
+};
+
+// The report's title and note from the reference (`ref`, may be empty).
+ReportTables report_head(const nlohmann::ordered_json& ref);
+
+// Settings and models in first-seen order of the reference ("settings",
+// "model_titles"), then the rest in the runs' order.
+std::vector<std::string> report_settings(const std::vector<RunRecord>& runs, const nlohmann::ordered_json& ref);
+std::vector<std::string> report_models(const std::vector<RunRecord>& runs, const nlohmann::ordered_json& ref);
+
+// The table and plots of `setting`: a row per model of `models` that has
+// runs there (mean ± std over seeds), then its scripted policies' rows.
+SettingTable setting_table(const std::vector<RunRecord>& runs, const nlohmann::ordered_json& ref,
+                           const std::vector<std::string>& models, const std::string& setting, double sr_mark);
+
+}  // namespace relnav::experiments
