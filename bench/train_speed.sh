@@ -35,10 +35,16 @@ declare -A cases=(
   ["3d_bench_rgbd_shards2"]="$bench3d model=rgbd shards=2"
   ["3d_bench_rgbd_sg_td_shards2"]="$bench3d model=rgbd_sg_td shards=2"
   ["3d_bench_rgbd_sg_td_gru_shards2"]="$bench3d model=rgbd_sg_td memory=gru shards=2"
+  # The 3D task's training defaults (docs/training.md, "Defaults per task"):
+  # nothing but the model.
+  ["3d_default_sg_td"]="task=3d model=sg_td threads=2 steps=4096"
+  ["3d_default_rgbd_sg_td"]="task=3d model=rgbd_sg_td threads=2 steps=4096"
+  ["3d_default_rgbd_sg_td_gru"]="task=3d model=rgbd_sg_td memory=gru threads=2 steps=4096"
 )
 order=(2d_rgb_sg_td 2d_rgb_sg_td_2threads 2d_rgb_sg_td_shards2 3d_sg_td 3d_rgbd 3d_rgbd_gru 3d_rgbd_sg_td
   3d_rgbd_sg_td_gru 3d_bench_rgbd 3d_bench_rgbd_shards2 3d_bench_rgbd_sg_td 3d_bench_rgbd_sg_td_shards2
-  3d_bench_rgbd_sg_td_gru 3d_bench_rgbd_sg_td_gru_shards2)
+  3d_bench_rgbd_sg_td_gru 3d_bench_rgbd_sg_td_gru_shards2 3d_default_sg_td 3d_default_rgbd_sg_td
+  3d_default_rgbd_sg_td_gru)
 mkdir -p "$runs/$label"
 for name in "${order[@]}"; do
   out="$runs/$label/$name"

@@ -44,25 +44,44 @@ struct TrainArgs {
 volatile std::sig_atomic_t g_stop = 0;
 void on_stop(int) { g_stop = 1; }
 
-TrainConfig read_config_file(const std::string& file) {
-  TrainConfig cfg;
-  nlohmann::json j;
+nlohmann::json read_config_json(const std::string& file) {
   try {
-    j = parse_json_strict(read_file(file));
+    return parse_json_strict(read_file(file));
   } catch (const std::invalid_argument& e) {
     throw std::invalid_argument("config " + file + ": " + e.what());
   }
-  try {
-    apply_json(&cfg, j);
-  } catch (const std::invalid_argument& e) {
-    throw std::invalid_argument("config " + file + ": " + e.what());
-  }
-  return cfg;
 }
 
-// --config, then the flags, then key=value overrides.
+// The task the layers name, the last one winning: the file's "task", --task,
+// then task= overrides. Its defaults are what the keys apply to.
+TaskConfig requested_task(const TrainArgs& a, const nlohmann::json& file) {
+  TaskConfig task;
+  if (file.is_object() && file.contains("task") && file.at("task").is_string()) {
+    try {
+      set_task_config_value(&task, "task", file.at("task").get<std::string>());
+    } catch (const std::invalid_argument& e) {
+      throw std::invalid_argument("config " + a.config_file + ": " + e.what());
+    }
+  }
+  if (a.o_task->count()) set_task_config_value(&task, "task", a.task);
+  for (const std::string& o : a.overrides)
+    if (o.rfind("task=", 0) == 0) set_task_config_value(&task, "task", o.substr(5));
+  return task;
+}
+
+void apply_config_file(TrainConfig* cfg, const std::string& file, const nlohmann::json& j) {
+  try {
+    apply_json(cfg, j);
+  } catch (const std::invalid_argument& e) {
+    throw std::invalid_argument("config " + file + ": " + e.what());
+  }
+}
+
+// The task's defaults, then --config, the flags and key=value overrides.
 TrainConfig config_from_flags(const TrainArgs& a) {
-  TrainConfig cfg = a.config_file.empty() ? TrainConfig{} : read_config_file(a.config_file);
+  const nlohmann::json file = a.config_file.empty() ? nlohmann::json::object() : read_config_json(a.config_file);
+  TrainConfig cfg = default_config_for(requested_task(a, file));
+  if (!a.config_file.empty()) apply_config_file(&cfg, a.config_file, file);
   if (a.o_task->count()) set_config_value(&cfg, "task", a.task);
   if (a.o_model->count()) set_config_value(&cfg, "model", a.model);
   if (a.o_distractors->count()) set_config_value(&cfg, "distractors", a.distractors);
@@ -88,7 +107,13 @@ TrainConfig config_for_resume(const TrainArgs& a, int workers) {
                                 (saved > 1 ? "; resume with --nproc " + std::to_string(saved) : std::string()));
   TrainConfig cfg = meta.config;
   if (!a.config_file.empty()) {
-    TrainConfig given = read_config_file(a.config_file);
+    const nlohmann::json j = read_config_json(a.config_file);
+    TrainConfig given;
+    try {
+      given = config_from_json(j);
+    } catch (const std::invalid_argument& e) {
+      throw std::invalid_argument("config " + a.config_file + ": " + e.what());
+    }
     given.threads = cfg.threads;
     if (config_to_json(given) != config_to_json(cfg))
       throw std::invalid_argument("--resume: " + a.config_file + " is not the config of the run in " + a.out);

@@ -41,7 +41,7 @@ ScriptedEvalResult evaluate_scripted_3d(const TaskConfig& task_in, const std::st
                                       : static_cast<int>(rngs[i].uniform_int(0, kActChoose));
     }
   };
-  hooks.on_step = [&](int i, int64_t k, int, const StepOutput& o) {
+  hooks.on_step = [&](int, int64_t k, int, const StepOutput& o) {
     if (!o.done) return;
     if (o.info.outcome != Outcome::kTarget)
       r.failures.push_back({k, o.info.episode_seed, o.info.outcome, o.info.episode_steps});

@@ -175,7 +175,7 @@ SweepRun make_run(const fs::path& file, const json& j, const SweepSpec& spec, co
   cfg["threads"] = spec.threads_per_run;
   TrainConfig tc;
   try {
-    apply_json(&tc, cfg);
+    tc = config_from_json(cfg);
     tc.validate();
   } catch (const std::invalid_argument& e) {
     bad(file, "run " + r.id + ": " + e.what());

@@ -14,6 +14,15 @@ namespace {
 
 using Field = ConfigKey<TrainConfig>;
 
+// The navigation task's training defaults (bench/results/train_speed.md,
+// "Defaults per task", for how they were chosen).
+struct NavDefaults {
+  int64_t steps;
+  int num_envs, num_steps, num_minibatches, update_epochs;
+  double lr, ent_coef;
+};
+constexpr NavDefaults kNavDefaults{300000, 16, 32, 2, 2, 5e-4, 0.01};
+
 // A task key, reached through TrainConfig::task.
 Field task_field(const ConfigKey<TaskConfig>& k) {
   return {k.key, [set = k.set](TrainConfig& c, const std::string& key, const std::string& v) { set(c.task, key, v); },
@@ -123,6 +132,44 @@ void apply_json(TrainConfig* cfg, const json& j) {
     }
     set_config_value(cfg, key, value.is_string() ? value.get<std::string>() : value.dump());
   }
+}
+
+TrainConfig default_config_for(const TaskConfig& task) {
+  TrainConfig c;
+  c.task = task;
+  if (!task.has_navigation()) return c;
+  // The benchmark's 3D setting: 64 x 64 RGB-D, 4 distractors, 60 steps, a
+  // cheap wrong choice and the curriculum start.
+  c.task.width = c.task.height = 64;
+  c.task.distractors = "4";
+  c.task.nav3d.max_episode_steps = 60;
+  c.task.nav3d.failure_penalty = 1;
+  c.task.nav3d.timeout_penalty = 1;
+  c.task.nav3d.curriculum_start_prob = 0.5f;
+  c.task.nav3d.curriculum_start_distance = 0.5f;
+  // The learner: the image encoder sized for 64 px, two shards on two cores,
+  // and fewer, larger PPO steps than CleanRL's.
+  c.net.resnet.widths = {16, 32, 64};
+  c.net.resnet.blocks_per_stage = 1;
+  c.net.resnet.pool_grid = 2;
+  c.shards = 2;
+  c.steps = kNavDefaults.steps;
+  c.num_envs = kNavDefaults.num_envs;
+  c.num_steps = kNavDefaults.num_steps;
+  c.num_minibatches = kNavDefaults.num_minibatches;
+  c.update_epochs = kNavDefaults.update_epochs;
+  c.lr = kNavDefaults.lr;
+  c.ppo.ent_coef = kNavDefaults.ent_coef;
+  return c;
+}
+
+TrainConfig config_from_json(const json& j) {
+  TaskConfig task;
+  if (j.is_object() && j.contains("task") && j.at("task").is_string())
+    set_task_config_value(&task, "task", j.at("task").get<std::string>());
+  TrainConfig cfg = default_config_for(task);
+  apply_json(&cfg, j);
+  return cfg;
 }
 
 json config_to_json(const TrainConfig& cfg) {

@@ -57,6 +57,16 @@ void set_config_value(TrainConfig* cfg, const std::string& key, const std::strin
 void apply_override(TrainConfig* cfg, const std::string& assignment);
 void apply_json(TrainConfig* cfg, const nlohmann::json& j);
 nlohmann::json config_to_json(const TrainConfig& cfg);
+
+// What a run of `task` starts from before its keys are applied: TrainConfig{}
+// with `task` for a one-step choice; for a navigation task the fast 3D recipe
+// (docs/training.md, "Defaults per task"), its task keys included.
+TrainConfig default_config_for(const TaskConfig& task);
+// A run's config from keys as a user writes them (a config file, a sweep's
+// merged keys): the defaults of the task they name (`task`, else the 2D
+// task), then the keys. A checkpoint's config.json holds every key and is
+// read with apply_json on TrainConfig{} instead.
+TrainConfig config_from_json(const nlohmann::json& j);
 std::vector<std::string> config_keys();
 
 }  // namespace relnav

@@ -2,11 +2,12 @@
 # The main job, end to end and small: set up and build; train the task-driven
 # model on the 2D task with 0-75 distractors (4,000 env steps, all cores);
 # evaluate it on 1,000 held-out episodes; record an episode video; the same
-# for the 3D task (a short sg_td run, 60,000 env steps, evaluated on 200
-# held-out episodes from the standard start, a video); render a 3D scene and a
-# few 2D episodes with their scene-graph pictures; write the report (tables,
-# SR and SPL plots, one HTML page with the videos and the scenes). About 8
-# minutes on 2 cores.
+# for the 3D task (RGB-D + scene graph + task-driven pooling from the 3D
+# task's training defaults, 200,000 env steps, evaluated on 200 held-out
+# episodes from the standard start, a video); render a 3D scene and a few 2D
+# episodes with their scene-graph pictures; write the report (tables, SR and
+# SPL plots, one HTML page with the videos and the scenes). Its run times:
+# bench/results/README.md.
 set -euo pipefail
 cd "$(dirname "${BASH_SOURCE[0]}")/.."
 scripts/setup.sh build
@@ -14,7 +15,7 @@ out="runs/main"
 build/relnav sweep scripts/main_sweep.json --out "$out"
 build/relnav sweep scripts/main_sweep_3d.json --out "$out"
 run="$out/distractors_0_75/rgb_sg_td/seed1"
-run3d="$out/nav3d/sg_td/seed1"
+run3d="$out/nav3d/rgbd_sg_td/seed1"
 build/relnav record --checkpoint "$run/checkpoint.pt" --episodes 6 --out "$out/episodes.mp4"
 build/relnav record --task 3d --checkpoint "$run3d/checkpoint.pt" --episodes 3 --seed 0 --out "$out/episodes_3d.mp4"
 build/relnav attention --run "$run" --out "$out/attention_evolution.png" --panels 5

@@ -71,6 +71,7 @@ add_executable(relnav_policy_tests
   policy/test_pooling.cpp
   policy/test_model.cpp
   policy/test_ppo.cpp
+  policy/test_train_config.cpp
   policy/test_trainer.cpp
   policy/test_torch_runtime.cpp
   policy/test_distributed.cpp)
