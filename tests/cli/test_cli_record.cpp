@@ -231,6 +231,7 @@ TEST_F(Record3DCli, PlaysA3DCheckpointAndRefusesTheOtherTask) {
 // A checkpoint trained with the curriculum start (every episode) still plays
 // the standard start: its first view is the random policy's on that episode.
 TEST_F(Record3DCli, FromACheckpointPlaysTheStandardStart) {
+  // The run trains from the 3D defaults (4 distractors); the random policy plays that scene too.
   const fs::path runp = dir_ / "cur3d";
   ASSERT_NO_FATAL_FAILURE(train_tiny_3d(runp, " curriculum_start_prob=1"));
   auto first_view = [&](const std::string& policy, const std::string& name) {
@@ -242,7 +243,7 @@ TEST_F(Record3DCli, FromACheckpointPlaysTheStandardStart) {
     return f.empty() ? f : cv::Mat(f(cv::Rect(8, 30 + 24, 256, 232))).clone();
   };
   const cv::Mat trained = first_view("--checkpoint " + (runp / "checkpoint.pt").string(), "ck");
-  const cv::Mat random = first_view("--policy random --width 64 --height 64 --distractors 0", "rnd");
+  const cv::Mat random = first_view("--policy random --width 64 --height 64 --distractors 4", "rnd");
   ASSERT_FALSE(trained.empty());
   ASSERT_FALSE(random.empty());
   cv::Mat diff;
