@@ -21,7 +21,7 @@ struct NavDefaults {
   int num_envs, num_steps, num_minibatches, update_epochs;
   double lr, ent_coef;
 };
-constexpr NavDefaults kNavDefaults{300000, 16, 32, 2, 2, 5e-4, 0.01};
+constexpr NavDefaults kNavDefaults{300000, 16, 32, 4, 2, 5e-4, 0.01};
 
 // A task key, reached through TrainConfig::task.
 Field task_field(const ConfigKey<TaskConfig>& k) {
