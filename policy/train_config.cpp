@@ -14,15 +14,6 @@ namespace {
 
 using Field = ConfigKey<TrainConfig>;
 
-// The navigation task's training defaults (bench/results/train_speed.md,
-// "Defaults per task", for how they were chosen).
-struct NavDefaults {
-  int64_t steps;
-  int num_envs, num_steps, num_minibatches, update_epochs;
-  double lr, ent_coef;
-};
-constexpr NavDefaults kNavDefaults{300000, 16, 32, 4, 2, 5e-4, 0.01};
-
 // A task key, reached through TrainConfig::task.
 Field task_field(const ConfigKey<TaskConfig>& k) {
   return {k.key, [set = k.set](TrainConfig& c, const std::string& key, const std::string& v) { set(c.task, key, v); },
@@ -148,18 +139,19 @@ TrainConfig default_config_for(const TaskConfig& task) {
   c.task.nav3d.curriculum_start_prob = 0.5f;
   c.task.nav3d.curriculum_start_distance = 0.5f;
   // The learner: the image encoder sized for 64 px, two shards on two cores,
-  // and fewer, larger PPO steps than CleanRL's.
+  // half CleanRL's epochs at twice its lr (how they were chosen:
+  // bench/results/README.md, "Learning speed").
   c.net.resnet.widths = {16, 32, 64};
   c.net.resnet.blocks_per_stage = 1;
   c.net.resnet.pool_grid = 2;
   c.shards = 2;
-  c.steps = kNavDefaults.steps;
-  c.num_envs = kNavDefaults.num_envs;
-  c.num_steps = kNavDefaults.num_steps;
-  c.num_minibatches = kNavDefaults.num_minibatches;
-  c.update_epochs = kNavDefaults.update_epochs;
-  c.lr = kNavDefaults.lr;
-  c.ppo.ent_coef = kNavDefaults.ent_coef;
+  c.steps = 300000;
+  c.num_envs = 16;
+  c.num_steps = 32;
+  c.num_minibatches = 4;
+  c.update_epochs = 2;
+  c.lr = 5e-4;
+  c.ppo.ent_coef = 0.01;
   return c;
 }
 
