@@ -19,12 +19,14 @@ bin=${RELNAV_BIN:-build/relnav}
 run="bench/results/time_to_sr_runs/$label/$model/seed$seed"
 mkdir -p "$run"
 if [ ! -s "$run/done" ]; then
+  head -n 1 /proc/stat >> "$run/cpu_stat"  # before and after: time the host gave to others (steal)
   if [ -s "$run/checkpoint.pt" ]; then
     "$bin" train --resume --out "$run"
   else
     echo "$*" > "$run/keys"
     "$bin" train --task 3d --model "$model" --seed "$seed" --out "$run" snapshot_every="$every" "$@"
   fi
+  head -n 1 /proc/stat >> "$run/cpu_stat"
   echo "$*" > "$run/done"
 fi
 mkdir -p "$run/evals"

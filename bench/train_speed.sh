@@ -4,7 +4,8 @@
 # machine. `bench/train_speed.sh LABEL` measures under LABEL (e.g. the commit
 # or "before"); bench/results/train_speed.md shows every label measured so far
 # side by side. Run folders go to bench/results/train_speed_runs/ (not in git).
-# Set RELNAV_BIN to use another binary.
+# Set RELNAV_BIN to use another binary, TRAIN_SPEED_CASES="a b" to measure
+# only those cases.
 set -euo pipefail
 cd "$(dirname "${BASH_SOURCE[0]}")/.."
 label=${1:?usage: bench/train_speed.sh LABEL}
@@ -40,28 +41,41 @@ declare -A cases=(
   ["3d_default_sg_td"]="task=3d model=sg_td threads=2 steps=4096"
   ["3d_default_rgbd_sg_td"]="task=3d model=rgbd_sg_td threads=2 steps=4096"
   ["3d_default_rgbd_sg_td_gru"]="task=3d model=rgbd_sg_td memory=gru threads=2 steps=4096"
+  # The defaults with four episodes per generated scene.
+  ["3d_default_rgbd_sg_td_scene4"]="task=3d model=rgbd_sg_td episodes_per_scene=4 threads=2 steps=4096"
+  ["3d_default_rgbd_sg_td_gru_scene4"]="task=3d model=rgbd_sg_td memory=gru episodes_per_scene=4 threads=2 steps=4096"
+  ["3d_default_sg_td_scene4"]="task=3d model=sg_td episodes_per_scene=4 threads=2 steps=4096"
+  # The defaults with 1 epoch x 8 minibatches (the same gradient steps, half the passes).
+  ["3d_default_rgbd_sg_td_1x8"]="task=3d model=rgbd_sg_td update_epochs=1 num_minibatches=8 threads=2 steps=4096"
 )
 order=(2d_rgb_sg_td 2d_rgb_sg_td_2threads 2d_rgb_sg_td_shards2 3d_sg_td 3d_rgbd 3d_rgbd_gru 3d_rgbd_sg_td
   3d_rgbd_sg_td_gru 3d_bench_rgbd 3d_bench_rgbd_shards2 3d_bench_rgbd_sg_td 3d_bench_rgbd_sg_td_shards2
   3d_bench_rgbd_sg_td_gru 3d_bench_rgbd_sg_td_gru_shards2 3d_default_sg_td 3d_default_rgbd_sg_td
-  3d_default_rgbd_sg_td_gru)
+  3d_default_rgbd_sg_td_gru 3d_default_rgbd_sg_td_scene4 3d_default_rgbd_sg_td_gru_scene4 3d_default_sg_td_scene4
+  3d_default_rgbd_sg_td_1x8)
 mkdir -p "$runs/$label"
 for name in "${order[@]}"; do
+  if [ -n "${TRAIN_SPEED_CASES:-}" ] && [[ " $TRAIN_SPEED_CASES " != *" $name "* ]]; then continue; fi
   out="$runs/$label/$name"
   [ -s "$out/speed.json" ] && continue
   echo "[$label] $name: ${cases[$name]}" >&2
   rm -rf "$out"
+  stat_before=$(head -n 1 /proc/stat)  # for the steal share: time the host gave to others
   # shellcheck disable=SC2086
   "$RELNAV_BIN" train --out "$out" ${cases[$name]} checkpoint_every=0
-  python3 - "$out" "$label" "$name" "${cases[$name]}" <<'PY'
+  python3 - "$out" "$label" "$name" "${cases[$name]}" "$stat_before" <<'PY'
 import csv, json, os, platform, subprocess, sys
-out, label, name, settings = sys.argv[1:5]
+out, label, name, settings, stat_before = sys.argv[1:6]
+before = [int(v) for v in stat_before.split()[1:]]
+after = [int(v) for v in open("/proc/stat").readline().split()[1:]]
+delta = [a - b for a, b in zip(after, before)]
+steal = delta[7] / max(1, sum(delta[:8]))  # /proc/stat: user nice system idle iowait irq softirq steal
 rows = list(csv.DictReader(open(f"{out}/metrics.csv")))
 cpu = next((l.split(":", 1)[1].strip() for l in open("/proc/cpuinfo") if l.startswith("model name")), platform.machine())
 split = {k: sum(float(r[k]) for r in rows) for k in ("env_s", "infer_s", "learn_s") if k in rows[-1]}
 json.dump({"label": label, "case": name, "settings": " ".join(settings.split()), "split": split,
            "steps_per_s": float(rows[-1]["steps_per_s"]), "env_steps": int(rows[-1]["env_steps"]),
-           "wall_s": float(rows[-1]["wall_s"]), "cores": os.cpu_count(), "cpu": cpu},
+           "wall_s": float(rows[-1]["wall_s"]), "cores": os.cpu_count(), "cpu": cpu, "steal": steal},
           open(f"{out}/speed.json.tmp", "w"))
 os.replace(f"{out}/speed.json.tmp", f"{out}/speed.json")
 PY
@@ -101,7 +115,9 @@ if split_labels:
     table(["case"] + split_labels, [[c] + [split_cell(l, c) for l in split_labels] for c in cases])
 for l in labels:
     d = next(iter(data[l].values()))
-    print(f"- `{l}`: {d['cores']} cores, {d['cpu']}")
+    steals = [v["steal"] for v in data[l].values() if "steal" in v]
+    stolen = f"; CPU time stolen by the host: up to {100 * max(steals):.0f}% in a case" if steals else ""
+    print(f"- `{l}`: {d['cores']} cores, {d['cpu']}{stolen}")
 PY
 mv bench/results/train_speed.md.tmp bench/results/train_speed.md
 echo "table: bench/results/train_speed.md" >&2

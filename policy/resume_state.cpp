@@ -1,5 +1,6 @@
 #include "policy/resume_state.h"
 
+#include <algorithm>
 #include <cstring>
 #include <fstream>
 #include <stdexcept>
@@ -41,7 +42,12 @@ void SuccessWindow::restore(const nlohmann::json& state) {
 }
 
 nlohmann::json env_state_to_json(const BatchedEnvState& st) {
-  return {{"rng", st.rng}, {"episode_seed", st.episode_seed}, {"episode_actions", st.episode_actions}};
+  nlohmann::json j = {{"rng", st.rng}, {"episode_seed", st.episode_seed}, {"episode_actions", st.episode_actions}};
+  // Seed runs matter only where scenes are shared (a run of one seed is over).
+  const bool shared =
+      std::any_of(st.scene_runs.begin(), st.scene_runs.end(), [](const auto& r) { return r.size() > 1; });
+  if (shared) j["scene_runs"] = st.scene_runs, j["next_run"] = st.next_run;
+  return j;
 }
 
 BatchedEnvState env_state_from_json(const nlohmann::json& j) {
@@ -50,6 +56,10 @@ BatchedEnvState env_state_from_json(const nlohmann::json& j) {
   st.episode_seed = j.at("episode_seed").get<std::vector<uint64_t>>();
   // Older checkpoints restart their episodes in flight.
   if (j.contains("episode_actions")) st.episode_actions = j.at("episode_actions").get<std::vector<std::vector<int>>>();
+  if (j.contains("scene_runs")) {
+    st.scene_runs = j.at("scene_runs").get<std::vector<std::vector<uint64_t>>>();
+    st.next_run = j.at("next_run").get<std::vector<int>>();
+  }
   return st;
 }
 

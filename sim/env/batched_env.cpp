@@ -17,11 +17,23 @@ BatchedEnv::BatchedEnv(int num_envs, const EnvFactory& make, uint64_t seed, int 
   }
   results_.resize(static_cast<size_t>(num_envs));
   episode_seeds_.resize(static_cast<size_t>(num_envs));
+  scene_runs_.resize(static_cast<size_t>(num_envs));
+  next_run_.resize(static_cast<size_t>(num_envs), 0);
   actions_.resize(static_cast<size_t>(num_envs));
 }
 
 void BatchedEnv::start_episode(size_t i) {
-  episode_seeds_[i] = rngs_[i].next_u64() >> 1;  // below kEvalSeedBase
+  // K = episodes_per_scene runs of K seeds that share a scene, played
+  // round-robin, so that K episodes in a row see K scenes: each run goes on
+  // with its next seed, or a fresh one starts from the RNG (a multiple of K,
+  // below kEvalSeedBase).
+  const uint64_t k = static_cast<uint64_t>(envs_[i]->spec().episodes_per_scene);
+  std::vector<uint64_t>& runs = scene_runs_[i];
+  if (runs.size() != k) runs.assign(k, kNoRun), next_run_[i] = 0;
+  uint64_t& run = runs[static_cast<size_t>(next_run_[i])];
+  run = run == kNoRun || run % k == k - 1 ? (rngs_[i].next_u64() >> 1) / k * k : run + 1;
+  episode_seeds_[i] = run;
+  next_run_[i] = static_cast<int>((static_cast<uint64_t>(next_run_[i]) + 1) % k);
   actions_[i].clear();
   envs_[i]->reset(episode_seeds_[i]);
 }
@@ -120,15 +132,28 @@ BatchedEnvState BatchedEnv::state() const {
   for (const Rng& r : rngs_) st.rng.push_back(r.state());
   st.episode_seed = episode_seeds_;
   st.episode_actions = actions_;
+  st.scene_runs = scene_runs_;
+  st.next_run = next_run_;
   return st;
 }
 
 void BatchedEnv::restore(const BatchedEnvState& st) {
   if (st.rng.size() != envs_.size() || st.episode_seed.size() != envs_.size() ||
-      (!st.episode_actions.empty() && st.episode_actions.size() != envs_.size()))
+      (!st.episode_actions.empty() && st.episode_actions.size() != envs_.size()) ||
+      (!st.scene_runs.empty() && (st.scene_runs.size() != envs_.size() || st.next_run.size() != envs_.size())))
     throw std::invalid_argument("BatchedEnv::restore: state for " + std::to_string(st.rng.size()) +
                                 " envs, batch has " + std::to_string(envs_.size()));
-  for (size_t i = 0; i < envs_.size(); ++i) rngs_[i].set_state(st.rng[i]);
+  for (size_t i = 0; i < st.scene_runs.size(); ++i) {
+    const int next = st.next_run[i];
+    if (next < 0 || (next > 0 && static_cast<size_t>(next) >= st.scene_runs[i].size()))
+      throw std::invalid_argument("BatchedEnv::restore: env " + std::to_string(i) + "'s next_run " +
+                                  std::to_string(next) + " is outside its scene runs");
+  }
+  for (size_t i = 0; i < envs_.size(); ++i) {
+    rngs_[i].set_state(st.rng[i]);
+    scene_runs_[i] = st.scene_runs.empty() ? std::vector<uint64_t>{} : st.scene_runs[i];
+    next_run_[i] = st.scene_runs.empty() ? 0 : st.next_run[i];
+  }
   std::vector<int> all(envs_.size());
   std::iota(all.begin(), all.end(), 0);
   reset(all, st.episode_seed);

@@ -28,6 +28,10 @@ struct BatchedEnvState {
   std::vector<std::array<uint64_t, 4>> rng;
   std::vector<uint64_t> episode_seed;
   std::vector<std::vector<int>> episode_actions;  // empty: every episode at its start
+  // The episodes_per_scene runs (each one's last seed) and the next to play;
+  // empty: none started (an older checkpoint, or a scene per episode).
+  std::vector<std::vector<uint64_t>> scene_runs;
+  std::vector<int> next_run;
 };
 
 struct BatchedEnvOptions {
@@ -49,7 +53,7 @@ class BatchedEnv {
   // Starts a fresh episode in every env, its seed drawn from the env's RNG.
   void reset();
   // Starts episode seeds[k] in env env_ids[k] (explicit seeds: held-out
-  // episodes); the envs' RNGs are left alone.
+  // episodes); the envs' RNGs and seed runs are left alone.
   void reset(const std::vector<int>& env_ids, const std::vector<uint64_t>& seeds);
   // Steps env i with actions[i]. With autoreset, an env whose episode ends
   // starts its next one in the same call: reward/done/info describe the
@@ -99,6 +103,9 @@ class BatchedEnv {
   std::vector<std::unique_ptr<Env>> envs_;
   std::vector<Rng> rngs_;
   std::vector<uint64_t> episode_seeds_;
+  static constexpr uint64_t kNoRun = ~uint64_t{0};  // a run not started yet
+  std::vector<std::vector<uint64_t>> scene_runs_;   // env i's runs: each one's last seed
+  std::vector<int> next_run_;                       // the run env i's next episode goes on
   std::vector<std::vector<int>> actions_;  // of each env's current episode
   std::vector<StepOutput> results_;
   std::function<void(int)> after_each_;

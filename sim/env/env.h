@@ -33,6 +33,9 @@ struct EnvSpec {
   std::vector<std::string> action_names;  // index = action id
   Vocabulary vocabulary;                  // node categories
   int max_episode_steps = 1;
+  // Consecutive episode seeds s with the same s / episodes_per_scene share a
+  // scene (the env generates it once); BatchedEnv draws seeds in such runs.
+  int episodes_per_scene = 1;
   // The agent moves through a world before it chooses (SPL, geodesic
   // shaping, outcomes such as the step limit); false for a one-step choice.
   bool has_navigation = false;

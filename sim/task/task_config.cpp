@@ -97,6 +97,7 @@ std::unique_ptr<Env> TaskConfig::make_env() const {
 TaskConfig TaskConfig::for_evaluation() const {
   TaskConfig c = *this;
   c.nav3d.curriculum_start_prob = 0;
+  c.nav3d.episodes_per_scene = 1;
   return c;
 }
 
@@ -135,6 +136,7 @@ const std::vector<ConfigKey<TaskConfig>>& task_config_keys() {
       scalar_key<TaskConfig>("shaping_scale", RELNAV_MEMBER(nav3d.shaping_scale)),
       scalar_key<TaskConfig>("curriculum_start_prob", RELNAV_MEMBER(nav3d.curriculum_start_prob)),
       scalar_key<TaskConfig>("curriculum_start_distance", RELNAV_MEMBER(nav3d.curriculum_start_distance)),
+      scalar_key<TaskConfig>("episodes_per_scene", RELNAV_MEMBER(nav3d.episodes_per_scene)),
   };
   return kKeys;
 }

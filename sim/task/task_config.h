@@ -43,7 +43,8 @@ struct TaskConfig {
   void validate() const;
   EnvSpec spec() const;
   std::unique_ptr<Env> make_env() const;  // of a validated config
-  // This task as evaluation plays it: training aids (the curriculum start) off.
+  // This task as evaluation plays it: training aids (the curriculum start,
+  // scenes shared by episodes) off.
   TaskConfig for_evaluation() const;
   // What the task is, for the layers above that must not compare kinds.
   bool has_navigation() const;  // EnvSpec::has_navigation

@@ -96,6 +96,8 @@ void Env3DConfig::validate() const {
        "curriculum_start_prob must be in [0, 1], got " + num(curriculum_start_prob));
   need(curriculum_start_distance >= 0 && curriculum_start_distance <= 10,
        "curriculum_start_distance must be in [0, 10] metres, got " + num(curriculum_start_distance));
+  need(episodes_per_scene >= 1 && episodes_per_scene <= 1024,
+       "episodes_per_scene must be in [1, 1024], got " + std::to_string(episodes_per_scene));
   need(nav_cell > 0 && nav_cell <= 0.5f, "nav_cell must be in (0, 0.5] metres, got " + num(nav_cell));
   need(collision_substep > 0 && collision_substep <= 0.5f,
        "collision_substep must be in (0, 0.5] metres, got " + num(collision_substep));
@@ -111,6 +113,7 @@ EnvSpec env_3d_spec(const Env3DConfig& cfg) {
   s.action_names = {"move_forward", "turn_left", "turn_right", "choose"};
   s.vocabulary = vocabulary_3d();
   s.max_episode_steps = cfg.max_episode_steps;
+  s.episodes_per_scene = cfg.episodes_per_scene;
   // The room, two furniture copies, target, twin and distractors; each body
   // is in the room, each object relates to at most both copies.
   const int objects = 2 + cfg.scene.num_distractors;
@@ -241,13 +244,12 @@ std::string Env3D::prepare(const Scene3D& sc) {
 const Observation& Env3D::reset(uint64_t seed) {
   active_ = false;  // stays so if anything below throws
   episode_seed_ = seed;
-  scene_ = generate_scene_3d(cfg_.scene, shared_default_catalog(), seed,
-                             [this](const Scene3D& sc) { return prepare(sc); });
+  const uint64_t scene_seed = seed - seed % static_cast<uint64_t>(cfg_.episodes_per_scene);
+  use_scene(scene_seed);
   const World3D& w = *scene_.world;
-  bodies_ = w.graph_bodies();
-  contacts_ = w.contacts();
   const Vec3f tc = w.body(scene_.target_id).aabb.centre();
-  set_pose({scene_.agent.position[0], scene_.agent.position[1], 0.f}, double(scene_.agent.yaw) * 180.0 / kPi);
+  set_pose({standard_start_.position[0], standard_start_.position[1], 0.f},
+           double(standard_start_.yaw) * 180.0 / kPi);
   if (cfg_.curriculum_start_prob > 0) {
     Rng rng(derive_seed(seed, kCurriculumStream));
     if (rng.uniform() < cfg_.curriculum_start_prob) start_near_target(&rng, tc);
@@ -263,6 +265,51 @@ const Observation& Env3D::reset(uint64_t seed) {
   render_and_observe();
   active_ = true;
   return obs_;
+}
+
+void Env3D::use_scene(uint64_t scene_seed) {
+  if (scene_.world && scene_seed == scene_seed_) return;
+  ParkedScene wanted;
+  const auto it =
+      std::find_if(parked_.begin(), parked_.end(), [&](const ParkedScene& p) { return p.seed == scene_seed; });
+  const bool found = it != parked_.end();
+  if (found) {
+    wanted = std::move(*it);
+    parked_.erase(it);
+  }
+  const size_t keep = static_cast<size_t>(cfg_.episodes_per_scene) - 1;
+  if (scene_.world && keep > 0) {
+    if (parked_.size() == keep) parked_.erase(parked_.begin());
+    parked_.emplace_back();
+    swap_scene(&parked_.back());
+  }
+  if (found) swap_scene(&wanted);
+  else generate(scene_seed);
+}
+
+void Env3D::swap_scene(ParkedScene* p) {
+  std::swap(p->seed, scene_seed_);
+  std::swap(p->scene, scene_);
+  std::swap(p->bodies, bodies_);
+  std::swap(p->contacts, contacts_);
+  std::swap(p->obstacles, obstacles_);
+  std::swap(p->bounds, bounds_);
+  std::swap(p->grid, grid_);
+  std::swap(p->field, field_);
+  std::swap(p->witness, witness_);
+  std::swap(p->standard_start, standard_start_);
+}
+
+void Env3D::generate(uint64_t scene_seed) {
+  scene_.world.reset();  // a throw below leaves no scene to reuse
+  Scene3D sc = generate_scene_3d(cfg_.scene, shared_default_catalog(), scene_seed,
+                                 [this](const Scene3D& s) { return prepare(s); });
+  scene_ = std::move(sc);
+  scene_seed_ = scene_seed;
+  ++scenes_generated_;
+  standard_start_ = scene_.agent;
+  bodies_ = scene_.world->graph_bodies();
+  contacts_ = scene_.world->contacts();
 }
 
 void Env3D::start_near_target(Rng* rng, const Vec3f& target_centre) {

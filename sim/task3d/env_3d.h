@@ -38,6 +38,11 @@ struct Env3DConfig {
   // The draw comes from the episode seed. evaluate() always uses 0.
   float curriculum_start_prob = 0.f;
   float curriculum_start_distance = 0.5f;
+  // Episode seeds s with the same s / episodes_per_scene share one generated
+  // scene (its witness included); each draws its own start as above, so an
+  // episode stays a function of its seed. BatchedEnv hands such seeds out in
+  // runs of this length. Evaluation uses 1 (a scene per episode).
+  int episodes_per_scene = 1;
   float nav_cell = 0.05f;         // NavGrid cell, metres
   float collision_substep = 0.01f;  // a move advances in steps of at most this many metres
 
@@ -67,8 +72,9 @@ class Env3D final : public Env {
   explicit Env3D(const Env3DConfig& cfg);  // validates cfg
 
   const EnvSpec& spec() const override { return spec_; }
-  // Generates and settles the scene of `seed` (sim/task3d/scene_3d.h), puts the agent
-  // at the origin facing +x and renders the first observation.
+  // Generates and settles the scene of `seed` (sim/task3d/scene_3d.h; the
+  // one already there when episodes_per_scene groups the two seeds), puts the
+  // agent at its start and renders the first observation.
   const Observation& reset(uint64_t seed) override;
   StepOutput step(int action) override;
   const Observation& observation() const override { return obs_; }
@@ -112,6 +118,11 @@ class Env3D final : public Env {
   const Witness3D& witness() const { return witness_; }
 
   uint64_t episode_seed() const { return episode_seed_; }
+  // The seed the current scene was generated from (the episode seed rounded
+  // down to a multiple of episodes_per_scene).
+  uint64_t scene_seed() const { return scene_seed_; }
+  // Scenes this env has generated (a scene kept for its run is not counted again).
+  int64_t scenes_generated() const { return scenes_generated_; }
   int episode_steps() const { return steps_; }
   double path_length() const { return path_length_; }
   double shortest_path() const { return shortest_path_; }
@@ -126,6 +137,26 @@ class Env3D final : public Env {
   void set_agent_pose(const AgentPose3& pose);
 
  private:
+  // A scene kept while other seed runs play (episodes_per_scene runs are
+  // handed out interleaved, BatchedEnv), with what stays fixed in it.
+  struct ParkedScene {
+    uint64_t seed = 0;
+    Scene3D scene;
+    std::vector<Body3> bodies;
+    std::vector<Contact3> contacts;
+    std::vector<Rect2> obstacles;
+    Rect2 bounds;
+    std::unique_ptr<NavGrid> grid;
+    std::vector<float> field;
+    Witness3D witness;
+    AgentPose3 standard_start;
+  };
+  // Makes the scene of `scene_seed` current: kept, parked or generated.
+  void use_scene(uint64_t scene_seed);
+  void swap_scene(ParkedScene* p);
+  // Generates and settles the scene of `scene_seed` and reads what stays
+  // fixed in it (grid, field, witness, bodies, contacts).
+  void generate(uint64_t scene_seed);
   void set_pose(const Vec3f& position, double yaw_deg);
   void start_near_target(Rng* rng, const Vec3f& target_centre);
   void render_and_observe();
@@ -143,7 +174,7 @@ class Env3D final : public Env {
   RenderOutput view_;
   std::vector<int> pixels_;
   std::vector<uint8_t> seen_;       // index = body id
-  std::vector<Body3> bodies_;       // World3D::graph_bodies(), read once per episode
+  std::vector<Body3> bodies_;       // World3D::graph_bodies(), read once per scene
   std::vector<Body3> seen_bodies_;  // the room and the seen ones, in graph_bodies order
   std::vector<Contact3> contacts_;
   std::vector<Rect2> obstacles_;    // furniture footprints
@@ -152,6 +183,10 @@ class Env3D final : public Env {
   std::vector<float> field_;
   double yaw_deg_ = 0;
   uint64_t episode_seed_ = 0;
+  uint64_t scene_seed_ = 0;
+  AgentPose3 standard_start_;  // the scene's own start
+  std::vector<ParkedScene> parked_;
+  int64_t scenes_generated_ = 0;  // at most episodes_per_scene - 1, oldest first
   int steps_ = 0;
   double path_length_ = 0, shortest_path_ = 0;
   int chosen_id_ = 0;

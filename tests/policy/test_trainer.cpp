@@ -543,6 +543,18 @@ TEST(TrainConfig, ShardsMustFitTheBatches) {
 // Checkpoints land inside episodes (5-step rollouts, episodes up to 7 steps):
 // the envs replay their episodes' actions and the recurrent state is restored,
 // so the resumed run is the uninterrupted one.
+// Resumes the stopped run `split` to its end: the same episodes, metrics rows,
+// weights and generator as the uninterrupted run `whole` (result `a`).
+void resume_and_expect_the_whole_run(const TrainConfig& cfg, TrainOptions split, const TrainOptions& whole,
+                                     const TrainResult& a) {
+  split.should_stop = nullptr;
+  split.resume = true;
+  const TrainResult b = train(cfg, split);
+  EXPECT_EQ(b.counters.episodes, a.counters.episodes);
+  EXPECT_EQ(untimed_rows(split.out_dir / "metrics.csv"), untimed_rows(whole.out_dir / "metrics.csv"));
+  expect_same_weights_and_generator(whole.out_dir / "checkpoint.pt", split.out_dir / "checkpoint.pt");
+}
+
 TEST_F(TrainerTest, RecurrentRunResumedMidEpisodeEndsLikeAnUninterruptedOne) {
   const TrainConfig cfg = recurrent_3d({"num_envs=2", "num_steps=5", "num_minibatches=2", "steps=80"});
   const TrainOptions whole = quiet_run_in(dir_ / "whole");
@@ -558,14 +570,25 @@ TEST_F(TrainerTest, RecurrentRunResumedMidEpisodeEndsLikeAnUninterruptedOne) {
   int mid = 0;
   for (const auto& acts : st.episode_actions) mid += !acts.empty();
   EXPECT_GT(mid, 0) << "no episode was in flight at the checkpoint";
-  split.should_stop = nullptr;
-  split.resume = true;
-  const TrainResult b = train(cfg, split);
-  EXPECT_EQ(b.counters.episodes, a.counters.episodes);
-  EXPECT_EQ(untimed_rows(split.out_dir / "metrics.csv"), untimed_rows(whole.out_dir / "metrics.csv"));
-  expect_same_weights_and_generator(whole.out_dir / "checkpoint.pt", split.out_dir / "checkpoint.pt");
+  resume_and_expect_the_whole_run(cfg, split, whole, a);
   EXPECT_EQ(read_checkpoint_meta(whole.out_dir / "checkpoint.pt").extra.at("memory"),
             read_checkpoint_meta(split.out_dir / "checkpoint.pt").extra.at("memory"));
+}
+
+// Scenes shared by episodes (episodes_per_scene 3): the checkpoint keeps each
+// env's seed runs, and the resumed run plays the same episodes.
+TEST_F(TrainerTest, SharedScenesRunResumedEndsLikeAnUninterruptedOne) {
+  const TrainConfig cfg = recurrent_3d({"memory=none", "episodes_per_scene=3", "num_envs=2", "num_steps=5",
+                                        "num_minibatches=2", "steps=80"});
+  const TrainOptions whole = quiet_run_in(dir_ / "whole");
+  const TrainResult a = train(cfg, whole);
+  TrainOptions split = stopping_after(quiet_run_in(dir_ / "split"), 3);
+  ASSERT_TRUE(train(cfg, split).stopped);
+  const auto envs = read_checkpoint_meta(split.out_dir / "checkpoint.pt").extra.at("envs");
+  ASSERT_TRUE(envs.contains("scene_runs"));
+  EXPECT_EQ(envs.at("scene_runs").size(), 2u);
+  EXPECT_EQ(envs.at("scene_runs").at(0).size(), 3u);
+  resume_and_expect_the_whole_run(cfg, split, whole, a);
 }
 
 TEST_F(TrainerTest, MemoryKeysAreChecked) {

@@ -26,14 +26,18 @@ TEST(TaskConfig, DistractorRangesAreParsedWholeAndBounded) {
   EXPECT_EQ(hi, 8);
 }
 
-TEST(TaskConfig, EvaluationCopyTurnsTheCurriculumOffAndNothingElse) {
+TEST(TaskConfig, EvaluationCopyTurnsTrainingAidsOffAndNothingElse) {
   TaskConfig c;
   set(&c, "task", "3d");
   set(&c, "curriculum_start_prob", "0.5");
+  set(&c, "episodes_per_scene", "4");
   set(&c, "shaping_scale", "2");
   const TaskConfig e = c.for_evaluation();
   EXPECT_EQ(e.nav3d.curriculum_start_prob, 0.f);
   EXPECT_EQ(c.nav3d.curriculum_start_prob, 0.5f);
+  EXPECT_EQ(e.nav3d.episodes_per_scene, 1);
+  EXPECT_EQ(c.env_3d().episodes_per_scene, 4);
+  EXPECT_EQ(c.spec().episodes_per_scene, 4);
   EXPECT_EQ(e.nav3d.shaping_scale, 2.f);
   EXPECT_EQ(e.kind, TaskKind::k3D);
 }

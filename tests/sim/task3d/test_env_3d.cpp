@@ -497,6 +497,114 @@ TEST(Env3D, CurriculumStartsNearTheTargetFacingIt) {
   EXPECT_THROW(Env3D{cfg}, std::invalid_argument);
 }
 
+// Seeds of one run share the scene generated from the run's first seed, and
+// each episode is still a function of its own seed: an env that reached seed
+// s through its run sees what a fresh env reset to s sees.
+TEST(Env3D, EpisodesOfARunShareOneSceneAndStayFunctionsOfTheirSeed) {
+  Env3DConfig cfg = config();
+  cfg.curriculum_start_prob = 0.5f;
+  cfg.episodes_per_scene = 4;
+  Env3D walker(cfg);
+  Env3DConfig single = cfg;
+  single.episodes_per_scene = 1;
+  Env3D first_of_run(single);
+  int curriculum = 0, standard = 0;
+  for (uint64_t seed = 40; seed < 48; ++seed) {
+    SCOPED_TRACE("seed " + std::to_string(seed));
+    walker.reset(seed);
+    Env3D fresh(cfg);
+    fresh.reset(seed);
+    EXPECT_TRUE(same_bits(walker.observation(), fresh.observation()));
+    EXPECT_EQ(walker.scene_seed(), seed - seed % 4);
+    const Vec3f start = walker.agent().position;
+    for (int act : {kActTurnLeft, kActForward, kActTurnRight}) {
+      EXPECT_EQ(walker.step(act).reward, fresh.step(act).reward);
+      EXPECT_TRUE(same_bits(walker.observation(), fresh.observation()));
+    }
+    // The run's scene is the one its first seed generates alone...
+    first_of_run.reset(walker.scene_seed());
+    ASSERT_EQ(walker.world().num_bodies(), first_of_run.world().num_bodies());
+    for (int id = 1; id <= walker.world().num_bodies(); ++id)
+      EXPECT_EQ(walker.world().body(id).aabb.min, first_of_run.world().body(id).aabb.min) << "body " << id;
+    EXPECT_EQ(walker.witness().position, first_of_run.witness().position);
+    // ...and each episode draws its own start from its seed.
+    (start[0] == 0.f && start[1] == 0.f) ? ++standard : ++curriculum;
+  }
+  EXPECT_GE(curriculum, 1);
+  EXPECT_GE(standard, 1);
+  cfg.episodes_per_scene = 0;
+  EXPECT_THROW(Env3D{cfg}, std::invalid_argument);
+}
+
+// A batch hands out seeds in runs of episodes_per_scene K (aligned,
+// consecutive), K runs round-robin so that K episodes in a row see K scenes;
+// the same on one and two threads, and a restored batch goes on as before.
+TEST(Env3D, BatchedEnvInterleavesSeedRunsOfEpisodesPerScene) {
+  Env3DConfig cfg = config();
+  cfg.episodes_per_scene = 3;
+  cfg.max_episode_steps = 2;
+  const EnvFactory make = [&](int) { return std::make_unique<Env3D>(cfg); };
+  const auto seeds_of = [&](int threads, int steps, const BatchedEnvState* from) {
+    BatchedEnv batch(2, make, 5, threads);
+    if (from) batch.restore(*from);
+    else batch.reset();
+    std::vector<std::vector<uint64_t>> seeds(2);
+    for (int i = 0; i < 2; ++i) seeds[static_cast<size_t>(i)].push_back(batch.episode_seed(i));
+    for (int k = 0; k < steps; ++k) {
+      batch.step(std::vector<int>(2, kActTurnLeft));
+      for (int i = 0; i < 2; ++i)
+        if (batch.output(i).done) seeds[static_cast<size_t>(i)].push_back(batch.episode_seed(i));
+    }
+    return seeds;
+  };
+  const auto one = seeds_of(1, 18, nullptr), two = seeds_of(2, 18, nullptr);
+  EXPECT_EQ(one, two);
+  for (const auto& s : one) {
+    ASSERT_EQ(s.size(), 10u);  // an episode every 2 steps
+    std::set<uint64_t> scenes;
+    for (size_t j = 0; j < s.size(); ++j) {
+      scenes.insert(s[j] - s[j] % 3);
+      if (j < 3 || j == 9) EXPECT_EQ(s[j] % 3, 0u) << "episode " << j << " starts a run";
+      else EXPECT_EQ(s[j], s[j - 3] + 1) << "episode " << j << " goes on with the run 3 episodes back";
+    }
+    EXPECT_EQ(scenes.size(), 4u);
+  }
+  // Restored after 4 steps (episode 2 in play), the batch goes on exactly as
+  // the uninterrupted one.
+  BatchedEnv mid(2, make, 5, 1);
+  mid.reset();
+  for (int k = 0; k < 4; ++k) mid.step(std::vector<int>(2, kActTurnLeft));
+  const BatchedEnvState st = mid.state();
+  const auto rest = seeds_of(1, 14, &st);
+  for (int i = 0; i < 2; ++i) {
+    const std::vector<uint64_t> tail(one[static_cast<size_t>(i)].begin() + 2, one[static_cast<size_t>(i)].end());
+    EXPECT_EQ(rest[static_cast<size_t>(i)], tail);
+  }
+  BatchedEnvState bad = st;
+  bad.next_run[1] = 3;
+  EXPECT_THROW(mid.restore(bad), std::invalid_argument);
+}
+
+// With runs interleaved the env keeps the scenes it will come back to: a
+// scene revisited later in its run is the one it generated, and an episode
+// is what a fresh env makes of its seed.
+TEST(Env3D, ScenesComeBackFromTheEnvsKeepingIntact) {
+  Env3DConfig cfg = config();
+  cfg.episodes_per_scene = 2;
+  Env3D env(cfg);
+  for (uint64_t seed : {10, 20, 11, 21, 30, 31}) {
+    SCOPED_TRACE("seed " + std::to_string(seed));
+    env.reset(seed);
+    Env3D fresh(cfg);
+    fresh.reset(seed);
+    EXPECT_TRUE(same_bits(env.observation(), fresh.observation()));
+    EXPECT_EQ(env.witness().position, fresh.witness().position);
+    EXPECT_EQ(env.goal_field(), fresh.goal_field());
+    EXPECT_EQ(env.step(kActForward).reward, fresh.step(kActForward).reward);
+  }
+  EXPECT_EQ(env.scenes_generated(), 3) << "scenes 10, 20 and 30, each once";
+}
+
 TEST(Env3D, StepAfterDoneOrBeforeResetThrowsLogicError) {
   Env3D env(config());
   EXPECT_THROW(env.step(kActForward), std::logic_error);
