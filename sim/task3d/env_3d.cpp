@@ -129,9 +129,9 @@ Env3D::Env3D(const Env3DConfig& cfg) : cfg_(cfg) {
 
 bool Env3D::collision_free(const Vec3f& p) const {
   const float r = cfg_.agent_radius;
-  if (p[0] - r < bounds_.x0 || p[0] + r > bounds_.x1 || p[1] - r < bounds_.y0 || p[1] + r > bounds_.y1)
+  if (p[0] - r < cur_.bounds.x0 || p[0] + r > cur_.bounds.x1 || p[1] - r < cur_.bounds.y0 || p[1] + r > cur_.bounds.y1)
     return false;
-  for (const Rect2& o : obstacles_)
+  for (const Rect2& o : cur_.obstacles)
     if (rect_distance(p[0], p[1], o.x0, o.y0, o.x1, o.y1) < r) return false;
   return true;
 }
@@ -153,11 +153,13 @@ bool Env3D::seen(int body_id) const {
   return body_id >= 0 && static_cast<size_t>(body_id) < seen_.size() && seen_[static_cast<size_t>(body_id)];
 }
 
-float Env3D::goal_distance() const { return grid_->distance_at(field_, agent().position[0], agent().position[1]); }
+float Env3D::goal_distance() const {
+  return cur_.grid->distance_at(cur_.field, agent().position[0], agent().position[1]);
+}
 
 SceneGraph Env3D::full_graph() const {
   SceneGraph g;
-  build_graph_3d(bodies_, contacts_, agent(), &g);
+  build_graph_3d(cur_.bodies, cur_.contacts, agent(), &g);
   return g;
 }
 
@@ -165,33 +167,33 @@ std::string Env3D::prepare(const Scene3D& sc) {
   const World3D& w = *sc.world;
   // Nothing moves after settling (physics is not stepped), so bodies and
   // contacts are read once per episode.
-  obstacles_.clear();
+  cur_.obstacles.clear();
   for (const BodyInfo& b : w.infos())
     if (b.kind == AssetKind::kFurniture) {
       const Box3& box = w.body(b.id).aabb;
-      obstacles_.push_back({box.min[0], box.min[1], box.max[0], box.max[1]});
+      cur_.obstacles.push_back({box.min[0], box.min[1], box.max[0], box.max[1]});
     }
   const Box3& room = w.spec().room;
-  bounds_ = {room.min[0], room.min[1], room.max[0], room.max[1]};
-  grid_ = std::make_unique<NavGrid>(bounds_, obstacles_, NavGridConfig{cfg_.nav_cell, cfg_.agent_radius});
+  cur_.bounds = {room.min[0], room.min[1], room.max[0], room.max[1]};
+  cur_.grid = std::make_unique<NavGrid>(cur_.bounds, cur_.obstacles, NavGridConfig{cfg_.nav_cell, cfg_.agent_radius});
   const Vec3f tc = w.body(sc.target_id).aabb.centre();
-  field_ = grid_->distance_field(tc[0], tc[1], cfg_.choose_radius);
+  cur_.field = cur_.grid->distance_field(tc[0], tc[1], cfg_.choose_radius);
   const Vec3f start{sc.agent.position[0], sc.agent.position[1], 0.f};
   if (!collision_free(start)) return "the agent's start collides (agent_radius " + std::to_string(cfg_.agent_radius) + ")";
-  if (!std::isfinite(grid_->distance_at(field_, start[0], start[1]))) return "the target's choose region is unreachable";
+  if (!std::isfinite(cur_.grid->distance_at(cur_.field, start[0], start[1]))) return "the target's choose region is unreachable";
 
   // The witness: candidate viewpoints connected to the start, nearest it
   // (straight-line) first.
-  const std::vector<float> from_start = grid_->reachable_from(start[0], start[1]);
-  const int stride = std::max(1, static_cast<int>(std::lround(0.1f / grid_->cell())));
+  const std::vector<float> from_start = cur_.grid->reachable_from(start[0], start[1]);
+  const int stride = std::max(1, static_cast<int>(std::lround(0.1f / cur_.grid->cell())));
   const float reach = cfg_.choose_radius - 0.2f;
   std::vector<std::pair<float, Vec3f>> candidates;
-  for (int cy = 0; cy < grid_->height(); cy += stride)
-    for (int cx = 0; cx < grid_->width(); cx += stride) {
-      const auto [x, y] = grid_->cell_centre(cx, cy);
+  for (int cy = 0; cy < cur_.grid->height(); cy += stride)
+    for (int cx = 0; cx < cur_.grid->width(); cx += stride) {
+      const auto [x, y] = cur_.grid->cell_centre(cx, cy);
       const Vec3f p{x, y, 0.f};
-      if (!grid_->free_cell(cx, cy) || std::hypot(x - tc[0], y - tc[1]) > reach || !collision_free(p)) continue;
-      if (grid_->distance_at(from_start, x, y) == 0.f) candidates.emplace_back(std::hypot(x - start[0], y - start[1]), p);
+      if (!cur_.grid->free_cell(cx, cy) || std::hypot(x - tc[0], y - tc[1]) > reach || !collision_free(p)) continue;
+      if (cur_.grid->distance_at(from_start, x, y) == 0.f) candidates.emplace_back(std::hypot(x - start[0], y - start[1]), p);
     }
   std::stable_sort(candidates.begin(), candidates.end(),
                    [](const auto& a, const auto& b) { return a.first < b.first; });
@@ -233,7 +235,7 @@ std::string Env3D::prepare(const Scene3D& sc) {
       robust = q == p || view_from(q, &qyaw).second;
     }
     if (robust) {
-      witness_ = {p, yaw, d, px, tried};
+      cur_.witness = {p, yaw, d, px, tried};
       return "";
     }
   }
@@ -246,10 +248,10 @@ const Observation& Env3D::reset(uint64_t seed) {
   episode_seed_ = seed;
   const uint64_t scene_seed = seed - seed % static_cast<uint64_t>(cfg_.episodes_per_scene);
   use_scene(scene_seed);
-  const World3D& w = *scene_.world;
-  const Vec3f tc = w.body(scene_.target_id).aabb.centre();
-  set_pose({standard_start_.position[0], standard_start_.position[1], 0.f},
-           double(standard_start_.yaw) * 180.0 / kPi);
+  const World3D& w = *cur_.scene.world;
+  const Vec3f tc = w.body(cur_.scene.target_id).aabb.centre();
+  set_pose({cur_.standard_start.position[0], cur_.standard_start.position[1], 0.f},
+           double(cur_.standard_start.yaw) * 180.0 / kPi);
   if (cfg_.curriculum_start_prob > 0) {
     Rng rng(derive_seed(seed, kCurriculumStream));
     if (rng.uniform() < cfg_.curriculum_start_prob) start_near_target(&rng, tc);
@@ -260,65 +262,52 @@ const Observation& Env3D::reset(uint64_t seed) {
   chosen_id_ = 0;
   seen_.assign(static_cast<size_t>(w.num_bodies()) + 1, 0);
   seen_bodies_.clear();
-  seen_bodies_.push_back(bodies_.front());  // the room, known from the start
-  obs_.goal = scene_.goal;
+  seen_bodies_.push_back(cur_.bodies.front());  // the room, known from the start
+  obs_.goal = cur_.scene.goal;
   render_and_observe();
   active_ = true;
   return obs_;
 }
 
 void Env3D::use_scene(uint64_t scene_seed) {
-  if (scene_.world && scene_seed == scene_seed_) return;
-  ParkedScene wanted;
+  if (cur_.scene.world && scene_seed == cur_.seed) return;
+  SceneState wanted;
   const auto it =
-      std::find_if(parked_.begin(), parked_.end(), [&](const ParkedScene& p) { return p.seed == scene_seed; });
+      std::find_if(parked_.begin(), parked_.end(), [&](const SceneState& p) { return p.seed == scene_seed; });
   const bool found = it != parked_.end();
   if (found) {
     wanted = std::move(*it);
     parked_.erase(it);
   }
   const size_t keep = static_cast<size_t>(cfg_.episodes_per_scene) - 1;
-  if (scene_.world && keep > 0) {
+  if (cur_.scene.world && keep > 0) {
     if (parked_.size() == keep) parked_.erase(parked_.begin());
     parked_.emplace_back();
-    swap_scene(&parked_.back());
+    std::swap(parked_.back(), cur_);
   }
-  if (found) swap_scene(&wanted);
+  if (found) cur_ = std::move(wanted);
   else generate(scene_seed);
 }
 
-void Env3D::swap_scene(ParkedScene* p) {
-  std::swap(p->seed, scene_seed_);
-  std::swap(p->scene, scene_);
-  std::swap(p->bodies, bodies_);
-  std::swap(p->contacts, contacts_);
-  std::swap(p->obstacles, obstacles_);
-  std::swap(p->bounds, bounds_);
-  std::swap(p->grid, grid_);
-  std::swap(p->field, field_);
-  std::swap(p->witness, witness_);
-  std::swap(p->standard_start, standard_start_);
-}
-
 void Env3D::generate(uint64_t scene_seed) {
-  scene_.world.reset();  // a throw below leaves no scene to reuse
+  cur_.scene.world.reset();  // a throw below leaves no scene to reuse
   Scene3D sc = generate_scene_3d(cfg_.scene, shared_default_catalog(), scene_seed,
                                  [this](const Scene3D& s) { return prepare(s); });
-  scene_ = std::move(sc);
-  scene_seed_ = scene_seed;
+  cur_.scene = std::move(sc);
+  cur_.seed = scene_seed;
   ++scenes_generated_;
-  standard_start_ = scene_.agent;
-  bodies_ = scene_.world->graph_bodies();
-  contacts_ = scene_.world->contacts();
+  cur_.standard_start = cur_.scene.agent;
+  cur_.bodies = cur_.scene.world->graph_bodies();
+  cur_.contacts = cur_.scene.world->contacts();
 }
 
 void Env3D::start_near_target(Rng* rng, const Vec3f& target_centre) {
   std::vector<Vec3f> starts;
-  for (int cy = 0; cy < grid_->height(); ++cy)
-    for (int cx = 0; cx < grid_->width(); ++cx) {
-      const auto [x, y] = grid_->cell_centre(cx, cy);
+  for (int cy = 0; cy < cur_.grid->height(); ++cy)
+    for (int cx = 0; cx < cur_.grid->width(); ++cx) {
+      const auto [x, y] = cur_.grid->cell_centre(cx, cy);
       const Vec3f p{x, y, 0.f};
-      if (grid_->free_cell(cx, cy) && grid_->distance_at(field_, x, y) <= cfg_.curriculum_start_distance &&
+      if (cur_.grid->free_cell(cx, cy) && cur_.grid->distance_at(cur_.field, x, y) <= cfg_.curriculum_start_distance &&
           collision_free(p))
         starts.push_back(p);
     }
@@ -329,14 +318,14 @@ void Env3D::start_near_target(Rng* rng, const Vec3f& target_centre) {
 
 void Env3D::set_pose(const Vec3f& position, double yaw_deg) {
   yaw_deg_ = wrap_deg(yaw_deg);
-  scene_.agent.position = {position[0], position[1], 0.f};
-  scene_.agent.yaw = static_cast<float>(yaw_deg_ * kPi / 180.0);
-  scene_.camera = agent_camera(scene_.agent, cfg_.scene);
+  cur_.scene.agent.position = {position[0], position[1], 0.f};
+  cur_.scene.agent.yaw = static_cast<float>(yaw_deg_ * kPi / 180.0);
+  cur_.scene.camera = agent_camera(cur_.scene.agent, cfg_.scene);
 }
 
 void Env3D::render_and_observe() {
-  const World3D& w = *scene_.world;
-  thread_renderer(cfg_.scene.width, cfg_.scene.height).render(w, scene_.camera, &view_);
+  const World3D& w = *cur_.scene.world;
+  thread_renderer(cfg_.scene.width, cfg_.scene.height).render(w, cur_.scene.camera, &view_);
   obs_.rgb = view_.rgb;
   // The renderer writes 0 where nothing was drawn; +inf says "far" to the
   // policy input (make_policy_input), which 0 would not.
@@ -358,11 +347,11 @@ void Env3D::render_and_observe() {
     }
   if (grew) {
     seen_bodies_.clear();
-    for (const Body3& b : bodies_)
+    for (const Body3& b : cur_.bodies)
       if (b.kind == BodyKind3::kRoom || seen(b.body_id)) seen_bodies_.push_back(b);
   }
   // Positions are in the agent frame, so the graph is rebuilt at every pose.
-  build_graph_3d(seen_bodies_, contacts_, scene_.agent, &obs_.graph);
+  build_graph_3d(seen_bodies_, cur_.contacts, cur_.scene.agent, &obs_.graph);
 }
 
 int Env3D::choose_rule(const Scene3D& sc, const std::vector<int>& pixels, float x, float y) const {
@@ -383,12 +372,12 @@ int Env3D::choose_rule(const Scene3D& sc, const std::vector<int>& pixels, float 
   return best;
 }
 
-int Env3D::choose_target() const { return choose_rule(scene_, pixels_, agent().position[0], agent().position[1]); }
+int Env3D::choose_target() const { return choose_rule(cur_.scene, pixels_, agent().position[0], agent().position[1]); }
 
 int Env3D::choice_from(const AgentPose3& pose) const {
   std::vector<int> pixels;
   pixels_seen_from(world(), pose, cfg_.scene, &pixels);
-  return choose_rule(scene_, pixels, pose.position[0], pose.position[1]);
+  return choose_rule(cur_.scene, pixels, pose.position[0], pose.position[1]);
 }
 
 void Env3D::set_agent_pose(const AgentPose3& pose) {
@@ -427,7 +416,7 @@ StepOutput Env3D::step(int action) {
     render_and_observe();
   } else {
     chosen_id_ = choose_target();
-    success = chosen_id_ != 0 && chosen_id_ == scene_.target_id;
+    success = chosen_id_ != 0 && chosen_id_ == cur_.scene.target_id;
     reward += success ? cfg_.success_reward : -cfg_.failure_penalty;
     out.done = true;
   }
@@ -439,7 +428,7 @@ StepOutput Env3D::step(int action) {
   out.reward = reward;
   out.info.success = success;
   out.info.episode_steps = steps_;
-  out.info.num_distractors = static_cast<int>(scene_.distractor_ids.size());
+  out.info.num_distractors = static_cast<int>(cur_.scene.distractor_ids.size());
   out.info.episode_seed = episode_seed_;
   out.info.shortest_path = shortest_path_;
   out.info.path_length = path_length_;

@@ -81,9 +81,9 @@ class Env3D final : public Env {
 
   const Env3DConfig& config() const { return cfg_; }
   // The scene; its agent and camera follow the agent's current pose.
-  const Scene3D& scene() const { return scene_; }
-  const World3D& world() const { return *scene_.world; }
-  const AgentPose3& agent() const { return scene_.agent; }
+  const Scene3D& scene() const { return cur_.scene; }
+  const World3D& world() const { return *cur_.scene.world; }
+  const AgentPose3& agent() const { return cur_.scene.agent; }
   double yaw_deg() const { return yaw_deg_; }  // heading in degrees, (-180, 180]
   // The full ground-truth scene graph seen from the current pose.
   SceneGraph full_graph() const;
@@ -94,10 +94,10 @@ class Env3D final : public Env {
   // Bodies that have entered the partial graph this episode (index = id).
   bool seen(int body_id) const;
 
-  const NavGrid& nav_grid() const { return *grid_; }
+  const NavGrid& nav_grid() const { return *cur_.grid; }
   // Geodesic distance field to the choose region (NavGrid layout) and its value
   // at the agent now.
-  const std::vector<float>& goal_field() const { return field_; }
+  const std::vector<float>& goal_field() const { return cur_.field; }
   float goal_distance() const;
   // Whether `position` (x-y, z ignored) keeps the agent's disc clear of
   // furniture footprints and walls.
@@ -115,12 +115,12 @@ class Env3D final : public Env {
   int choice_now() const { return choose_target(); }
   int choice_from(const AgentPose3& pose) const;
   // This episode's certificate of solvability.
-  const Witness3D& witness() const { return witness_; }
+  const Witness3D& witness() const { return cur_.witness; }
 
   uint64_t episode_seed() const { return episode_seed_; }
   // The seed the current scene was generated from (the episode seed rounded
   // down to a multiple of episodes_per_scene).
-  uint64_t scene_seed() const { return scene_seed_; }
+  uint64_t scene_seed() const { return cur_.seed; }
   // Scenes this env has generated (a scene kept for its run is not counted again).
   int64_t scenes_generated() const { return scenes_generated_; }
   int episode_steps() const { return steps_; }
@@ -137,23 +137,23 @@ class Env3D final : public Env {
   void set_agent_pose(const AgentPose3& pose);
 
  private:
-  // A scene kept while other seed runs play (episodes_per_scene runs are
-  // handed out interleaved, BatchedEnv), with what stays fixed in it.
-  struct ParkedScene {
+  // A scene and what stays fixed in it: the current one, and those kept while
+  // other seed runs play (episodes_per_scene runs are handed out interleaved,
+  // BatchedEnv).
+  struct SceneState {
     uint64_t seed = 0;
-    Scene3D scene;
-    std::vector<Body3> bodies;
+    Scene3D scene;                  // its agent and camera follow the agent's current pose
+    std::vector<Body3> bodies;      // World3D::graph_bodies()
     std::vector<Contact3> contacts;
-    std::vector<Rect2> obstacles;
-    Rect2 bounds;
+    std::vector<Rect2> obstacles;   // furniture footprints
+    Rect2 bounds;                   // the room's interior
     std::unique_ptr<NavGrid> grid;
     std::vector<float> field;
     Witness3D witness;
-    AgentPose3 standard_start;
+    AgentPose3 standard_start;      // the scene's own start
   };
   // Makes the scene of `scene_seed` current: kept, parked or generated.
   void use_scene(uint64_t scene_seed);
-  void swap_scene(ParkedScene* p);
   // Generates and settles the scene of `scene_seed` and reads what stays
   // fixed in it (grid, field, witness, bodies, contacts).
   void generate(uint64_t scene_seed);
@@ -169,28 +169,19 @@ class Env3D final : public Env {
 
   Env3DConfig cfg_;
   EnvSpec spec_;
-  Scene3D scene_;
+  SceneState cur_;
   Observation obs_;
   RenderOutput view_;
   std::vector<int> pixels_;
   std::vector<uint8_t> seen_;       // index = body id
-  std::vector<Body3> bodies_;       // World3D::graph_bodies(), read once per scene
   std::vector<Body3> seen_bodies_;  // the room and the seen ones, in graph_bodies order
-  std::vector<Contact3> contacts_;
-  std::vector<Rect2> obstacles_;    // furniture footprints
-  Rect2 bounds_;                    // the room's interior
-  std::unique_ptr<NavGrid> grid_;
-  std::vector<float> field_;
   double yaw_deg_ = 0;
   uint64_t episode_seed_ = 0;
-  uint64_t scene_seed_ = 0;
-  AgentPose3 standard_start_;  // the scene's own start
-  std::vector<ParkedScene> parked_;
-  int64_t scenes_generated_ = 0;  // at most episodes_per_scene - 1, oldest first
+  std::vector<SceneState> parked_;  // at most episodes_per_scene - 1, oldest first
+  int64_t scenes_generated_ = 0;
   int steps_ = 0;
   double path_length_ = 0, shortest_path_ = 0;
   int chosen_id_ = 0;
-  Witness3D witness_;
   bool active_ = false;
 };
 
