@@ -3,8 +3,8 @@
 // backward time against graph size. BM_Train3D / BM_Infer3D: the same on 3D
 // observations (64 x 64 RGB-D, 4 distractors, graphs grown over a few steps)
 // with the default image encoder (cnn:0) and the benchmark's 64-px one
-// (cnn:1, widths 16,32,64, one block per stage, 2 x 2 grid). Uses every core
-// (torch threads = cores).
+// (cnn:1, widths 16,32,64, one block per stage, 2 x 2 grid), on every core
+// (threads:0) or, at a shard's batch sizes, on one (threads:1).
 //   build/bench/bench_policy
 #include <benchmark/benchmark.h>
 
@@ -127,6 +127,7 @@ struct ModelCase3D {
         batch(static_cast<int>(state.range(2))),
         obs(observations_3d(batch)),
         ptrs(pointers(obs)) {
+    const int threads = static_cast<int>(state.range(3));
     TrainConfig cfg;
     cfg.task.kind = TaskKind::k3D;
     cfg.task.width = cfg.task.height = 64;
@@ -137,7 +138,7 @@ struct ModelCase3D {
       cfg.net.resnet.pool_grid = 2;
     }
     model = build_model(cfg);
-    set_torch_threads(0);
+    set_torch_threads(threads);
   }
   void report(benchmark::State& state) const {
     state.SetLabel(name + (compact ? " (64-px cnn)" : ""));
@@ -156,11 +157,14 @@ void BM_Train3D(benchmark::State& state) { BM_TrainCase<ModelCase3D>(state); }
 void BM_Infer3D(benchmark::State& state) { BM_InferCase<ModelCase3D>(state); }
 
 void model_args_3d(benchmark::internal::Benchmark* b) {
-  b->ArgNames({"model", "cnn", "batch"});
+  b->ArgNames({"model", "cnn", "batch", "threads"});
   for (int m = 0; m < static_cast<int>(kModels3D.size()); ++m)
     for (int compact : {0, 1}) {
       if (m == 0 && compact) continue;  // sg_td has no image encoder
-      for (int batch : {16, 128}) b->Args({m, compact, batch});
+      for (int batch : {16, 128}) b->Args({m, compact, batch, 0});
+      // What one of the 3D defaults' two shards runs: half a minibatch (64)
+      // or half the rollout's 16 envs (8), on one thread.
+      for (int batch : {8, 64}) b->Args({m, compact, batch, 1});
     }
   b->Unit(benchmark::kMillisecond)->UseRealTime()->MinTime(2.0);
 }

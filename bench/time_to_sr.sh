@@ -7,7 +7,9 @@
 #   bench/time_to_sr.sh LABEL MODEL SEED EVERY [key=value ...]
 # Resumable: a finished training or evaluation is kept; an interrupted
 # training resumes from its checkpoint. Run folders go to
-# bench/results/time_to_sr_runs/ (not in git). RELNAV_BIN picks the binary.
+# bench/results/time_to_sr_runs/ (not in git); each run's figures to
+# bench/results/time_to_sr/LABEL/MODEL/seedN.json (in git), which the page is
+# made from. RELNAV_BIN picks the binary.
 set -euo pipefail
 cd "$(dirname "${BASH_SOURCE[0]}")/.."
 label=${1:?usage: bench/time_to_sr.sh LABEL MODEL SEED EVERY [key=value ...]}
@@ -39,6 +41,7 @@ for ck in "$run"/snapshots/step_*.pt "$run/checkpoint.pt"; do
   "$bin" eval --checkpoint "$ck" --episodes 1000 --seed 0 > "$run/evals/$steps.json.tmp"
   mv "$run/evals/$steps.json.tmp" "$run/evals/$steps.json"
 done
-python3 bench/time_to_sr_page.py bench/results/time_to_sr_runs > bench/results/time_to_sr.md.tmp
+python3 bench/time_to_sr_page.py summarize "$run" "bench/results/time_to_sr/$label/$model/seed$seed.json"
+python3 bench/time_to_sr_page.py page bench/results/time_to_sr > bench/results/time_to_sr.md.tmp
 mv bench/results/time_to_sr.md.tmp bench/results/time_to_sr.md
 cat bench/results/time_to_sr.md

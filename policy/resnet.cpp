@@ -27,7 +27,33 @@ torch::nn::Conv2d conv(int in, int out, int kernel, int stride) {
       torch::nn::Conv2dOptions(in, out, kernel).stride(stride).padding(kernel / 2).bias(false));
 }
 
+// The stem's pool in channels-last: the layout changes, the arithmetic does
+// not (a max, and a backward that sums each input's gradient over output
+// positions in the same raster order).
+struct ChannelsLastMaxPool : torch::autograd::Function<ChannelsLastMaxPool> {
+  static torch::Tensor forward(torch::autograd::AutogradContext* ctx, const torch::Tensor& x) {
+    const torch::Tensor xcl = x.contiguous(c10::MemoryFormat::ChannelsLast);
+    auto [y, indices] = at::max_pool2d_with_indices(xcl, {3, 3}, {2, 2}, {1, 1});
+    ctx->save_for_backward({xcl, indices});
+    return y.contiguous();
+  }
+  static torch::autograd::variable_list backward(torch::autograd::AutogradContext* ctx,
+                                                 torch::autograd::variable_list grad) {
+    const auto saved = ctx->get_saved_variables();
+    const torch::Tensor g = grad[0].contiguous(c10::MemoryFormat::ChannelsLast);
+    return {at::max_pool2d_with_indices_backward(g, saved[0], {3, 3}, {2, 2}, {1, 1}, {1, 1},
+                                                 /*ceil_mode=*/false, saved[1])
+                .contiguous()};
+  }
+};
+
 }  // namespace
+
+torch::Tensor max_pool_3x3_stride2(const torch::Tensor& x) {
+  if (!(torch::GradMode::is_enabled() && x.requires_grad()))
+    return torch::max_pool2d(x.contiguous(c10::MemoryFormat::ChannelsLast), 3, 2, 1).contiguous();
+  return ChannelsLastMaxPool::apply(x);
+}
 
 void ResNetConfig::validate() const {
   auto fail = [](const std::string& m) { throw std::invalid_argument("ResNetConfig: " + m); };
@@ -112,7 +138,7 @@ torch::Tensor ResNetEncoderImpl::forward(const torch::Tensor& x) {
         std::to_string(x.dim()) + "-D input" +
         (x.dim() == 4 ? " with " + std::to_string(x.size(1)) + " channels" : std::string()));
   torch::Tensor y = torch::relu(stem_norm_(stem_(x)));
-  y = torch::max_pool2d(y, /*kernel_size=*/3, /*stride=*/2, /*padding=*/1);
+  y = max_pool_3x3_stride2(y);
   y = stages_->forward(y);
   y = torch::adaptive_avg_pool2d(y, {cfg_.pool_grid, cfg_.pool_grid}).flatten(1);
   return torch::relu(fc_(y));

@@ -28,6 +28,11 @@ struct ResNetConfig {
 // (they are O(activations), not O(weights x activations)).
 int64_t resnet_flops(const ResNetConfig& cfg, int h, int w);
 
+// torch::max_pool2d(x, 3, 2, 1) on [B, C, H, W], bitwise the same outputs and
+// gradients, computed in the channels-last layout, where LibTorch 1.13's CPU
+// kernels are vectorised (its contiguous forward is not).
+torch::Tensor max_pool_3x3_stride2(const torch::Tensor& x);
+
 class BasicBlockImpl : public torch::nn::Module {
  public:
   BasicBlockImpl(int in_channels, int out_channels, int stride);

@@ -5,7 +5,7 @@
 #include <cstdint>
 #include <cstddef>
 #include <limits>
-#include <queue>
+#include <utility>
 #include <stdexcept>
 
 namespace relnav {
@@ -47,18 +47,27 @@ bool NavGrid::free_at(float x, float y) const {
 
 std::vector<float> NavGrid::distance_field(float gx, float gy, float radius) const {
   constexpr float kInf = std::numeric_limits<float>::infinity();
-  // Dijkstra over a copy of the grid with a blocked border, so that a
-  // neighbour is one index away and needs no bounds check.
+  // Over a copy of the grid with a blocked border, so that a neighbour is
+  // one index away and needs no bounds check.
   const int pw = w_ + 2;
   std::vector<uint8_t> open_cell(static_cast<size_t>(pw) * (h_ + 2), 0);
   for (int cy = 0; cy < h_; ++cy)
     std::copy_n(free_.begin() + static_cast<std::ptrdiff_t>(index(0, cy)), w_,
                 open_cell.begin() + static_cast<std::ptrdiff_t>((cy + 1) * pw + 1));
   std::vector<float> dist(open_cell.size(), kInf);
-  using Item = std::pair<float, int>;
-  std::vector<Item> heap;
-  heap.reserve(free_.size());
-  std::priority_queue<Item, std::vector<Item>, std::greater<Item>> open(std::greater<Item>(), std::move(heap));
+  // A bucket queue (Dial's algorithm) in place of a binary heap: bucket k
+  // holds cells at distance [k, k + 1) straight steps, so a step always lands
+  // in a later bucket and every bucket is final when reached. The field is the
+  // Bellman fixed point either way, which is unique, so the floats are
+  // Dijkstra's bit for bit (tests/sim/nav/test_nav_grid.cpp).
+  const float straight = cfg_.cell, diag = cfg_.cell * std::sqrt(2.f);
+  using Item = std::pair<float, int>;  // the distance it was queued with, the cell
+  std::vector<std::vector<Item>> buckets(1);
+  const auto push = [&](int p, float d, size_t at_least) {
+    const size_t k = std::max(at_least, static_cast<size_t>(d / straight));
+    if (k >= buckets.size()) buckets.resize(k + 1);
+    buckets[k].emplace_back(d, p);
+  };
   for (int cy = 0; cy < h_; ++cy)
     for (int cx = 0; cx < w_; ++cx) {
       if (!free_[index(cx, cy)]) continue;
@@ -66,31 +75,35 @@ std::vector<float> NavGrid::distance_field(float gx, float gy, float radius) con
       if ((x - gx) * (x - gx) + (y - gy) * (y - gy) <= radius * radius) {
         const int p = (cy + 1) * pw + cx + 1;
         dist[static_cast<size_t>(p)] = 0.f;
-        open.emplace(0.f, p);
+        buckets[0].emplace_back(0.f, p);
       }
     }
-  const float straight = cfg_.cell, diag = cfg_.cell * std::sqrt(2.f);
   const int steps[4] = {1, -1, pw, -pw};
-  while (!open.empty()) {
-    const auto [d, p] = open.top();
-    open.pop();
-    if (d > dist[static_cast<size_t>(p)]) continue;
-    const auto relax = [&](int q, float step) {
-      const float nd = d + step;
-      float& slot = dist[static_cast<size_t>(q)];
-      if (nd < slot) {
-        slot = nd;
-        open.emplace(nd, q);
-      }
-    };
-    for (int s : steps)
-      if (open_cell[static_cast<size_t>(p + s)]) relax(p + s, straight);
-    // A diagonal move needs both side cells free: no squeezing past a corner.
-    for (int sx : {1, -1})
-      for (int sy : {pw, -pw})
-        if (open_cell[static_cast<size_t>(p + sx + sy)] && open_cell[static_cast<size_t>(p + sx)] &&
-            open_cell[static_cast<size_t>(p + sy)])
-          relax(p + sx + sy, diag);
+  for (size_t k = 0; k < buckets.size(); ++k) {
+    // Indexed, not iterated: rounding can queue a relaxed cell into bucket k
+    // itself. An entry whose cell has improved since is stale: the better
+    // one is queued too.
+    for (size_t i = 0; i < buckets[k].size(); ++i) {
+      const auto [d, p] = buckets[k][i];
+      if (d != dist[static_cast<size_t>(p)]) continue;
+      const auto relax = [&](int q, float step) {
+        const float nd = d + step;
+        float& slot = dist[static_cast<size_t>(q)];
+        if (nd < slot) {
+          slot = nd;
+          push(q, nd, k);
+        }
+      };
+      for (int s : steps)
+        if (open_cell[static_cast<size_t>(p + s)]) relax(p + s, straight);
+      // A diagonal move needs both side cells free: no squeezing past a corner.
+      for (int sx : {1, -1})
+        for (int sy : {pw, -pw})
+          if (open_cell[static_cast<size_t>(p + sx + sy)] && open_cell[static_cast<size_t>(p + sx)] &&
+              open_cell[static_cast<size_t>(p + sy)])
+            relax(p + sx + sy, diag);
+    }
+    std::vector<Item>().swap(buckets[k]);
   }
   std::vector<float> out(free_.size());
   for (int cy = 0; cy < h_; ++cy)

@@ -94,6 +94,29 @@ TEST(ResNet, GradientsReachTheStem) {
   FAIL() << "no stem.weight parameter";
 }
 
+TEST(ResNet, ChannelsLastMaxPoolIsBitwiseLibTorchsForwardAndBackward) {
+  torch::manual_seed(3);
+  for (const std::vector<int64_t>& shape :
+       std::vector<std::vector<int64_t>>{{1, 16, 32, 32}, {3, 8, 31, 31}, {33, 16, 16, 16}, {2, 4, 7, 5}}) {
+    // Rounded ReLU outputs: many equal values in a window, so the index a tie
+    // picks (where the gradient goes) is tested too.
+    const torch::Tensor base = torch::relu(torch::randn(shape) * 2).round();
+    const torch::Tensor a = base.clone().requires_grad_(true);
+    const torch::Tensor b = base.clone().requires_grad_(true);
+    const torch::Tensor ya = torch::max_pool2d(a, 3, 2, 1);
+    const torch::Tensor yb = max_pool_3x3_stride2(b);
+    const torch::Tensor g = torch::randn(ya.sizes());
+    ya.backward(g);
+    yb.backward(g);
+    EXPECT_TRUE(torch::equal(ya, yb));
+    EXPECT_TRUE(yb.is_contiguous());
+    EXPECT_TRUE(torch::equal(a.grad(), b.grad()));
+    EXPECT_TRUE(b.grad().is_contiguous());
+    torch::NoGradGuard no_grad;
+    EXPECT_TRUE(torch::equal(max_pool_3x3_stride2(base), ya));
+  }
+}
+
 TEST(ResNet, RejectsBadInputAndConfig) {
   ResNetEncoder enc;
   EXPECT_THROW(enc(torch::rand({1, 1, 32, 32})), std::invalid_argument);
