@@ -48,6 +48,9 @@ declare -A cases=(
   ["3d_default_rgbd_sg_td_scene4"]="task=3d model=rgbd_sg_td episodes_per_scene=4 threads=2 steps=4096"
   ["3d_default_rgbd_sg_td_gru_scene4"]="task=3d model=rgbd_sg_td memory=gru episodes_per_scene=4 threads=2 steps=4096"
   ["3d_default_sg_td_scene4"]="task=3d model=sg_td episodes_per_scene=4 threads=2 steps=4096"
+  # The defaults with an image encoder each for RGB and depth (the defaults
+  # fuse them since 2026-12-22; the cases above measured before that with two).
+  ["3d_default_rgbd_sg_td_separate"]="task=3d model=rgbd_sg_td rgbd_encoder=separate threads=2 steps=4096"
   # The defaults with 1 epoch x 8 minibatches (the same gradient steps, half the passes).
   ["3d_default_rgbd_sg_td_1x8"]="task=3d model=rgbd_sg_td update_epochs=1 num_minibatches=8 threads=2 steps=4096"
 )
@@ -55,7 +58,7 @@ order=(2d_rgb_sg_td 2d_rgb_sg_td_2threads 2d_rgb_sg_td_shards2 3d_sg_td 3d_rgbd 
   3d_rgbd_sg_td_gru 3d_bench_rgbd 3d_bench_rgbd_shards2 3d_bench_rgbd_sg_td 3d_bench_rgbd_sg_td_shards2
   3d_bench_rgbd_sg_td_gru 3d_bench_rgbd_sg_td_gru_shards2 3d_default_sg_td 3d_default_rgbd_sg_td
   3d_default_rgbd_sg_td_gru 3d_default_rgbd_sg_td_scene4 3d_default_rgbd_sg_td_gru_scene4 3d_default_sg_td_scene4
-  3d_default_rgbd_sg_td_1x8)
+  3d_default_rgbd_sg_td_1x8 3d_default_rgbd_sg_td_separate)
 mkdir -p "$runs/$label" "$kept/$label"
 for name in "${order[@]}"; do
   if [ -n "${TRAIN_SPEED_CASES:-}" ] && [[ " $TRAIN_SPEED_CASES " != *" $name "* ]]; then continue; fi

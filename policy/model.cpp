@@ -101,6 +101,8 @@ void ModelConfig::validate() const {
             std::string("ModelConfig: ") + field + " must be >= 1, got " + std::to_string(v));
   };
   resnet.validate();
+  require(rgbd_encoder == "separate" || rgbd_encoder == "fused",
+          "ModelConfig: unknown rgbd_encoder '" + rgbd_encoder + "' (separate or fused)");
   // Each width and depth bounded, so that even the largest model is built
   // (and its size checked against kMaxModelParameters) in well under a GB.
   auto within = [](int v, const char* field, int hi) {
@@ -212,10 +214,12 @@ PolicyModelImpl::PolicyModelImpl(const std::string& name, const ModelConfig& cfg
   require(!spec_.depth || cfg_.has_depth,
           "model '" + name + "' needs depth, which this task does not provide");
   if (spec_.rgb) {
-    rgb_enc_ = register_module("rgb_encoder", ResNetEncoder(cfg_.resnet));
+    ResNetConfig rc = cfg_.resnet;
+    if (fused_depth()) rc.in_channels = 4;
+    rgb_enc_ = register_module("rgb_encoder", ResNetEncoder(rc));
     feature_dim_ += cfg_.resnet.out_dim;
   }
-  if (spec_.depth) {
+  if (spec_.depth && !fused_depth()) {
     ResNetConfig dc = cfg_.resnet;
     dc.in_channels = 1;
     depth_enc_ = register_module("depth_encoder", ResNetEncoder(dc));
@@ -294,13 +298,13 @@ PolicyOutput PolicyModelImpl::forward_sequence(const PolicyInput& in, int64_t st
 
   std::vector<torch::Tensor> feats;
   PolicyOutput out;
-  if (spec_.rgb) {
-    check_image(in.rgb, 3, "rgb");
-    feats.push_back(rgb_enc_(in.rgb));
-  }
-  if (spec_.depth) {
-    check_image(in.depth, 1, "depth");
-    feats.push_back(depth_enc_(in.depth));
+  if (spec_.rgb) check_image(in.rgb, 3, "rgb");
+  if (spec_.depth) check_image(in.depth, 1, "depth");
+  if (fused_depth()) {
+    feats.push_back(rgb_enc_(torch::cat({in.rgb, in.depth}, 1)));
+  } else {
+    if (spec_.rgb) feats.push_back(rgb_enc_(in.rgb));
+    if (spec_.depth) feats.push_back(depth_enc_(in.depth));
   }
   const torch::Tensor goal_emb = encode_goal(in.goal);
   if (spec_.graph) {

@@ -36,6 +36,10 @@ ModelSpec model_spec(const std::string& name);
 
 struct ModelConfig {
   ResNetConfig resnet;  // RGB encoder; depth uses a copy with in_channels = 1
+  // RGB-D models: "separate" encoders for RGB and depth, or one "fused"
+  // encoder over the 4 channels stacked (half the convolutions). No effect
+  // on a model without depth.
+  std::string rgbd_encoder = "separate";
   int node_dim = 64;    // node input embedding
   int gnn_hidden = 64;
   int gnn_layers = 3;
@@ -105,6 +109,7 @@ class PolicyModelImpl : public torch::nn::Module {
   // Outputs are t-major too; out.memory is the states after step T - 1.
   PolicyOutput forward_sequence(const PolicyInput& in, int64_t steps, const torch::Tensor& starts);
   bool has_memory() const { return static_cast<bool>(gru_); }
+  bool fused_depth() const { return spec_.depth && cfg_.rgbd_encoder == "fused"; }
   // Zero states for `batch` envs ([batch, memory_dim]); undefined without memory.
   torch::Tensor initial_memory(int64_t batch) const;
 

@@ -28,7 +28,10 @@ const std::vector<Field>& fields() {
                             {"model", [](TrainConfig& c, const std::string&, const std::string& v) { c.model = v; },
                              [](const TrainConfig& c) { return json(c.model); }},
                             {"memory", [](TrainConfig& c, const std::string&, const std::string& v) { c.net.memory = v; },
-                             [](const TrainConfig& c) { return json(c.net.memory); }}};
+                             [](const TrainConfig& c) { return json(c.net.memory); }},
+                            {"rgbd_encoder",
+                             [](TrainConfig& c, const std::string&, const std::string& v) { c.net.rgbd_encoder = v; },
+                             [](const TrainConfig& c) { return json(c.net.rgbd_encoder); }}};
     for (size_t i = 1; i < task_keys.size(); ++i) f.push_back(task_field(task_keys[i]));
     const std::vector<Field> train = {
         scalar_key<TrainConfig>("steps", RELNAV_MEMBER(steps)),
@@ -144,6 +147,7 @@ TrainConfig default_config_for(const TaskConfig& task) {
   c.net.resnet.widths = {16, 32, 64};
   c.net.resnet.blocks_per_stage = 1;
   c.net.resnet.pool_grid = 2;
+  c.net.rgbd_encoder = "fused";
   c.shards = 2;
   c.steps = 300000;
   c.num_envs = 16;
@@ -187,6 +191,8 @@ void TrainConfig::validate() const {
   // A recurrent minibatch is whole env sequences.
   if (net.memory != "none" && num_envs % num_minibatches != 0)
     fail("config key 'num_minibatches' must divide num_envs with memory=" + net.memory + " (minibatches of whole envs)");
+  if (net.rgbd_encoder != "separate" && net.rgbd_encoder != "fused")
+    fail("config key 'rgbd_encoder': unknown value '" + printable(net.rgbd_encoder) + "' (separate or fused)");
   if (net.memory_dim < 1 || net.memory_dim > 4096) fail("config key 'memory_dim' must be 1..4096");
   if (!(lr > 0 && lr <= 1)) fail("config key 'lr' must be in (0, 1]");
   if (!(ppo.ent_coef >= 0 && ppo.ent_coef <= 10)) fail("config key 'ent_coef' must be in [0, 10]");

@@ -3,7 +3,7 @@
 # model on the 2D task with 0-75 distractors (4,000 env steps, all cores);
 # evaluate it on 1,000 held-out episodes; record an episode video; the same
 # for the 3D task (RGB-D + scene graph + task-driven pooling from the 3D
-# task's training defaults, 150,000 env steps, evaluated on 200 held-out
+# task's training defaults, 250,000 env steps, evaluated on 200 held-out
 # episodes from the standard start, a video); render a 3D scene and a few 2D
 # episodes with their scene-graph pictures; write the report (tables, SR and
 # SPL plots, one HTML page with the videos and the scenes). Its run times:

@@ -10,6 +10,7 @@
 #include <nlohmann/json.hpp>
 
 #include "experiments/sweep_file.h"
+#include "policy/train_config.h"
 #include "sim/base/file_io.h"
 #include "tests/temp_dir_test.h"
 
@@ -43,6 +44,35 @@ class SweepFile : public TempDirTest {
     return out;
   }
 };
+
+// A benchmark's page describes the recipe its sweep file gives, so the file
+// must give every key the task's training defaults would otherwise fill in:
+// a change of the defaults must not change what a benchmark reruns.
+TEST_F(SweepFile, TheBenchmarksSweepsDoNotDependOnTheTasksTrainingDefaults) {
+  for (const char* name : {"benchmark_2d_sweep.json", "benchmark_3d_sweep.json", "benchmark_3d_long_sweep.json",
+                           "benchmark_3d_budget_sweep.json", "nav3d_sweep.json", "seed_report_sweep.json",
+                           "slurm_ddppo_sweep.json"}) {
+    const fs::path file = fs::path(RELNAV_SOURCE_DIR) / "bench" / name;
+    ASSERT_TRUE(fs::exists(file)) << file;
+    const SweepSpec spec = load_sweep(file, dir_ / "out");
+    ASSERT_FALSE(spec.runs.empty()) << name;
+    const json j = json::parse(read_file(file));
+    for (const SweepRun& r : spec.runs) {
+      // The run's keys as the file gives them, layered as load_sweep layers them.
+      json keys = j.value("common", json::object());
+      for (const auto& [k, v] : j.at("settings").at(r.setting).items()) keys[k] = v;
+      keys["model"] = r.model;
+      const json per_model = j.value("per_model", json::object());
+      const json variant = per_model.value(r.model, json::object());
+      for (const auto& [k, v] : variant.items()) keys[k] = v;
+      keys["seed"] = r.seed;
+      keys["threads"] = spec.threads_per_run;
+      TrainConfig plain;
+      apply_json(&plain, keys);
+      EXPECT_EQ(r.config.dump(), config_to_json(plain).dump()) << name << " " << r.id;
+    }
+  }
+}
 
 TEST_F(SweepFile, AValidFileGivesEveryRunSeedBySeed) {
   const fs::path f = write(R"({"name": "tiny", "out": "runs", "jobs": 3, "threads_per_run": 2,

@@ -156,6 +156,47 @@ TEST(Model, BatchedMatchesOneAtATimeAndTrains) {
   }
 }
 
+TEST(Model, FusedRgbdEncoderIsOneEncoderOverFourChannelsThatSeesBoth) {
+  torch::manual_seed(4);
+  ModelConfig c = small_config();
+  c.rgbd_encoder = "fused";
+  PolicyModel fused("rgbd_sg_td", c);
+  PolicyModel separate("rgbd_sg_td", small_config());
+  bool has_depth_encoder = false;
+  for (const auto& p : fused->named_parameters()) {
+    has_depth_encoder |= p.key().rfind("depth_encoder.", 0) == 0;
+    if (p.key() == "rgb_encoder.stem.weight") {
+      EXPECT_EQ(p.value().size(1), 4);
+    }
+  }
+  EXPECT_FALSE(has_depth_encoder);
+  int64_t n_fused = 0, n_separate = 0;
+  for (const auto& p : fused->parameters()) n_fused += p.numel();
+  for (const auto& p : separate->parameters()) n_separate += p.numel();
+  EXPECT_LT(n_fused, n_separate);
+  // Changing only the depth, or only the colours, changes the output.
+  std::vector<Observation> obs = random_observations(1, 5);
+  torch::NoGradGuard no_grad;
+  const torch::Tensor base = fused->forward(fused->make_input(pointers(obs))).value;
+  std::vector<Observation> deeper = obs;
+  for (float& v : deeper[0].depth.data) v = 14.f - v;
+  EXPECT_FALSE(torch::allclose(fused->forward(fused->make_input(pointers(deeper))).value, base));
+  std::vector<Observation> recoloured = obs;
+  for (uint8_t& v : recoloured[0].rgb.data) v = static_cast<uint8_t>(255 - v);
+  EXPECT_FALSE(torch::allclose(fused->forward(fused->make_input(pointers(recoloured))).value, base));
+  // A model without depth has its one encoder either way; only the two
+  // values exist.
+  PolicyModel rgb_fused("rgb_sg_td", c);
+  PolicyModel rgb_plain("rgb_sg_td", small_config());
+  EXPECT_EQ(rgb_fused->parameters().size(), rgb_plain->parameters().size());
+  for (const auto& p : rgb_fused->named_parameters())
+    if (p.key() == "rgb_encoder.stem.weight") {
+      EXPECT_EQ(p.value().size(1), 3);
+    }
+  c.rgbd_encoder = "both";
+  EXPECT_THROW(PolicyModel("rgbd", c), std::invalid_argument);
+}
+
 TEST(Model, OutputDependsOnEveryGoalPart) {
   torch::manual_seed(6);
   const std::vector<Observation> obs = random_observations(2, 7);

@@ -35,6 +35,36 @@ TEST(TrainConfigDefaults, TheThreeDTaskStartsFromTheFastRecipe) {
   EXPECT_EQ(config_to_json(d), config_to_json(c));
 }
 
+TEST(TrainConfigKeys, RgbdEncoderIsSeparateOrFused) {
+  // The 3D defaults fuse; the 2D task's (TrainConfig{}) keep separate encoders.
+  EXPECT_EQ(config_from_json({{"model", "rgb_sg_td"}}).net.rgbd_encoder, "separate");
+  TrainConfig c = config_from_json({{"task", "3d"}, {"model", "rgbd_sg_td"}});
+  EXPECT_EQ(c.net.rgbd_encoder, "fused");
+  apply_override(&c, "rgbd_encoder=separate");
+  c.validate();
+  EXPECT_EQ(config_to_json(c).at("rgbd_encoder"), "separate");
+  const auto message = [](TrainConfig t) {
+    try {
+      t.validate();
+    } catch (const std::invalid_argument& e) {
+      return std::string(e.what());
+    }
+    return std::string("accepted");
+  };
+  // A model without depth takes the key (the 3D defaults give it to every model).
+  c.model = "sg_td";
+  EXPECT_EQ(message(c), "accepted");
+  c.model = "rgbd";
+  c.net.rgbd_encoder = "both";
+  EXPECT_NE(message(c).find("unknown value 'both'"), std::string::npos) << message(c);
+  // A checkpoint's config.json from before the key reads as separate.
+  json old = config_to_json(config_from_json({{"task", "3d"}, {"model", "rgbd"}, {"rgbd_encoder", "fused"}}));
+  old.erase("rgbd_encoder");
+  TrainConfig resumed;
+  apply_json(&resumed, old);
+  EXPECT_EQ(resumed.net.rgbd_encoder, "separate");
+}
+
 TEST(TrainConfigDefaults, KeysGivenWinOverTheTasksDefaultsInAnyOrder) {
   const TrainConfig c =
       config_from_json({{"num_envs", 8}, {"width", 32}, {"height", 32}, {"task", "3d"}, {"update_epochs", 3}});
