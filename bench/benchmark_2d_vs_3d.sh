@@ -27,9 +27,10 @@ if [ -z "${REPORT_ONLY:-}" ]; then
   (while :; do echo "$start $(date +%s)" >"$runs/calls/.$start.tmp" && mv "$runs/calls/.$start.tmp" "$runs/calls/$start"; sleep 30; done) &
   clock=$!
   trap 'kill $clock 2>/dev/null; echo "$start $(date +%s)" >"$runs/calls/$start"' EXIT
-  "$RELNAV_BIN" sweep bench/benchmark_2d_sweep.json
+  # 3D first: it is most of the time, and what a stopped call most needs done.
   "$RELNAV_BIN" sweep bench/benchmark_3d_sweep.json
   "$RELNAV_BIN" sweep bench/benchmark_3d_long_sweep.json
+  "$RELNAV_BIN" sweep bench/benchmark_2d_sweep.json
   # The scripted policies on the 3D evaluation episodes (eval seed 0), with
   # the 3D runs' task settings.
   task3d="task=3d distractors=4 width=64 height=64 max_episode_steps=60 failure_penalty=1 timeout_penalty=1"
