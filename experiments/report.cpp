@@ -16,6 +16,9 @@ namespace fs = std::filesystem;
 
 namespace {
 
+// The 3D learning-speed goal's budget: eval SR after 5 minutes of training.
+constexpr double kTimeToSrWithinS = 300;
+
 // write_report's body: every file into `stage`, named in `staged`, in the
 // order summary.csv, each setting's plots, <name>.html, <name>.md.
 ReportFiles write_staged_report(const std::vector<RunRecord>& runs, const ReportOptions& opts,
@@ -31,8 +34,7 @@ ReportFiles write_staged_report(const std::vector<RunRecord>& runs, const Report
 
   const std::vector<std::string> settings = report_settings(runs, ref), models = report_models(runs, ref);
   ReportTables tables = report_head(ref);
-  for (const std::string& s : settings) {
-    SettingTable& t = tables.settings.emplace_back(setting_table(runs, ref, models, s, opts.sr_mark));
+  auto add_table = [&](SettingTable t) {
     if (!opts.plots) t.plots.clear();  // the pages show the plots drawn
     for (const SettingPlot& p : t.plots) {
       in_stage(p.png);
@@ -40,7 +42,10 @@ ReportFiles write_staged_report(const std::vector<RunRecord>& runs, const Report
       draw_plot(p, stage);
       files.plots.push_back(opts.out / p.png);
     }
-  }
+    tables.settings.push_back(std::move(t));
+  };
+  for (const std::string& s : settings) add_table(setting_table(runs, ref, models, s, opts.sr_mark));
+  if (auto t = time_to_sr_table(runs, ref, models, settings, kTimeToSrWithinS)) add_table(std::move(*t));
   files.html = opts.out / (opts.name + ".html");
   write_file_atomic(in_stage(opts.name + ".html"), html_text(tables, stage, opts.out, opts.videos_from),
                     Sync::kByCaller);

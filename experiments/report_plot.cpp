@@ -31,9 +31,9 @@ std::string plot_script(const SettingPlot& plot, const fs::path& dat, const fs::
   std::string script = "set terminal pngcairo size 900,540 font 'DejaVu Sans,11' noenhanced\n";
   script += "set output '" + png.string() + "'\n";
   script += "set title \"" + plot.title + "\"\n";
-  script += "set xlabel 'environment steps'\nset ylabel '" + std::string(plot.metric->axis) +
+  script += "set xlabel '" + std::string(plot.xlabel) + "'\nset ylabel '" + std::string(plot.metric->axis) +
             "'\n"
-            "set yrange [0:1.02]\nset grid\nset key bottom right\nset format x '%.0s%c'\n";
+            "set yrange [0:1.02]\nset grid\nset key bottom right\nset format x '" + plot.xformat + "'\n";
   std::string line = "plot ";
   for (size_t i = 0; i < plot.curves.size(); ++i) {
     const std::string lc = " lc " + std::to_string(i + 1);

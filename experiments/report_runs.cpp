@@ -56,6 +56,7 @@ RunRecord trained_run(const fs::path& dir, const fs::path& config) {
   if (parts.size() >= 3) r.model = parts[parts.size() - 2].string();  // a sweep variant's name, not its model's
   read_metrics(run_dir / "metrics.csv", &r);
   if (fs::exists(run_dir / "eval.json")) read_eval(run_dir / "eval.json", &r);
+  read_snapshot_evals(run_dir, &r);
   return r;
 }
 
@@ -120,6 +121,7 @@ void read_metrics(const fs::path& p, RunRecord* r) {
       r->env_steps = std::stoll(cells[c_steps]);
       r->wall_s = std::stod(cells[c_wall]);
       r->curve.emplace_back(r->env_steps, std::stod(cells[c_sr]));
+      r->wall_curve.emplace_back(r->env_steps, r->wall_s);
       if (c_spl < head.size()) r->spl_curve.emplace_back(r->env_steps, std::stod(cells[c_spl]));
       if (c_sps < head.size()) r->steps_per_s = std::stod(cells[c_sps]);
     } catch (const std::exception&) {
@@ -143,6 +145,32 @@ void read_eval(const fs::path& p, RunRecord* r) {
   } catch (const json::exception&) {
     throw std::runtime_error(p.string() + ": no success_rate/std_error/episodes");
   }
+}
+
+void read_snapshot_evals(const fs::path& run_dir, RunRecord* r) {
+  const fs::path evals = run_dir / "evals";
+  if (!fs::is_directory(evals)) return;
+  for (const auto& e : fs::directory_iterator(evals)) {
+    const std::string name = e.path().filename().string();
+    if (!e.is_regular_file() || e.path().extension() != ".json" || name.rfind("step_", 0) != 0) continue;
+    const json ev = read_json_file(e.path());
+    EvalPoint p;
+    try {
+      p.env_steps = ev.at("trained_env_steps").get<int64_t>();
+      p.sr = ev.at("success_rate").get<double>();
+    } catch (const json::exception&) {
+      throw std::runtime_error(e.path().string() + ": no success_rate/trained_env_steps");
+    }
+    // The snapshot is saved after its update's metrics row: that row's time.
+    const auto row = std::find_if(r->wall_curve.begin(), r->wall_curve.end(),
+                                  [&](const auto& sw) { return sw.first >= p.env_steps; });
+    p.wall_s = row != r->wall_curve.end() ? row->second : r->wall_s;
+    r->eval_points.push_back(p);
+  }
+  if (r->eval_points.empty()) return;
+  std::sort(r->eval_points.begin(), r->eval_points.end(),
+            [](const EvalPoint& a, const EvalPoint& b) { return a.env_steps < b.env_steps; });
+  if (r->evaluated) r->eval_points.push_back({r->env_steps, r->wall_s, r->eval_sr});
 }
 
 std::vector<RunRecord> collect_runs(const fs::path& dir) {

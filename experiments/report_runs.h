@@ -15,6 +15,14 @@ namespace relnav::experiments {
 // (env steps, value) points of a training curve.
 using Curve = std::vector<std::pair<int64_t, double>>;
 
+// An evaluation of a snapshot or of the final checkpoint: eval SR against
+// training time.
+struct EvalPoint {
+  int64_t env_steps = 0;
+  double wall_s = 0;  // training wall time at env_steps (metrics.csv), evaluation not included
+  double sr = 0;
+};
+
 struct RunRecord {
   std::string setting, model;  // from the folder layout <setting>/<model>/seed<k>
   uint64_t seed = 0;
@@ -32,6 +40,11 @@ struct RunRecord {
   double steps_per_s = 0;  // the last metrics row's; 0 where metrics.csv has no such column
   Curve curve;      // env steps, training-window SR
   Curve spl_curve;  // env steps, training-window SPL, where logged
+  Curve wall_curve; // env steps, training wall time
+  // The snapshots' evaluations (evals/step_N.json, from a sweep's
+  // eval.snapshots) by env steps, then the final checkpoint's (eval.json);
+  // empty when the run has no snapshot evaluation.
+  std::vector<EvalPoint> eval_points;
 };
 
 // Every run folder (one holding config.json and metrics.csv) under `dir`, and
@@ -45,6 +58,11 @@ std::vector<RunRecord> collect_runs(const std::filesystem::path& dir);
 // time and speed. A last row cut short (a run stopped while writing it) is
 // left out. Throws std::runtime_error naming the file.
 void read_metrics(const std::filesystem::path& csv, RunRecord* run);
+
+// A run folder's evals/step_N.json (success_rate, trained_env_steps) into
+// run->eval_points, with the final evaluation last; read_metrics and
+// read_eval first. Throws std::runtime_error naming a malformed file.
+void read_snapshot_evals(const std::filesystem::path& run_dir, RunRecord* run);
 
 // An eval.json's success_rate, std_error and episodes (and spl and
 // episode_length, where given) into `run`. Throws std::runtime_error.

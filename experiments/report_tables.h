@@ -32,6 +32,8 @@ struct SettingPlot {
   const CurveMetric* metric = nullptr;
   std::string png, dat;  // file names
   std::string title;     // gnuplot's title (its "\n" breaks the line)
+  const char* xlabel = "environment steps";
+  const char* xformat = "%.0s%c";  // gnuplot's format of the x tics
   std::vector<std::pair<std::string, BandCurve>> curves;  // model title, curve
   // "SR vs environment steps, <setting>": the picture's alt text.
   std::string alt;
@@ -63,5 +65,15 @@ std::vector<std::string> report_models(const std::vector<RunRecord>& runs, const
 // runs there (mean ± std over seeds), then its scripted policies' rows.
 SettingTable setting_table(const std::vector<RunRecord>& runs, const nlohmann::ordered_json& ref,
                            const std::vector<std::string>& models, const std::string& setting, double sr_mark);
+
+// "Time to a good policy": for each setting and model whose runs evaluated
+// their snapshots (RunRecord::eval_points), the eval SR reached within
+// `within_s` of training and each seed's training time to eval SR 0.90 and
+// 0.95, with a plot of eval SR against training time. nullopt when no run
+// evaluated snapshots. The reference's "time_to_sr" may give a "title" and a
+// "note".
+std::optional<SettingTable> time_to_sr_table(const std::vector<RunRecord>& runs, const nlohmann::ordered_json& ref,
+                                             const std::vector<std::string>& models,
+                                             const std::vector<std::string>& settings, double within_s);
 
 }  // namespace relnav::experiments

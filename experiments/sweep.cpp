@@ -61,8 +61,10 @@ struct RunState {
   const SweepRun* run = nullptr;
   Phase phase = Phase::kPending;
   pid_t pid = -1;
-  bool resume = false;  // unchanged config and a checkpoint.pt to go on from
-  std::string note;     // SR when done, reason when failed
+  bool resume = false;      // unchanged config and a checkpoint.pt to go on from
+  bool evals_only = false;  // trained and evaluated; snapshots left to evaluate
+  std::string evaluating;   // the snapshot being evaluated ("step_N"), "" for the final checkpoint
+  std::string note;         // SR when done, reason when failed
 };
 
 // Starts `argv` with stdout and stderr appended to `log` (stdout to `out_file`
@@ -102,22 +104,6 @@ std::string last_lines(const fs::path& file, int n) {
   return out;
 }
 
-// Env steps the run has logged so far (the last metrics.csv row).
-int64_t logged_steps(const fs::path& dir) {
-  std::ifstream in(dir / "metrics.csv");
-  std::string line, last;
-  while (std::getline(in, line))
-    if (!line.empty()) last = line;
-  const size_t a = last.find(',');
-  if (a == std::string::npos) return 0;
-  const size_t b = last.find(',', a + 1);
-  try {
-    return std::stoll(last.substr(a + 1, b - a - 1));
-  } catch (const std::exception&) {
-    return 0;  // the header, or a row being written
-  }
-}
-
 std::string clock_text(double s) {
   char buf[32];
   const long t = static_cast<long>(s + 0.5);
@@ -130,10 +116,10 @@ std::string status_text(const RunState& s) {
   switch (s.phase) {
     case Phase::kPending: return "pending";
     case Phase::kTrain: {
-      const int64_t done = logged_steps(s.run->dir);
+      const int64_t done = last_logged_steps(s.run->dir);
       return "training " + std::to_string(s.run->steps ? 100 * done / s.run->steps : 0) + "%";
     }
-    case Phase::kEval: return "evaluating";
+    case Phase::kEval: return s.evaluating.empty() ? "evaluating" : "evaluating snapshot " + s.evaluating;
     case Phase::kDone: return "done, " + s.note;
     case Phase::kSkipped: return "finished before";
     case Phase::kFailed: return "FAILED: " + s.note;
@@ -162,6 +148,7 @@ class LocalSweep {
   void start_pending();
   void start_train(RunState& s);
   void start_eval(RunState& s);
+  void finish(RunState& s);
   void on_exit(pid_t pid, int status);
   void on_stopped(RunState& s);
   void on_evaluated(RunState& s);
@@ -196,6 +183,9 @@ void LocalSweep::plan() {
       states_[i].phase = Phase::kSkipped;
       ++outcome_.skipped;
       skipped_steps_ += r.steps;
+    } else if (have == want && fs::exists(r.dir / "eval.json")) {
+      states_[i].evals_only = true;
+      std::fprintf(stderr, "[sweep] %s: trained and evaluated; evaluating its snapshots\n", r.id.c_str());
     } else if (!have.empty()) {
       states_[i].resume = have == want && fs::exists(r.dir / "checkpoint.pt");
       std::fprintf(stderr, "[sweep] %s: %s\n", r.id.c_str(),
@@ -249,9 +239,14 @@ void LocalSweep::start_pending() {
     RunState& s = states_[next_++];
     if (s.phase != Phase::kPending) continue;
     try {
-      start_train(s);
+      if (s.evals_only) {
+        ++running_;
+        start_eval(s);
+      } else {
+        start_train(s);
+      }
     } catch (const std::exception& e) {
-      ++running_;
+      if (s.phase == Phase::kPending) ++running_;
       fail(s, e.what());
     }
   }
@@ -271,6 +266,8 @@ void LocalSweep::start_train(RunState& s) {
     argv.push_back("--resume");
   } else {
     fs::remove(r.dir / "log.txt");
+    fs::remove_all(r.dir / "snapshots");  // an earlier config's
+    fs::remove_all(r.dir / "evals");
     write_file_atomic(r.dir / "run.json", r.config.dump(2) + "\n");
   }
   s.pid = spawn(srun_ ? srun_train_command(spec_, *srun_, argv) : argv, r.dir / "log.txt", {});
@@ -278,12 +275,24 @@ void LocalSweep::start_train(RunState& s) {
   ++running_;
 }
 
+// The run's next evaluation: its snapshots' in order of steps, then the
+// final checkpoint's (eval.json last, so that it marks the run finished).
 void LocalSweep::start_eval(RunState& s) {
   const SweepRun& r = *s.run;
-  s.pid = spawn({exe_.string(), "eval", "--checkpoint", (r.dir / "checkpoint.pt").string(), "--episodes",
+  const std::vector<fs::path> snapshots = unevaluated_snapshots(r);
+  if (snapshots.empty() && fs::exists(r.dir / "eval.json")) return finish(s);
+  fs::path checkpoint = r.dir / "checkpoint.pt", out = r.dir / "eval.json.tmp";
+  s.evaluating.clear();
+  if (!snapshots.empty()) {
+    checkpoint = snapshots.front();
+    s.evaluating = checkpoint.stem().string();
+    fs::create_directories(r.dir / "evals");
+    out = r.dir / "evals" / (s.evaluating + ".json.tmp");
+  }
+  s.pid = spawn({exe_.string(), "eval", "--checkpoint", checkpoint.string(), "--episodes",
                  std::to_string(spec_.eval_episodes), "--seed", std::to_string(spec_.eval_seed), "--threads",
                  std::to_string(spec_.threads_per_run)},
-                r.dir / "log.txt", r.dir / "eval.json.tmp");
+                r.dir / "log.txt", out);
   s.phase = Phase::kEval;
 }
 
@@ -325,22 +334,35 @@ void LocalSweep::on_stopped(RunState& s) {
   }
 }
 
-// The evaluation's output becomes the run's eval.json: the run is done.
+// The evaluation's output becomes a snapshot's evals/step_N.json, and the
+// next evaluation starts, or the run's eval.json: the run is done.
 void LocalSweep::on_evaluated(RunState& s) {
-  const fs::path tmp = s.run->dir / "eval.json.tmp";
+  const fs::path dest = s.evaluating.empty() ? s.run->dir / "eval.json"
+                                             : s.run->dir / "evals" / (s.evaluating + ".json");
+  const fs::path tmp = dest.string() + ".tmp";
   try {
     const json e = json::parse(read_file(tmp));
     char buf[64];
     std::snprintf(buf, sizeof buf, "SR %.3f", e.at("success_rate").get<double>());
-    s.note = buf;
-    fs::rename(tmp, s.run->dir / "eval.json");
-    s.phase = Phase::kDone;
-    ++outcome_.done;
-    --running_;
-    if (!tty_) std::fprintf(stderr, "[sweep] done %s: %s\n", s.run->id.c_str(), buf);
+    if (s.evaluating.empty()) s.note = buf;
+    fs::rename(tmp, dest);
   } catch (const std::exception& e) {
-    fail(s, std::string("unreadable evaluation output (") + e.what() + ")");
+    return fail(s, std::string("unreadable evaluation output (") + e.what() + ")");
   }
+  if (s.evaluating.empty()) return finish(s);
+  try {
+    start_eval(s);
+  } catch (const std::exception& e) {
+    fail(s, e.what());
+  }
+}
+
+void LocalSweep::finish(RunState& s) {
+  s.phase = Phase::kDone;
+  ++outcome_.done;
+  --running_;
+  if (s.evals_only) s.note = "snapshots evaluated";
+  if (!tty_) std::fprintf(stderr, "[sweep] done %s: %s\n", s.run->id.c_str(), s.note.c_str());
 }
 
 void LocalSweep::fail(RunState& s, const std::string& why) {
@@ -358,7 +380,7 @@ std::string LocalSweep::progress_head(bool final_print) const {
   int64_t steps_now = 0;
   for (const RunState& s : states_) {
     if (s.phase == Phase::kDone || s.phase == Phase::kEval) steps_now += s.run->steps;
-    if (s.phase == Phase::kTrain) steps_now += logged_steps(s.run->dir);
+    if (s.phase == Phase::kTrain) steps_now += last_logged_steps(s.run->dir);
   }
   const double wall = std::chrono::duration<double>(Clock::now() - t0_).count();
   const int64_t todo = total_steps_ - skipped_steps_;

@@ -4,6 +4,7 @@
 #include <cctype>
 #include <cmath>
 #include <cstring>
+#include <fstream>
 #include <stdexcept>
 
 #include "policy/train_config.h"
@@ -128,7 +129,14 @@ void read_slurm(const fs::path& file, const json& sl, SweepSpec* spec) {
 }
 
 void read_eval(const fs::path& file, const json& e, SweepSpec* spec) {
-  if (!e.is_object()) bad(file, "eval must be an object {\"episodes\": N, \"seed\": S}");
+  if (!e.is_object()) bad(file, "eval must be an object {\"episodes\": N, \"seed\": S, \"snapshots\": false}");
+  for (auto it = e.begin(); it != e.end(); ++it)
+    if (it.key() != "episodes" && it.key() != "seed" && it.key() != "snapshots")
+      bad(file, "unknown field 'eval." + printable(it.key()) + "' (episodes, seed, snapshots)");
+  if (e.contains("snapshots")) {
+    if (!e.at("snapshots").is_boolean()) bad(file, "eval.snapshots must be true or false");
+    spec->eval_snapshots = e.at("snapshots").get<bool>();
+  }
   spec->eval_episodes = static_cast<decltype(spec->eval_episodes)>(
       bounded_int(file, e, "episodes", spec->eval_episodes, 1, 10'000'000, "eval.episodes"));
   spec->eval_seed = static_cast<decltype(spec->eval_seed)>(
@@ -180,8 +188,11 @@ SweepRun make_run(const fs::path& file, const json& j, const SweepSpec& spec, co
   } catch (const std::invalid_argument& e) {
     bad(file, "run " + r.id + ": " + e.what());
   }
+  if (spec.eval_snapshots && tc.snapshot_every <= 0)
+    bad(file, "run " + r.id + ": eval.snapshots is true, but the run keeps no snapshots (set snapshot_every)");
   r.config = config_to_json(tc);
   r.steps = tc.steps;
+  r.eval_snapshots = spec.eval_snapshots;
   return r;
 }
 
@@ -234,6 +245,21 @@ SweepSpec load_sweep(const fs::path& file, const fs::path& out_override) {
   return spec;
 }
 
+int64_t last_logged_steps(const fs::path& dir) {
+  std::ifstream in(dir / "metrics.csv");
+  std::string line, last;
+  while (std::getline(in, line))
+    if (!line.empty()) last = line;
+  const size_t a = last.find(',');
+  if (a == std::string::npos) return 0;
+  const size_t b = last.find(',', a + 1);
+  try {
+    return std::stoll(last.substr(a + 1, b - a - 1));
+  } catch (const std::exception&) {
+    return 0;  // the header, or a row being written
+  }
+}
+
 std::string recorded_config(const SweepRun& r) {
   try {
     return read_file(r.dir / "run.json");
@@ -243,7 +269,29 @@ std::string recorded_config(const SweepRun& r) {
 }
 
 bool finished_with(const SweepRun& r, const std::string& recorded) {
-  return recorded == r.config.dump(2) + "\n" && fs::exists(r.dir / "eval.json");
+  return recorded == r.config.dump(2) + "\n" && fs::exists(r.dir / "eval.json") && unevaluated_snapshots(r).empty();
+}
+
+std::vector<fs::path> unevaluated_snapshots(const SweepRun& r) {
+  std::vector<std::pair<int64_t, fs::path>> found;
+  std::error_code ec;
+  if (!r.eval_snapshots || !fs::is_directory(r.dir / "snapshots", ec)) return {};
+  const int64_t last = last_logged_steps(r.dir);
+  for (const fs::directory_entry& e : fs::directory_iterator(r.dir / "snapshots", ec)) {
+    const std::string stem = e.path().stem().string();
+    if (e.path().extension() != ".pt" || stem.rfind("step_", 0) != 0) continue;
+    int64_t steps = -1;
+    try {
+      steps = std::stoll(stem.substr(5));
+    } catch (const std::exception&) {
+      continue;  // not one the trainer wrote
+    }
+    if (steps != last && !fs::exists(r.dir / "evals" / (stem + ".json"))) found.emplace_back(steps, e.path());
+  }
+  std::sort(found.begin(), found.end());
+  std::vector<fs::path> paths;
+  for (auto& [steps, p] : found) paths.push_back(std::move(p));
+  return paths;
 }
 
 bool run_finished(const SweepRun& r) { return finished_with(r, recorded_config(r)); }

@@ -18,6 +18,7 @@ struct SweepRun {
   std::filesystem::path dir;
   nlohmann::json config;   // config keys for `relnav train --config`
   int64_t steps = 0;
+  bool eval_snapshots = false;  // the sweep's eval.snapshots
 };
 
 // How a sweep asks Slurm for each run's resources (the sweep file's "slurm").
@@ -38,6 +39,9 @@ struct SweepSpec {
   SlurmSpec slurm;
   int64_t eval_episodes = 1000;
   int64_t eval_seed = 0;
+  // Also evaluate each snapshot (snapshots/step_N.pt) into evals/step_N.json:
+  // eval SR against training time.
+  bool eval_snapshots = false;
   std::vector<SweepRun> runs;
 };
 
@@ -48,9 +52,19 @@ struct SweepSpec {
 // and the field.
 SweepSpec load_sweep(const std::filesystem::path& file, const std::filesystem::path& out_override);
 
-// A run is finished when its eval.json exists and its run.json is the config
-// the spec gives now.
+// A run is finished when its eval.json exists, its run.json is the config
+// the spec gives now and, with eval.snapshots, every snapshot is evaluated.
 bool run_finished(const SweepRun& run);
+
+// The run's snapshots (snapshots/step_N.pt) without an evals/step_N.json, by
+// N, leaving out the one at the run's last logged step (the final
+// checkpoint's weights, which eval.json evaluates). Empty unless
+// run.eval_snapshots.
+std::vector<std::filesystem::path> unevaluated_snapshots(const SweepRun& run);
+
+// Env steps the run in `dir` has logged so far (metrics.csv's last row); 0
+// before its first row.
+int64_t last_logged_steps(const std::filesystem::path& dir);
 
 // The run.json the run's folder holds, or "" when it has none.
 std::string recorded_config(const SweepRun& run);

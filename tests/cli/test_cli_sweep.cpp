@@ -120,6 +120,40 @@ TEST_F(SweepCli, RunsEvaluatesAndResumesOnlyWhatIsUnfinished) {
   EXPECT_EQ(json::parse(read_file(run_dir(1) / "eval.json"))["trained_env_steps"], 64);
 }
 
+// eval.snapshots: each kept snapshot is evaluated too, before the final
+// checkpoint, and a run missing one of them evaluates only that.
+TEST_F(SweepCli, SnapshotsAreEvaluatedBesideTheFinalCheckpoint) {
+  const fs::path f = dir_ / "grid.json";
+  write_file_atomic(f, R"({"name": "snaps", "out": "runs", "jobs": 1, "eval": {"episodes": 20, "seed": 1, "snapshots": true},
+      "common": {"steps": 48, "num_envs": 8, "snapshot_every": 16},
+      "settings": {"plain": {"distractors": "0:3"}}, "models": ["sg_td"], "seeds": [1]})");
+  const Result first = run("sweep " + f.string());
+  ASSERT_EQ(first.code, 0) << first.err;
+  const fs::path d = run_dir(1);
+  for (int step : {16, 32}) {
+    const json e = json::parse(read_file(d / "evals" / ("step_" + std::to_string(step) + ".json")));
+    EXPECT_EQ(e["episodes"], 20) << step;
+    EXPECT_EQ(e["trained_env_steps"], step);
+  }
+  EXPECT_TRUE(fs::exists(d / "snapshots" / "step_48.pt"));
+  EXPECT_FALSE(fs::exists(d / "evals" / "step_48.json"));  // the final checkpoint's weights: eval.json
+  EXPECT_EQ(json::parse(read_file(d / "eval.json"))["trained_env_steps"], 48);
+
+  const auto stamp = fs::last_write_time(d / "checkpoint.pt");
+  const std::string kept = read_file(d / "evals" / "step_32.json");
+  fs::remove(d / "evals" / "step_16.json");
+  const Result again = run("sweep " + f.string());
+  ASSERT_EQ(again.code, 0) << again.err;
+  EXPECT_NE(again.err.find("plain/sg_td/seed1: trained and evaluated; evaluating its snapshots"), std::string::npos)
+      << again.err;
+  EXPECT_NE(again.out.find("1 runs done, 0 finished before"), std::string::npos) << again.out;
+  EXPECT_TRUE(fs::exists(d / "evals" / "step_16.json"));
+  EXPECT_EQ(read_file(d / "evals" / "step_32.json"), kept);
+  EXPECT_EQ(fs::last_write_time(d / "checkpoint.pt"), stamp);  // not trained again
+  const Result third = run("sweep " + f.string());
+  EXPECT_NE(third.out.find("0 runs done, 1 finished before"), std::string::npos) << third.out;
+}
+
 TEST_F(SweepCli, SigintDuringTrainingSavesAndResumeEndsLikeAnUnbrokenRun) {
   const std::string flags = "--model sg_td --distractors 0:5 --steps 1200 --seed 4";
   ASSERT_EQ(run("train " + flags + " --out " + (dir_ / "whole").string() + " num_envs=8 threads=1").code, 0);
@@ -187,6 +221,9 @@ TEST_F(SweepCli, BadSweepFilesAreOneLineErrorsAndStartNothing) {
   check(R"({"out": "runs", "models": ["sg"], "seeds": [1], "settings": {"a/b": {}}})", "setting name 'a/b'");
   check(R"({"out": "runs", "models": ["sg"], "seeds": [1], "common": {"lr": "fast"}})", "lr");
   check(R"({"out": "runs", "models": ["sg"], "seeds": [1], "eval": {"episodes": 0}})", "eval.episodes");
+  check(R"({"out": "runs", "models": ["sg"], "seeds": [1], "eval": {"episodez": 5}})", "unknown field 'eval.episodez'");
+  check(R"({"out": "runs", "models": ["sg"], "seeds": [1], "eval": {"snapshots": 1}})", "eval.snapshots must be true");
+  check(R"({"out": "runs", "models": ["sg"], "seeds": [1], "eval": {"snapshots": true}})", "set snapshot_every");
   check(R"({"out": "runs", "models": ["x/y"], "seeds": [1], "per_model": {"x/y": {"model": "sg"}}})",
         "model name 'x/y'");
   check(R"({"out": "runs", "models": ["v"], "seeds": [1], "per_model": {"v": {"model": 3}}})",
@@ -325,6 +362,46 @@ TEST_F(SweepCli, ReportShowsSplSpeedAndScriptedPolicies) {
   expect_one_line_error(run("report " + (dir_ / "sw").string() + " --out " + (dir_ / "rep").string() +
                             " --sr-mark 1.5"),
                         "--sr-mark");
+}
+
+// Runs that evaluated their snapshots (eval.snapshots): eval SR against
+// training time, each seed's time to SR 0.90 and 0.95.
+TEST_F(SweepCli, ReportShowsTimeToAGoodPolicyFromSnapshotEvaluations) {
+  const double srs[2][3] = {{0.5, 0.91, 0.96}, {0.4, 0.8, 0.93}};
+  for (int s = 1; s <= 2; ++s) {
+    const fs::path d = dir_ / "sw" / "nav" / "rgbd" / ("seed" + std::to_string(s));
+    fs::create_directories(d / "evals");
+    write_file_atomic(d / "config.json", json{{"model", "rgbd"}, {"seed", s}}.dump());
+    write_file_atomic(d / "metrics.csv",
+                      "update,env_steps,episodes,success_rate,wall_s\n1,100,10,0.5,60\n2,200,20,0.6,130\n"
+                      "3,300,30,0.7,200\n");
+    for (int k = 0; k < 2; ++k)
+      write_file_atomic(d / "evals" / ("step_" + std::to_string(100 * (k + 1)) + ".json"),
+                        json{{"success_rate", srs[s - 1][k]}, {"trained_env_steps", 100 * (k + 1)}}.dump());
+    write_file_atomic(d / "eval.json", json{{"success_rate", srs[s - 1][2]}, {"std_error", 0.01}, {"episodes", 100},
+                                            {"trained_env_steps", 300}}.dump());
+  }
+  const fs::path plain = dir_ / "sw" / "nav" / "sg" / "seed1";  // no snapshot evaluations: no row
+  fs::create_directories(plain);
+  write_file_atomic(plain / "config.json", json{{"model", "sg"}, {"seed", 1}}.dump());
+  write_file_atomic(plain / "metrics.csv", "update,env_steps,episodes,success_rate,wall_s\n1,100,10,0.5,60\n");
+  const Result r = run("report " + (dir_ / "sw").string() + " --out " + (dir_ / "rep").string() + " --name t");
+  ASSERT_EQ(r.code, 0) << r.err;
+  const std::string md = read_file(dir_ / "rep" / "t.md");
+  EXPECT_NE(md.find("## Time to a good policy"), std::string::npos) << md;
+  EXPECT_NE(md.find("| nav | rgbd | 1, 2 | 0.945 ± 0.021 | 130 s, 200 s | 200 s, not reached | 0.945 (200 s) |"),
+            std::string::npos)
+      << md;
+  EXPECT_EQ(md.find("| nav | sg |"), std::string::npos) << md;
+  EXPECT_NE(md.find("![eval SR vs training wall time](eval_sr_by_time.png)"), std::string::npos) << md;
+  const std::string dat = read_file(dir_ / "rep" / "eval_sr_by_time.dat");
+  EXPECT_NE(dat.find("60 0.45000 0.37929 0.52071"), std::string::npos) << dat;
+  EXPECT_NE(dat.find("200 0.94500 0.92379 0.96621"), std::string::npos) << dat;
+  EXPECT_FALSE(cv::imread((dir_ / "rep" / "eval_sr_by_time.png").string()).empty());
+
+  write_file_atomic(dir_ / "sw" / "nav" / "rgbd" / "seed2" / "evals" / "step_100.json", "{\"success_rate\": 1}");
+  expect_one_line_error(run("report " + (dir_ / "sw").string() + " --out " + (dir_ / "rep").string() + " --name t"),
+                        "step_100.json: no success_rate/trained_env_steps");
 }
 
 TEST_F(SweepCli, ReportFollowsTheReferencesOrderOfSettingsAndModels) {
