@@ -2,11 +2,14 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 #include <memory>
+#include <optional>
 #include <string>
+#include <vector>
 
 #include "cli/commands.h"
 #include "cli/number_flags.h"
@@ -15,6 +18,10 @@
 #include "sim/base/env_var.h"
 #include "sim/base/local_port.h"
 #include "sim/base/file_io.h"
+#include "sim/base/folder_lock.h"
+#include "sim/base/stop_signals.h"
+#include "sim/base/system_memory.h"
+#include "sim/base/thread_pool.h"
 
 namespace relnav::cli {
 
@@ -105,7 +112,26 @@ struct ReportArgs {
   double sr_mark = 0.9;
 };
 
+// The `jobs` biggest unfinished runs at once, against the memory left here.
+void check_sweep_fits_memory(const SweepSpec& spec) {
+  std::vector<double> need;
+  for (const SweepRun& r : spec.runs)
+    if (!run_finished(r)) need.push_back(run_memory_estimate(r) * spec.workers_per_run);
+  std::sort(need.rbegin(), need.rend());
+  const size_t at_once = std::min(need.size(), static_cast<size_t>(spec.jobs > 0 ? spec.jobs : num_cores()));
+  double total = 0;
+  for (size_t i = 0; i < at_once; ++i) total += need[i];
+  const uint64_t available = available_memory_bytes();
+  if (available == 0 || total <= static_cast<double>(available)) return;
+  char buf[256];
+  std::snprintf(buf, sizeof buf, "sweep %s: %zu runs at once need about %.1f GiB, more than the %.1f GiB available; "
+                "lower jobs or the runs' sizes", spec.name.c_str(), at_once, total / (1 << 30),
+                static_cast<double>(available) / (1 << 30));
+  throw std::invalid_argument(buf);
+}
+
 int run_sweep_command(const SweepArgs& a) {
+  if (a.slurm || a.dry_run) set_stop_signals_blocked(false);  // nothing to stop cleanly: the default
   SweepSpec spec = load_sweep(a.file, a.out);
   if (a.jobs >= 0) spec.jobs = a.jobs;
   if (a.o_only->count()) {
@@ -122,6 +148,14 @@ int run_sweep_command(const SweepArgs& a) {
     check_dir_creatable(spec.out);  // what a real run would refuse, a dry run refuses
     for (const SweepRun& r : spec.runs) std::printf("%s\t%s\n", r.id.c_str(), r.config.dump().c_str());
     return 0;
+  }
+  // One sweep at a time in a folder; an array task (--only) leaves the lock
+  // to its run's training, so the tasks of one job run side by side.
+  check_sweep_fits_memory(spec);
+  std::optional<FolderLock> lock;
+  if (!a.o_only->count()) {
+    ensure_writable_dir(spec.out);
+    lock.emplace(spec.out);
   }
   const SweepOutcome o = run_sweep(spec, fs::read_symlink("/proc/self/exe"), a.srun ? &launch : nullptr);
   std::printf("sweep %s: %d runs done, %d finished before, %d failed%s; runs in %s\n", spec.name.c_str(), o.done,

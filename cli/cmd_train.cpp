@@ -2,6 +2,7 @@
 #include <signal.h>
 #include <spawn.h>
 #include <sys/wait.h>
+#include <fcntl.h>
 #include <unistd.h>
 
 #include <csignal>
@@ -12,6 +13,7 @@
 #include <iterator>
 #include <filesystem>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -25,6 +27,9 @@
 #include "policy/checkpoint.h"
 #include "policy/trainer.h"
 #include "sim/base/file_io.h"
+#include "sim/base/folder_lock.h"
+#include "sim/base/stop_signals.h"
+#include "sim/base/system_memory.h"
 
 namespace relnav::cli {
 
@@ -46,9 +51,9 @@ void on_stop(int) { g_stop = 1; }
 
 nlohmann::json read_config_json(const std::string& file) {
   try {
-    return parse_json_strict(read_file(file));
+    return read_json_file_strict(file);
   } catch (const std::invalid_argument& e) {
-    throw std::invalid_argument("config " + file + ": " + e.what());
+    throw std::invalid_argument(std::string("config ") + e.what());
   }
 }
 
@@ -106,6 +111,25 @@ TrainConfig config_for_resume(const TrainArgs& a, int workers) {
                                 " worker(s), not " + std::to_string(workers) +
                                 (saved > 1 ? "; resume with --nproc " + std::to_string(saved) : std::string()));
   TrainConfig cfg = meta.config;
+  // The folder's config.json and its checkpoint must be one run's: a
+  // checkpoint copied in from another run would resume that run here.
+  const std::filesystem::path recorded = std::filesystem::path(a.out) / "config.json";
+  if (std::filesystem::exists(recorded)) {
+    nlohmann::json mine = read_json_file_strict(recorded), theirs = config_to_json(cfg);
+    try {
+      mine = config_to_json(config_from_json(mine));  // older folders lack keys added since
+    } catch (const std::invalid_argument&) {
+    }
+    mine.erase("threads");
+    theirs.erase("threads");
+    if (mine != theirs)
+      throw std::invalid_argument("--resume: " + (std::filesystem::path(a.out) / "checkpoint.pt").string() +
+                                  " is not the checkpoint of the run its config.json describes (task " +
+                                  printable(mine.value("task", std::string("?"))) + ", model " +
+                                  printable(mine.value("model", std::string("?"))) + " there; task " +
+                                  theirs.value("task", std::string("?")) + ", model " +
+                                  theirs.value("model", std::string("?")) + " in the checkpoint)");
+  }
   if (!a.config_file.empty()) {
     const nlohmann::json j = read_config_json(a.config_file);
     TrainConfig given;
@@ -129,6 +153,7 @@ void catch_stop_signals() {
   sigemptyset(&sa.sa_mask);
   sigaction(SIGINT, &sa, nullptr);
   sigaction(SIGTERM, &sa, nullptr);
+  set_stop_signals_blocked(false);  // a stop that came while starting arrives now
 }
 
 // Set in the workers `--nproc` starts.
@@ -162,8 +187,13 @@ int launch_workers(int nproc) {
         key != "MASTER_ADDR" && key != "MASTER_PORT" && key != kWorkerMark)
       env_base.push_back(kv);
   }
-  catch_stop_signals();
   std::vector<pid_t> pids;
+  std::vector<int> stderr_fds;
+  const auto abandon = [&] {
+    for (pid_t p : pids) ::kill(p, SIGKILL);
+    for (pid_t p : pids) ::waitpid(p, nullptr, 0);
+    for (int fd : stderr_fds) ::close(fd);
+  };
   for (int r = 0; r < nproc; ++r) {
     std::vector<std::string> env = env_base;
     for (const std::string& kv :
@@ -176,45 +206,100 @@ int launch_workers(int nproc) {
     for (const std::string& s : env) envp.push_back(const_cast<char*>(s.c_str()));
     argv.push_back(nullptr);
     envp.push_back(nullptr);
+    // Its stderr through a pipe: the launcher passes its lines on and keeps
+    // the run's error to one line.
+    int fds[2];
+    if (::pipe2(fds, O_CLOEXEC) != 0) {
+      abandon();
+      throw std::runtime_error(std::string("--nproc: cannot make a pipe: ") + std::strerror(errno));
+    }
+    posix_spawn_file_actions_t fa;
+    posix_spawn_file_actions_init(&fa);
+    posix_spawn_file_actions_adddup2(&fa, fds[1], STDERR_FILENO);
     pid_t pid = 0;
-    const int err = ::posix_spawn(&pid, "/proc/self/exe", nullptr, nullptr, argv.data(), envp.data());
+    const int err = ::posix_spawn(&pid, "/proc/self/exe", &fa, nullptr, argv.data(), envp.data());
+    posix_spawn_file_actions_destroy(&fa);
+    ::close(fds[1]);
     if (err != 0) {
-      for (pid_t p : pids) ::kill(p, SIGKILL);
-      for (pid_t p : pids) ::waitpid(p, nullptr, 0);
+      ::close(fds[0]);
+      abandon();
       throw std::runtime_error("--nproc: cannot start worker " + std::to_string(r) + ": " + std::strerror(err));
     }
     pids.push_back(pid);
+    stderr_fds.push_back(fds[0]);
   }
   WorkerWait how;
   how.stop_requested = [] { return g_stop != 0; };
-  return wait_for_workers(pids, how).result;
+  how.stderr_fds = stderr_fds;
+  const WorkersEnded ended = wait_for_workers(pids, how);
+  for (int fd : stderr_fds) ::close(fd);
+  if (!ended.error_line.empty()) std::fprintf(stderr, "%s\n", ended.error_line.c_str());
+  return ended.result;
+}
+
+// What `processes` runs of `cfg` would hold, against what this machine has
+// left: refused in one line before anything is written.
+void check_fits_memory(const TrainConfig& cfg, int processes) {
+  const uint64_t available = available_memory_bytes();
+  const TrainConfig::MemoryEstimate m = cfg.memory_estimate();
+  const double gib = 1024.0 * 1024 * 1024, need = m.total() * processes;
+  if (available == 0 || need <= static_cast<double>(available)) return;
+  char buf[512];
+  std::snprintf(buf, sizeof buf,
+                "this run needs about %.1f GiB (%srollout %.1f, envs %.1f, learner %.1f, base %.1f GiB), more than "
+                "the %.1f GiB this machine has available; lower num_envs, num_steps or width/height, or raise "
+                "num_minibatches",
+                need / gib, processes > 1 ? (std::to_string(processes) + " workers x: ").c_str() : "", m.rollout / gib,
+                m.envs / gib, m.learner / gib, m.base / gib, static_cast<double>(available) / gib);
+  throw std::invalid_argument(buf);
 }
 
 void run_train(const TrainArgs& a) {
+  // From the start: a stop before the workers run stops the launch; one
+  // while they join ends them, with status 130.
+  catch_stop_signals();
   const DistConfig dist = DistConfig::from_env();
   const bool launcher = a.nproc > 1 && std::getenv(kWorkerMark) == nullptr;
   if (launcher && std::getenv("RANK") != nullptr)
     throw std::invalid_argument("--nproc starts its own workers; under torchrun or srun (RANK is set) leave it out");
   if (!launcher && std::getenv(kWorkerMark) != nullptr && dist.world_size != a.nproc)
     throw std::invalid_argument("--nproc " + std::to_string(a.nproc) + " but WORLD_SIZE=" + std::to_string(dist.world_size));
+  // One writer per run folder: rank 0, unless --nproc's launcher locked it
+  // for its workers. A resumed run's folder is locked before its checkpoint
+  // is read; a new run's once it exists (TrainOptions::claim_out_dir).
+  std::optional<FolderLock> lock;
+  const bool writer = dist.rank == 0 && std::getenv(kWorkerMark) == nullptr;
+  if (writer && a.resume && std::filesystem::is_directory(a.out)) lock.emplace(a.out);
   TrainConfig cfg = a.resume ? config_for_resume(a, launcher ? a.nproc : dist.world_size) : config_from_flags(a);
   cfg.validate();
+  if (std::getenv(kWorkerMark) == nullptr) check_fits_memory(cfg, launcher ? a.nproc : 1);
   if (launcher) {
     // What every worker would refuse alike is refused here, once.
     if (!a.resume) (void)build_model(cfg);
     ensure_writable_dir(a.out);
+    if (!lock) lock.emplace(a.out);  // for its workers, which leave it to the launcher
+    if (g_stop) throw CLI::RuntimeError(130);
     const int code = launch_workers(a.nproc);
     if (code != 0) throw CLI::RuntimeError(code);
     return;
   }
   TrainOptions opts;
+  if (writer) opts.claim_out_dir = [&] {
+    if (!lock) lock.emplace(a.out);
+  };
   opts.out_dir = a.out;
   opts.resume = a.resume;
   opts.dist = dist;
   // SIGINT / SIGTERM: finish the update, save checkpoint.pt, stop (every worker at the same update).
   catch_stop_signals();
   opts.should_stop = [] { return g_stop != 0; };
-  const TrainResult r = train(cfg, opts);
+  TrainResult r;
+  try {
+    r = train(cfg, opts);
+  } catch (const std::exception&) {
+    if (g_stop) throw CLI::RuntimeError(130);  // stopped while joining: an interrupted connect, not an error
+    throw;
+  }
   if (dist.rank != 0) {  // rank 0 reports for the job
     if (r.stopped) throw CLI::RuntimeError(130);
     return;
@@ -309,8 +394,16 @@ void run_eval(const EvalArgs& a) {
   LoadedCheckpoint ck = load_checkpoint(a.checkpoint);
   TrainConfig cfg = ck.meta.config;  // the task the model was trained on, unless overridden
   if (a.o_distractors->count()) set_config_value(&cfg, "distractors", a.distractors);
-  if (a.o_dummy->count()) set_config_value(&cfg, "dummy_types", a.dummy_types);
+  if (a.o_dummy->count()) {
+    if (cfg.task.has_navigation())
+      throw std::invalid_argument("--dummy-types: the 2d task's setting, and " + a.checkpoint + " is a 3d model");
+    set_config_value(&cfg, "dummy_types", a.dummy_types);
+  }
   cfg.validate();
+  TrainConfig batch = cfg;  // what evaluate() holds: one batch of envs, one step each
+  batch.num_envs = cfg.task.eval_batch_envs();
+  batch.num_steps = batch.num_minibatches = 1;
+  check_fits_memory(batch, 1);
   set_torch_threads(a.threads);
   const EvalResult r = evaluate(ck.model, cfg, a.episodes, static_cast<uint64_t>(a.seed), a.sample);
   nlohmann::json out = {{"success_rate", r.success_rate},

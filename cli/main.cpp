@@ -4,8 +4,10 @@
 #include <cstdlib>
 
 #include "cli/commands.h"
+#include "sim/base/stop_signals.h"
 
 int main(int argc, char** argv) {
+  relnav::set_stop_signals_blocked(true);  // until the command knows what to do with a stop
   // libgomp reads OMP_WAIT_POLICY as it loads, before main, and its default
   // spins (docs/training.md, "CPU runtime settings"): run once more with passive waiting unless the
   // user chose.

@@ -6,9 +6,16 @@
 
 #include "cli/commands.h"
 #include "policy/torch_runtime.h"
+#include "sim/base/stop_signals.h"
 #include "sim/task/config_values.h"
 
 namespace relnav::cli {
+
+namespace {
+// An error line's bound: long enough for two paths and the reason, short
+// enough that a hostile value cannot flood the terminal.
+constexpr size_t kErrorLineBytes = 2000;
+}  // namespace
 
 void add_commands(CLI::App& app) {
   app.require_subcommand(1);
@@ -38,6 +45,10 @@ int run_cli(int argc, char** argv) {
                  known.c_str());
     return 2;
   }
+  // train and sweep unblock SIGINT/SIGTERM once their handlers are in place;
+  // every other command keeps the default, from now on.
+  const bool handles_stops = argc > 1 && (std::string(argv[1]) == "train" || std::string(argv[1]) == "sweep");
+  if (!handles_stops) set_stop_signals_blocked(false);
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {
@@ -52,11 +63,11 @@ int run_cli(int argc, char** argv) {
     std::string msg = e.what();
     for (char& c : msg)
       if (c == '\n') c = ' ';
-    std::fprintf(stderr, "relnav: error: %s (see relnav --help)\n", relnav::printable(msg).c_str());
+    std::fprintf(stderr, "relnav: error: %s (see relnav --help)\n", relnav::printable(msg, kErrorLineBytes).c_str());
     return 2;
   } catch (const std::exception& e) {
     // Paths and values inside the message may hold control characters: one line whatever they are.
-    std::fprintf(stderr, "relnav: error: %s\n", relnav::printable(e.what()).c_str());
+    std::fprintf(stderr, "relnav: error: %s\n", relnav::printable(e.what(), kErrorLineBytes).c_str());
     return 2;
   }
   // A result printed to a full disk or a closed file is not a result.

@@ -7,6 +7,7 @@
 #include <tuple>
 
 #include "sim/base/file_io.h"
+#include "sim/base/json_strict.h"
 
 namespace relnav::experiments {
 
@@ -18,7 +19,7 @@ namespace {
 template <typename Json>
 Json read_json(const fs::path& p) {
   try {
-    return Json::parse(read_file(p));
+    return Json::parse(read_file_capped(p, kMaxJsonFileBytes));
   } catch (const nlohmann::json::exception& e) {
     throw std::runtime_error(p.string() + ": not valid JSON (" + e.what() + ")");
   }

@@ -89,6 +89,18 @@ std::vector<std::string> scripted_cells(const RunRecord& r, const std::string& t
   return cells;
 }
 
+// The runs a model's curves are drawn from: the evaluated ones, as a run
+// that failed or is still training would cut every seed's band short at its
+// last row; all that logged a row when none is evaluated yet.
+std::vector<const RunRecord*> plotted_runs(const std::vector<const RunRecord*>& runs) {
+  std::vector<const RunRecord*> evaluated, logged;
+  for (const RunRecord* r : runs) {
+    if (r->evaluated && !r->curve.empty()) evaluated.push_back(r);
+    if (!r->curve.empty()) logged.push_back(r);
+  }
+  return evaluated.empty() ? logged : evaluated;
+}
+
 // The setting's plots, without curves yet: the metrics it has.
 std::vector<SettingPlot> setting_plots(const std::string& setting, const std::string& title, const SettingColumns& c) {
   std::vector<SettingPlot> plots;
@@ -156,8 +168,18 @@ SettingTable setting_table(const std::vector<RunRecord>& runs, const ordered& re
     if (st.runs.empty()) continue;
     const std::string published = c.reference ? ref_models.value(m, std::string("—")) : std::string();
     t.rows.push_back(model_cells(st, model_title(ref, m), published, c));
-    for (SettingPlot& p : t.plots) p.curves.emplace_back(model_title(ref, m), band_curve(st.runs, 100, p.metric->curve));
+    const std::vector<const RunRecord*> drawn = plotted_runs(st.runs);
+    std::string title = model_title(ref, m);
+    if (drawn.size() < st.runs.size())
+      title += " (" + std::to_string(drawn.size()) + " of " + std::to_string(st.runs.size()) + " seeds)";
+    for (SettingPlot& p : t.plots) {
+      BandCurve band = band_curve(drawn, 100, p.metric->curve);
+      if (!band.steps.empty()) p.curves.emplace_back(title, std::move(band));
+    }
   }
+  // A plot with no curve (every run failed before its first row) is left out.
+  t.plots.erase(std::remove_if(t.plots.begin(), t.plots.end(), [](const SettingPlot& p) { return p.curves.empty(); }),
+                t.plots.end());
   for (const RunRecord& r : runs)
     if (r.setting == setting && r.scripted) t.rows.push_back(scripted_cells(r, model_title(ref, r.model + " policy"), c));
   if (rs.contains("note")) t.note = rs.at("note").get<std::string>();

@@ -2,14 +2,31 @@
 
 #include <algorithm>
 #include <ctime>
+#include <stdexcept>
 
 #include "sim/base/file_io.h"
+#include "sim/base/printable.h"
 
 namespace relnav::experiments {
 
 namespace fs = std::filesystem;
 
 namespace {
+
+// `s` for a filename pattern of sbatch (--output), which expands %a, %j...:
+// each '%' doubled, so that the path is taken as it is.
+std::string slurm_pattern_literal(const std::string& s) {
+  std::string out;
+  for (char c : s) out += c == '%' ? std::string("%%") : std::string(1, c);
+  return out;
+}
+
+// What the script holds must not break out of its line or its quotes.
+void check_script_text(const std::string& what, const std::string& text) {
+  if (has_control_character(text))
+    throw std::invalid_argument(what + " '" + printable(text) +
+                                "' holds a control character (a line break, tab or NUL): it cannot go into a job script");
+}
 
 int cpus_per_worker(const SweepSpec& spec) {
   return spec.slurm.cpus_per_task > 0 ? spec.slurm.cpus_per_task : std::max(1, spec.threads_per_run);
@@ -46,10 +63,10 @@ std::string slurm_script_text(const SweepSpec& spec, const SlurmJob& job, const 
   std::string s = "#!/bin/bash\n";
   s += "# relnav sweep " + spec.name + ": one array task per unfinished run (listed in " + job.runs_file.filename().string() +
        "); each trains (resuming from its checkpoint) and evaluates its run.\n";
-  s += "#SBATCH --job-name=relnav-" + spec.name + "\n";
+  s += "#SBATCH --job-name=" + sbatch_quoted("relnav-" + spec.name) + "\n";
   s += "#SBATCH --array=0-" + std::to_string(job.runs - 1) + "\n";
   s += sbatch_resources(spec);
-  s += "#SBATCH --output=" + (dir / (base + "-%a.log")).string() + "\n";
+  s += "#SBATCH --output=" + sbatch_quoted(slurm_pattern_literal((dir / base).string()) + "-%a.log") + "\n";
   s += "set -euo pipefail\n";
   s += "id=$(sed -n \"$((SLURM_ARRAY_TASK_ID + 1))p\" " + shell_quoted(job.runs_file) + ")\n";
   s += "exec " + shell_quoted(fs::absolute(relnav_exe)) + " sweep " + shell_quoted(fs::absolute(sweep_file)) +
@@ -65,6 +82,15 @@ std::string shell_quoted(const std::string& s) {
   return out + "'";
 }
 
+std::string sbatch_quoted(const std::string& s) {
+  std::string out = "\"";
+  for (char c : s) {
+    if (c == '"' || c == '\\') out += '\\';
+    out += c;
+  }
+  return out + "\"";
+}
+
 SlurmJob write_slurm_job(const SweepSpec& spec, const fs::path& sweep_file, const fs::path& relnav_exe) {
   SlurmJob job;
   std::string ids;
@@ -74,6 +100,10 @@ SlurmJob write_slurm_job(const SweepSpec& spec, const fs::path& sweep_file, cons
       ++job.runs;
     }
   if (job.runs == 0) return job;
+  check_script_text("sweep name", spec.name);
+  check_script_text("out folder", fs::absolute(spec.out).string());
+  check_script_text("sweep file", fs::absolute(sweep_file).string());
+  check_script_text("relnav executable", fs::absolute(relnav_exe).string());
   ensure_writable_dir(spec.out / "slurm");
   char stamp[32];
   const std::time_t now = std::time(nullptr);

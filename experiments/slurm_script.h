@@ -13,6 +13,11 @@ namespace relnav::experiments {
 // `s` inside single quotes, for a bash command line.
 std::string shell_quoted(const std::string& s);
 
+// `s` as one value of an #SBATCH line, which sbatch splits at spaces and cuts
+// at an unquoted '#': inside double quotes, '"' and '\' escaped by '\'.
+// Control characters cannot be represented: callers refuse them first.
+std::string sbatch_quoted(const std::string& s);
+
 struct SlurmJob {
   std::filesystem::path script, runs_file;  // empty when every run is finished
   int runs = 0;
@@ -25,7 +30,8 @@ struct SlurmJob {
 // DD-PPO workers is a job of `nodes` x workers_per_run / nodes tasks whose
 // training is one srun step (--srun). Written under
 // OUT/slurm/ with a time stamp in its name, beside the list of the runs it
-// covers. Throws std::runtime_error for I/O.
+// covers. Throws std::invalid_argument for a name or path holding a control
+// character, std::runtime_error for I/O.
 SlurmJob write_slurm_job(const SweepSpec& spec, const std::filesystem::path& sweep_file,
                          const std::filesystem::path& relnav_exe);
 

@@ -16,6 +16,7 @@
 #include <thread>
 
 #include "sim/base/file_io.h"
+#include "sim/base/stop_signals.h"
 #include "sim/base/thread_pool.h"
 
 extern char** environ;
@@ -43,6 +44,7 @@ class StopSignals {
     sigemptyset(&sa.sa_mask);
     sigaction(SIGINT, &sa, &old_int_);
     sigaction(SIGTERM, &sa, &old_term_);
+    set_stop_signals_blocked(false);  // a stop that came while starting arrives now
   }
   ~StopSignals() {
     sigaction(SIGINT, &old_int_, nullptr);

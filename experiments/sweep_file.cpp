@@ -53,10 +53,10 @@ void merge_into(json* base, const json& layer, const fs::path& file, const std::
 
 // Setting and model names become folder names. Returns what is wrong, or "".
 std::string folder_name_problem(const std::string& what, const std::string& s) {
-  if (s.empty() || s == "." || s == "..") return what + " name '" + s + "' is not a folder name";
+  if (s.empty() || s == "." || s == "..") return what + " name '" + printable(s) + "' is not a folder name";
   for (char c : s)
     if (!(std::isalnum(static_cast<unsigned char>(c)) || c == '_' || c == '-' || c == '.'))
-      return what + " name '" + s + "' may hold only letters, digits, '_', '-' and '.'";
+      return what + " name '" + printable(s) + "' may hold only letters, digits, '_', '-' and '.'";
   return "";
 }
 
@@ -64,11 +64,9 @@ std::string folder_name_problem(const std::string& what, const std::string& s) {
 json read_sweep_json(const fs::path& file) {
   json j;
   try {
-    j = parse_json_strict(read_file(file));
+    j = read_json_file_strict(file);
   } catch (const std::invalid_argument& e) {
-    bad(file, e.what());
-  } catch (const std::runtime_error& e) {
-    throw std::invalid_argument(e.what());
+    throw std::invalid_argument(std::string("sweep ") + e.what());
   }
   if (!j.is_object()) bad(file, "must be a JSON object");
   static const char* known[] = {"name",   "out",      "jobs",   "threads_per_run", "workers_per_run", "slurm",
@@ -84,12 +82,19 @@ json read_sweep_json(const fs::path& file) {
 // name, out, jobs, threads_per_run, workers_per_run.
 void read_sizes(const fs::path& file, const json& j, const fs::path& out_override, SweepSpec* spec) {
   spec->name = j.value("name", file.stem().string());
+  // The name names job scripts and logs: a file name, nothing that leaves out/slurm/.
+  if (const std::string why = folder_name_problem("sweep", spec->name); !why.empty())
+    bad(file, why + (j.contains("name") ? "" : " (taken from the file's name; give a \"name\")"));
   if (!out_override.empty())
     spec->out = out_override;
   else if (j.contains("out"))
     spec->out = file.parent_path() / j.at("out").get<std::string>();
   else
     bad(file, "no \"out\" folder (give one in the file or with --out)");
+  // Paths go into job scripts, where a line break would start a command.
+  for (const std::string& path : {spec->out.string(), fs::absolute(file).string()})
+    if (has_control_character(path))
+      bad(file, "the path '" + printable(path) + "' holds a control character (a line break, tab or NUL)");
   spec->jobs = bounded(file, j, "jobs", 0, 0, kMaxThreads, "jobs (0: one per core)");
   spec->threads_per_run = bounded(file, j, "threads_per_run", 1, 0, kMaxThreads, "threads_per_run (0: all cores)");
   spec->workers_per_run = bounded(file, j, "workers_per_run", 1, 1, kMaxThreads, "workers_per_run");
@@ -244,6 +249,8 @@ SweepSpec load_sweep(const fs::path& file, const fs::path& out_override) {
   order_seed_by_seed(j.at("seeds"), &spec);
   return spec;
 }
+
+double run_memory_estimate(const SweepRun& r) { return config_from_json(r.config).memory_estimate().total(); }
 
 int64_t last_logged_steps(const fs::path& dir) {
   std::ifstream in(dir / "metrics.csv");

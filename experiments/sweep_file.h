@@ -62,6 +62,9 @@ bool run_finished(const SweepRun& run);
 // run.eval_snapshots.
 std::vector<std::filesystem::path> unevaluated_snapshots(const SweepRun& run);
 
+// Roughly the bytes one worker of the run holds (TrainConfig::memory_estimate).
+double run_memory_estimate(const SweepRun& run);
+
 // Env steps the run in `dir` has logged so far (metrics.csv's last row); 0
 // before its first row.
 int64_t last_logged_steps(const std::filesystem::path& dir);

@@ -106,7 +106,7 @@ VideoSink::VideoSink(const fs::path& out, const std::string& frames_dir, double 
     if (fs::exists(d, ec)) {
       if (!fs::is_directory(d, ec)) throw std::runtime_error("--frames-dir " + d.string() + " is not a directory");
       for (const auto& e : fs::directory_iterator(d, ec))
-        if (!is_frame_png(e.path()))
+        if (!is_frame_png(e.path()) && e.path().filename() != kWrittenByRelnav)
           throw std::runtime_error("--frames-dir " + d.string() + " holds " + e.path().filename().string() +
                                    ", not a frame PNG (give a new or empty folder)");
     }

@@ -6,10 +6,19 @@
 #include <torch/csrc/distributed/c10d/ProcessGroupGloo.hpp>
 #include <torch/csrc/distributed/c10d/TCPStore.hpp>
 
+#include <unistd.h>
+
+#include <algorithm>
 #include <chrono>
+#include <cstdio>
 #include <cstdlib>
 #include <cstring>
+#include <exception>
+#include <future>
+#include <memory>
+#include <mutex>
 #include <stdexcept>
+#include <thread>
 
 namespace relnav {
 
@@ -27,6 +36,70 @@ std::string first_line(const char* what) {
 }
 
 bool loopback(const std::string& host) { return host == "localhost" || host.rfind("127.", 0) == 0; }
+
+// While one lives, what is written to stderr (c10d's and Gloo's own log
+// lines during the rendezvous) goes to a temporary file instead: relnav's
+// errors are one line, its own. Process-wide and counted, as workers may be
+// threads of one process (the tests): the first redirects, the last restores.
+class StderrHeld {
+ public:
+  StderrHeld() {
+    std::lock_guard<std::mutex> lock(mu());
+    if (holders()++ > 0) return;
+    std::fflush(stderr);
+    file() = std::tmpfile();
+    saved() = file() ? ::dup(STDERR_FILENO) : -1;
+    if (saved() >= 0) ::dup2(::fileno(file()), STDERR_FILENO);
+  }
+  ~StderrHeld() { release(); }
+  void release() {
+    std::lock_guard<std::mutex> lock(mu());
+    if (released_) return;
+    released_ = true;
+    if (--holders() > 0 || saved() < 0) return;
+    std::fflush(stderr);
+    ::dup2(saved(), STDERR_FILENO);
+    ::close(saved());
+    saved() = -1;
+    std::fclose(file());
+    file() = nullptr;
+  }
+  StderrHeld(const StderrHeld&) = delete;
+  StderrHeld& operator=(const StderrHeld&) = delete;
+  // Where a line for the user goes meanwhile.
+  static int real_stderr() { return saved() >= 0 ? saved() : STDERR_FILENO; }
+
+ private:
+  static std::mutex& mu() {
+    static std::mutex m;
+    return m;
+  }
+  static int& holders() {
+    static int n = 0;
+    return n;
+  }
+  static int& saved() {
+    static int fd = -1;
+    return fd;
+  }
+  static std::FILE*& file() {
+    static std::FILE* f = nullptr;
+    return f;
+  }
+  bool released_ = false;
+};
+
+// A thread of c10d's own that throws (a peer speaking another protocol makes
+// the store's reader do so) ends the process through std::terminate: while a
+// rendezvous runs, that is its one error line and exit status 2, not an abort.
+char g_joining_what[512];
+void joining_terminated() {
+  const int fd = StderrHeld::real_stderr();
+  const std::string line = std::string("relnav: error: ") + g_joining_what +
+                           " failed: c10d ended on an error of its own (is MASTER_ADDR:MASTER_PORT a relnav rank 0?)\n";
+  (void)!::write(fd, line.data(), line.size());
+  std::_Exit(2);
+}
 
 }  // namespace
 
@@ -79,30 +152,72 @@ struct ProcessGroup::Impl {
   c10::intrusive_ptr<c10d::ProcessGroupGloo> pg;
 };
 
+namespace {
+
+// What a rendezvous makes, shared with the thread that makes it: a join past
+// the deadline leaves that thread (blocked in c10d, which cannot be
+// cancelled) its own state rather than the ProcessGroup's.
+struct Joined {
+  c10::intrusive_ptr<c10d::Store> store;
+  c10::intrusive_ptr<c10d::ProcessGroupGloo> pg;
+};
+
+// The store, then the Gloo group; throws what c10d throws.
+void join(const DistConfig& cfg, Joined* out) {
+  c10d::TCPStoreOptions so;
+  so.port = static_cast<std::uint16_t>(cfg.master_port);
+  so.isServer = cfg.rank == 0;
+  so.numWorkers = static_cast<std::size_t>(cfg.world_size);
+  so.waitWorkers = true;
+  so.timeout = millis(cfg.timeout_s);
+  auto tcp = c10::make_intrusive<c10d::TCPStore>(cfg.master_addr, so);
+  out->store = c10::make_intrusive<c10d::PrefixStore>("relnav", tcp);
+  auto opts = c10d::ProcessGroupGloo::Options::create(millis(cfg.timeout_s));  // every collective's too
+  if (const char* ifname = std::getenv("GLOO_SOCKET_IFNAME"))
+    opts->devices.push_back(c10d::ProcessGroupGloo::createDeviceForInterface(ifname));
+  else if (loopback(cfg.master_addr))
+    opts->devices.push_back(c10d::ProcessGroupGloo::createDeviceForHostname("127.0.0.1"));
+  else
+    opts->devices.push_back(c10d::ProcessGroupGloo::createDefaultDevice());
+  opts->threads = 1;
+  out->pg = c10::make_intrusive<c10d::ProcessGroupGloo>(c10::make_intrusive<c10d::PrefixStore>("gloo", tcp), cfg.rank,
+                                                        cfg.world_size, opts);
+}
+
+}  // namespace
+
 ProcessGroup::ProcessGroup(const DistConfig& cfg) : cfg_(cfg), impl_(std::make_unique<Impl>()) {
   cfg_.validate();
+  const std::string where = "joining the process group at " + cfg_.master_addr + ":" + std::to_string(cfg_.master_port);
+  StderrHeld quiet;
+  std::snprintf(g_joining_what, sizeof g_joining_what, "distributed training, worker %d of %d: %s", cfg_.rank,
+                cfg_.world_size, where.c_str());
+  const std::terminate_handler before = std::set_terminate(joining_terminated);
+  // One deadline for the whole rendezvous: c10d's own timeouts add up (the
+  // store's, then Gloo's), and a connect to a listener that never answers
+  // does not time out at all.
+  auto joined = std::make_shared<Joined>();
+  auto done = std::make_shared<std::promise<void>>();
+  std::future<void> result = done->get_future();
+  std::thread([cfg = cfg_, joined, done] {
+    try {
+      join(cfg, joined.get());
+      done->set_value();
+    } catch (...) {
+      done->set_exception(std::current_exception());
+    }
+  }).detach();
+  const bool in_time = result.wait_for(millis(cfg_.timeout_s)) == std::future_status::ready;
+  std::set_terminate(before);
+  quiet.release();
+  if (!in_time) fail(where, std::runtime_error("no answer"));
   try {
-    c10d::TCPStoreOptions so;
-    so.port = static_cast<std::uint16_t>(cfg_.master_port);
-    so.isServer = cfg_.rank == 0;
-    so.numWorkers = static_cast<std::size_t>(cfg_.world_size);
-    so.waitWorkers = true;
-    so.timeout = millis(cfg_.timeout_s);
-    auto tcp = c10::make_intrusive<c10d::TCPStore>(cfg_.master_addr, so);
-    impl_->store = c10::make_intrusive<c10d::PrefixStore>("relnav", tcp);
-    auto opts = c10d::ProcessGroupGloo::Options::create(millis(cfg_.timeout_s));
-    if (const char* ifname = std::getenv("GLOO_SOCKET_IFNAME"))
-      opts->devices.push_back(c10d::ProcessGroupGloo::createDeviceForInterface(ifname));
-    else if (loopback(cfg_.master_addr))
-      opts->devices.push_back(c10d::ProcessGroupGloo::createDeviceForHostname("127.0.0.1"));
-    else
-      opts->devices.push_back(c10d::ProcessGroupGloo::createDefaultDevice());
-    opts->threads = 1;
-    impl_->pg = c10::make_intrusive<c10d::ProcessGroupGloo>(c10::make_intrusive<c10d::PrefixStore>("gloo", tcp),
-                                                            cfg_.rank, cfg_.world_size, opts);
+    result.get();
   } catch (const std::exception& e) {
-    fail("joining the process group at " + cfg_.master_addr + ":" + std::to_string(cfg_.master_port), e);
+    fail(where, e);
   }
+  impl_->store = joined->store;
+  impl_->pg = joined->pg;
 }
 
 ProcessGroup::~ProcessGroup() = default;

@@ -40,7 +40,10 @@ struct DistConfig {
 // std::runtime_error whose one-line message names this worker and the step.
 class ProcessGroup {
  public:
-  // Blocks until all world_size workers have joined, or timeout_s passed.
+  // Blocks until all world_size workers have joined, and throws past
+  // timeout_s, whatever blocks it (the join then goes on in a thread of its
+  // own until c10d gives up, which a silent listener may never make it do);
+  // c10d's and Gloo's own log lines meanwhile are kept off stderr.
   explicit ProcessGroup(const DistConfig& cfg);
   ~ProcessGroup();
   ProcessGroup(const ProcessGroup&) = delete;

@@ -5,6 +5,8 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "sim/base/printable.h"
+
 namespace relnav {
 
 namespace {
@@ -91,7 +93,7 @@ bool parse_model_name(const std::string& name, ModelSpec* out) {
 ModelSpec model_spec(const std::string& name) {
   ModelSpec s;
   if (!parse_model_name(name, &s))
-    throw std::invalid_argument("unknown model '" + name + "'; valid models: " + joined_names());
+    throw std::invalid_argument("unknown model '" + printable(name) + "'; valid models: " + joined_names());
   return s;
 }
 

@@ -89,6 +89,8 @@ std::vector<std::string> config_keys() {
 }
 
 void set_config_value(TrainConfig* cfg, const std::string& key, const std::string& value) {
+  if (key.find('\0') != std::string::npos || value.find('\0') != std::string::npos)
+    throw std::invalid_argument(config_key_text(key) + ": a NUL character in the key or its value");
   for (const Field& f : fields()) {
     if (key == f.key) {
       f.set(*cfg, key, value);
@@ -180,14 +182,17 @@ void TrainConfig::validate() const {
   task.validate();
   if (!task.has_depth() && spec.depth)
     fail("config key 'model': " + model + " reads depth, which the 2d task has not (use task=3d)");
-  if (steps < 1) fail("config key 'steps' must be at least 1");
+  if (steps < 1 || steps > kMaxTrainSteps)
+    fail("config key 'steps' must be 1.." + std::to_string(kMaxTrainSteps));
   if (num_envs < 1 || num_envs > kMaxEnvs) fail("config key 'num_envs' must be 1.." + std::to_string(kMaxEnvs));
-  if (num_steps < 1) fail("config key 'num_steps' must be at least 1");
-  if (update_epochs < 1) fail("config key 'update_epochs' must be at least 1");
+  if (num_steps < 1 || num_steps > kMaxRolloutSteps)
+    fail("config key 'num_steps' must be 1.." + std::to_string(kMaxRolloutSteps));
+  if (update_epochs < 1 || update_epochs > kMaxUpdateEpochs)
+    fail("config key 'update_epochs' must be 1.." + std::to_string(kMaxUpdateEpochs));
   if (num_minibatches < 1 || num_minibatches > batch_size())
     fail("config key 'num_minibatches' must be 1..num_envs*num_steps");
   if (net.memory != "none" && net.memory != "gru")
-    fail("config key 'memory': unknown memory '" + net.memory + "' (none or gru)");
+    fail("config key 'memory': unknown memory '" + printable(net.memory) + "' (none or gru)");
   // A recurrent minibatch is whole env sequences.
   if (net.memory != "none" && num_envs % num_minibatches != 0)
     fail("config key 'num_minibatches' must divide num_envs with memory=" + net.memory + " (minibatches of whole envs)");
@@ -208,12 +213,29 @@ void TrainConfig::validate() const {
   if (shards < 1 || shards > kMaxThreads || shards > num_envs || shards > mb_rows)
     fail("config key 'shards' must be 1.." + std::to_string(std::min<int64_t>({kMaxThreads, num_envs, mb_rows})) +
          " (at most num_envs and the " + (net.memory != "none" ? "envs" : "rows") + " of a minibatch)");
-  if (sr_window < 1) fail("config key 'sr_window' must be at least 1");
+  if (sr_window < 1 || sr_window > kMaxSrWindow) fail("config key 'sr_window' must be 1.." + std::to_string(kMaxSrWindow));
   if (snapshot_every < 0) fail("config key 'snapshot_every' must be >= 0");
   if (checkpoint_every < 0) fail("config key 'checkpoint_every' must be >= 0");
   // The model as build_model() will make it, checked here so that a bad
   // model key fails before anything touches the disk.
   filled_net().validate();
+}
+
+TrainConfig::MemoryEstimate TrainConfig::memory_estimate() const {
+  const EnvSpec spec = task.spec();
+  const double pixels = static_cast<double>(spec.width) * spec.height;
+  const double channels = 3 + (spec.has_depth ? 1 : 0);
+  MemoryEstimate m;
+  // Each stored step: the RGB image as bytes, depth as floats, the graph.
+  m.rollout = static_cast<double>(batch_size()) * (pixels * (3 + (spec.has_depth ? 4 : 0)) + 4096);
+  m.envs = num_envs * env_memory_estimate(spec);
+  // A minibatch as float input and the first ResNet stage's activations
+  // kept for backward.
+  const double rows = static_cast<double>(batch_size()) / num_minibatches;
+  const double first = net.resnet.widths.empty() ? 32 : net.resnet.widths.front();
+  m.learner = rows * pixels * 4 * (channels + 2 * first);
+  m.base = 512.0 * (1 << 20);  // LibTorch, the model and its optimizer state
+  return m;
 }
 
 ModelConfig TrainConfig::filled_net() const {

@@ -43,6 +43,13 @@ struct TrainConfig {
   ModelConfig net;                  // sizes; task fields are filled from the env
 
   int64_t batch_size() const { return static_cast<int64_t>(num_envs) * num_steps; }
+  // Roughly what a run of this config holds in memory (docs/training.md,
+  // "Bounds"); train refuses one that exceeds the machine's available memory.
+  struct MemoryEstimate {
+    double rollout = 0, envs = 0, learner = 0, base = 0;  // bytes
+    double total() const { return rollout + envs + learner + base; }
+  };
+  MemoryEstimate memory_estimate() const;
   // Throws std::invalid_argument naming the key at fault.
   void validate() const;
   // net with the task's fields (vocabulary, actions, image size, depth)

@@ -235,7 +235,10 @@ Trainer::Trainer(const TrainConfig& cfg, const TrainOptions& opts)
       window_(cfg.sr_window) {
   set_torch_threads(cfg.shards > 1 ? 1 : threads_);
   build_model();
-  if (lead_) ensure_writable_dir(opts.out_dir);
+  if (lead_) {
+    ensure_writable_dir(opts.out_dir);
+    if (opts.claim_out_dir) opts.claim_out_dir();
+  }
   // Every worker holds the same generator and draws the same shapes from it,
   // so its state in checkpoint.pt serves them all.
   gen_ = at::make_generator<at::CPUGeneratorImpl>(derive_seed(cfg.seed, 7));

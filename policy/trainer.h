@@ -31,6 +31,9 @@ struct TrainOptions {
   // averaged over workers once per minibatch, and rank 0 alone writes to
   // out_dir. `steps` counts every worker's env steps.
   DistConfig dist;
+  // Called by the writer (rank 0) once out_dir exists, before anything is
+  // written into it: where the command line locks the folder. Throws to refuse.
+  std::function<void()> claim_out_dir;
 };
 
 struct TrainResult {

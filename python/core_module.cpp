@@ -18,6 +18,7 @@
 #include <string>
 #include <vector>
 
+#include "sim/base/system_memory.h"
 #include "sim/env/batched_env.h"
 #include "sim/env/evaluation.h"
 #include "sim/base/rng.h"
@@ -335,6 +336,18 @@ class PyEnv {
 // N envs over BatchedEnv with Gymnasium's next-step autoreset: an env whose
 // episode ended in the last step starts its next one in this step, its action
 // ignored. Sub-env i seeded with s plays what PyEnv seeded with s plays.
+// num_envs envs of `spec` against the memory this machine has left: a
+// ValueError before any is made.
+void check_envs_fit(const EnvSpec& spec, int num_envs) {
+  const double need = num_envs * env_memory_estimate(spec);
+  const uint64_t available = available_memory_bytes();
+  if (available == 0 || need <= static_cast<double>(available)) return;
+  char buf[256];
+  std::snprintf(buf, sizeof buf, "%d envs of %d x %d need about %.1f GiB, more than the %.1f GiB available", num_envs,
+                spec.width, spec.height, need / (1 << 30), static_cast<double>(available) / (1 << 30));
+  throw std::invalid_argument(buf);
+}
+
 class PyVecEnv {
  public:
   // copy=false: every call returns the same read-only arrays, rewritten in
@@ -347,6 +360,7 @@ class PyVecEnv {
     if (num_threads < 0 || num_threads > kMaxThreads)
       throw std::invalid_argument("num_threads must be 0.." + std::to_string(kMaxThreads) + " (0: one per core), not " +
                                   std::to_string(num_threads));
+    check_envs_fit(cfg.spec(), num_envs);
     batch_ = std::make_unique<BatchedEnv>(
         num_envs, [cfg](int) { return cfg.make_env(); }, 0, num_threads, kManualReset);
     restart_.assign(static_cast<size_t>(num_envs), 0);
@@ -583,5 +597,15 @@ PYBIND11_MODULE(_core, m) {
     std::vector<std::string> keys;
     for (const auto& k : task_config_keys()) keys.emplace_back(k.key);
     return keys;
+  });
+  // Each key's type, from its default's JSON type: what a keyword must be.
+  m.def("task_key_kinds", [] {
+    std::vector<std::pair<std::string, std::string>> kinds;
+    const TaskConfig defaults;
+    for (const auto& k : task_config_keys()) {
+      const auto v = k.get(defaults);
+      kinds.emplace_back(k.key, v.is_boolean() ? "bool" : v.is_number_integer() ? "int" : v.is_number() ? "float" : "string");
+    }
+    return kinds;
   });
 }

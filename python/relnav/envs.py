@@ -33,8 +33,28 @@ class ClosedEnvError(RuntimeError):
     """A call on an env after close()."""
 
 
+_KEY_KINDS = dict(_core.task_key_kinds())
+# Text keys that also take a plain integer, as in a JSON config (docs/training.md).
+_COUNT_TEXT_KEYS = ("distractors", "dummy_types")
+
+
+def _check_kind(key, value):
+    """A TypeError unless the keyword's value has its key's type (bool for a
+    bool key, an int for an int key, a number for a float key, a string for a
+    text key), as a JSON config requires."""
+    kind = _KEY_KINDS.get(key)  # None: not a key, which the C++ parser names
+    is_bool = isinstance(value, (bool, np.bool_))
+    is_int = isinstance(value, numbers.Integral) and not is_bool
+    ok = {"bool": is_bool, "int": is_int, "float": (isinstance(value, numbers.Real) and not is_bool),
+          "string": isinstance(value, str) or (key in _COUNT_TEXT_KEYS and is_int), None: True}[kind]
+    if not ok:
+        want = {"bool": "True or False", "int": "an int", "float": "a number", "string": "a string"}[kind]
+        raise TypeError(f"config key '{key}' takes {want}, not {type(value).__name__} {value!r:.60}")
+
+
 def _config_text(key, value):
     """A keyword's value as the text the C++ config parser reads (as in key=value)."""
+    _check_kind(key, value)
     if isinstance(value, (bool, np.bool_)):
         return "true" if value else "false"
     if isinstance(value, numbers.Integral):

@@ -47,6 +47,14 @@ bool read_text(const fs::path& file, std::string* out) {
   return true;
 }
 
+// The catalog: a regular file of at most kMaxJsonFileBytes.
+bool read_text_capped(const fs::path& file, std::string* out) {
+  std::error_code ec;
+  if (fs::is_regular_file(file, ec) && fs::file_size(file, ec) > kMaxJsonFileBytes)
+    fail(file, "asset catalog over " + std::to_string(kMaxJsonFileBytes) + " bytes");
+  return read_text(file, out);
+}
+
 // Assimp silently invents a grey material when the MTL file is missing or a
 // `usemtl` names nothing it defines, so check OBJ material references here.
 void check_obj_materials(const fs::path& file, const std::string& text) {
@@ -312,7 +320,7 @@ Mesh load_mesh(const fs::path& file, const std::string& name) {
 
 AssetCatalog load_asset_catalog(const fs::path& catalog_json) {
   std::string text;
-  if (!read_text(catalog_json, &text)) fail(catalog_json, "cannot open asset catalog");
+  if (!read_text_capped(catalog_json, &text)) fail(catalog_json, "cannot open asset catalog");
   json root;
   try {
     root = parse_json_strict(text);

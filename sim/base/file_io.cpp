@@ -1,5 +1,7 @@
 #include "sim/base/file_io.h"
 
+#include <algorithm>
+
 #include <fcntl.h>
 #include <unistd.h>
 
@@ -101,6 +103,26 @@ std::string read_file(const fs::path& path) {
   return ss.str();
 }
 
+std::string read_file_capped(const fs::path& path, uintmax_t max_bytes) {
+  std::error_code ec;
+  const fs::file_status st = fs::status(path, ec);
+  if (ec) fail("read", path, ec.value());
+  if (!fs::is_regular_file(st)) throw std::runtime_error("cannot read " + path.string() + ": not a regular file");
+  const uintmax_t size = fs::file_size(path, ec);
+  if (!ec && size > max_bytes)
+    throw std::runtime_error("cannot read " + path.string() + ": " + std::to_string(size) + " bytes, over the " +
+                             std::to_string(max_bytes) + "-byte limit for such files");
+  std::ifstream in(path, std::ios::binary);
+  if (!in) fail("read", path, errno ? errno : ENOENT);
+  std::string text(static_cast<size_t>(std::min<uintmax_t>(size, max_bytes)) + 1, '\0');
+  in.read(text.data(), static_cast<std::streamsize>(text.size()));
+  if (static_cast<uintmax_t>(in.gcount()) > max_bytes)  // it grew since
+    throw std::runtime_error("cannot read " + path.string() + ": over the " + std::to_string(max_bytes) +
+                             "-byte limit for such files");
+  text.resize(static_cast<size_t>(in.gcount()));
+  return text;
+}
+
 void check_dir_creatable(const fs::path& dir) {
   for (const fs::path& part : dir)
     if (part.string().size() > 255) fail("create directory", dir, ENAMETOOLONG);
@@ -127,11 +149,27 @@ void ensure_writable_dir(const fs::path& dir) {
   ::unlink(probe.c_str());
 }
 
+namespace {
+
+// What StagedDir may replace: nothing, or a folder it wrote (its marker inside).
+void check_replaceable(const fs::path& final_path) {
+  std::error_code ec;
+  if (!fs::exists(fs::symlink_status(final_path, ec))) return;
+  if (fs::is_directory(fs::symlink_status(final_path, ec)) && fs::exists(final_path / kWrittenByRelnav, ec)) return;
+  throw std::runtime_error("will not replace " + final_path.string() + ": relnav did not write it (no " +
+                           kWrittenByRelnav + " inside); move it away or write elsewhere");
+}
+
+}  // namespace
+
 StagedDir::StagedDir(fs::path final_path) : final_(std::move(final_path)) {
+  check_replaceable(final_);
   staging_ = final_.parent_path() / ("." + final_.filename().string() + unique_suffix());
   std::error_code ec;
   fs::create_directories(staging_, ec);
   if (ec) throw std::runtime_error("cannot create directory " + staging_.string() + ": " + ec.message());
+  write_file_atomic(staging_ / kWrittenByRelnav, std::string("written by relnav; a later run may replace this folder\n"),
+                    Sync::kByCaller);
 }
 
 StagedDir::~StagedDir() {
@@ -150,6 +188,7 @@ void sync_filesystem(const fs::path& path) {
 }
 
 void StagedDir::commit(Sync sync) {
+  check_replaceable(final_);  // again: something may have appeared there since
   if (sync == Sync::kNow) sync_filesystem(staging_);
   std::error_code ec;
   fs::path old;

@@ -2,6 +2,9 @@
 // whichever thread is free, the calling thread among them, so one slow item (a
 // 3D reset next to plain steps) does not hold back a whole chunk. Work items
 // must not share state, so results never depend on which thread ran what.
+// Its threads come from, and go back to, a process-wide set of parked
+// threads, so pools made one after another reuse the same threads (and their
+// thread-local state) instead of starting new ones.
 #pragma once
 
 #include <atomic>
@@ -33,7 +36,7 @@ class ThreadPool {
   std::exception_ptr run_items(const std::function<void(int, int)>& fn, int n);
 
   int num_threads_;
-  std::vector<std::thread> workers_;
+  int running_ = 0;  // worker loops not yet returned (guarded by mu_)
   std::mutex mu_;
   std::condition_variable start_cv_, done_cv_;
   const std::function<void(int, int)>* job_ = nullptr;

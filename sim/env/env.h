@@ -92,4 +92,12 @@ class Env {
   }
 };
 
+// Roughly what one env of `spec` holds in memory, in bytes: its frames and,
+// for navigation, its world, meshes and nav grid. What settings that multiply
+// envs are checked against (train, eval, the Python vector env).
+inline double env_memory_estimate(const EnvSpec& spec) {
+  const double pixels = static_cast<double>(spec.width) * spec.height;
+  return spec.has_navigation ? pixels * 32 + 48.0 * (1 << 20) : pixels * 12 + (1 << 20);
+}
+
 }  // namespace relnav

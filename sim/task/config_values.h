@@ -14,11 +14,10 @@
 
 #include <nlohmann/json.hpp>
 
+#include "sim/base/printable.h"
+
 namespace relnav {
 
-// Text for an error message: control characters escaped (\n, \xNN), so that
-// a message stays on one line whatever the user typed.
-std::string printable(const std::string& text);
 
 // "config key 'K'", K printable: how errors name a config key.
 inline std::string config_key_text(const std::string& key) { return "config key '" + printable(key) + "'"; }

@@ -142,6 +142,8 @@ const std::vector<ConfigKey<TaskConfig>>& task_config_keys() {
 }
 
 void set_task_config_value(TaskConfig* cfg, const std::string& key, const std::string& value) {
+  if (key.find('\0') != std::string::npos || value.find('\0') != std::string::npos)
+    throw std::invalid_argument(config_key_text(key) + ": a NUL character in the key or its value");
   std::string known;
   for (const auto& k : task_config_keys()) {
     if (key == k.key) {

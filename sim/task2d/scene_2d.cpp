@@ -1,5 +1,7 @@
 #include "sim/task2d/scene_2d.h"
 
+#include "sim/base/printable.h"
+
 #include <algorithm>
 #include <cerrno>
 #include <cmath>
@@ -65,7 +67,7 @@ std::vector<int> parse_dummy_types(const std::string& spec) {
   long n = 0;
   if (parse_int(spec, &n)) {
     if (n < 1 || n > kNumDummyTypes)
-      throw std::invalid_argument("--dummy-types " + spec + ": a count must be 1.." +
+      throw std::invalid_argument("--dummy-types " + printable(spec) + ": a count must be 1.." +
                                   std::to_string(kNumDummyTypes));
     std::vector<int> out;
     for (int i = 0; i < n; ++i) out.push_back(kFirstDummyCategory + i);
@@ -82,10 +84,12 @@ std::vector<int> parse_dummy_types(const std::string& spec) {
       std::string known;
       for (int c = kFirstDummyCategory; c < kNumCategories2D; ++c)
         known += (known.empty() ? "" : ",") + vocabulary_2d().name(c);
-      throw std::invalid_argument("--dummy-types: unknown dummy type '" + name + "' (known: " +
+      throw std::invalid_argument("--dummy-types: unknown dummy type '" + printable(name) + "' (known: " +
                                   known + ")");
     }
-    if (std::find(out.begin(), out.end(), id) == out.end()) out.push_back(id);
+    if (std::find(out.begin(), out.end(), id) != out.end())
+      throw std::invalid_argument("--dummy-types: '" + name + "' is listed twice");
+    out.push_back(id);
     if (comma == std::string::npos) break;
     start = comma + 1;
   }

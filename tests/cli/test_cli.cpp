@@ -129,6 +129,52 @@ TEST_F(Cli, ResourceBoundsAndHostileJsonAreRefusedBeforeAnythingStarts) {
   EXPECT_FALSE(fs::exists(dir_ / "o"));
 }
 
+// Reliability II: what would exhaust memory, or flood or cut an error line.
+TEST_F(Cli, UnboundedAllocationsAndHostileValuesAreOneShortLine) {
+  const std::string run_dir = (dir_ / "run").string(), out = (dir_ / "never").string();
+  expect_one_line_error(run("train --config /dev/zero --out " + run_dir), "/dev/zero: not a regular file");
+  expect_one_line_error(run("sweep /dev/zero --dry-run"), "/dev/zero: not a regular file");
+  expect_one_line_error(run("train --task 2d --out " + run_dir + " width=4096 height=4096 num_envs=1024"),
+                        "this run needs about");
+  expect_one_line_error(run("train --task 2d --out " + run_dir + " num_envs=4 num_steps=100000000"),
+                        "config key 'num_steps' must be 1..1000000");
+  expect_one_line_error(run("train --task 2d --out " + run_dir + " update_epochs=1000000000"),
+                        "config key 'update_epochs' must be 1..1000");
+  // A rollout of a million steps of 4 envs: within the bounds, not within memory.
+  expect_one_line_error(run("train --task 2d --out " + run_dir + " num_envs=4 num_steps=1000000"), "GiB this machine has available");
+  // A 10 MB value is echoed cut short, with its length.
+  write_file_atomic(dir_ / "long.json", "{\"model\": \"" + std::string(10'000'000, 'x') + "\"}");
+  const Result long_model = run("train --config " + (dir_ / "long.json").string() + " --out " + run_dir);
+  expect_one_line_error(long_model, "... (10000000 bytes)");
+  EXPECT_LT(long_model.err.size(), 600u);
+  write_file_atomic(dir_ / "nul.json", std::string(R"({"model": "rgb\u0000sg"})"));
+  expect_one_line_error(run("train --config " + (dir_ / "nul.json").string() + " --out " + run_dir),
+                        "a string holds a NUL character");
+  write_file_atomic(dir_ / "raw.json", std::string("{\"steps\": 10}") + '\0' + "{");
+  expect_one_line_error(run("train --config " + (dir_ / "raw.json").string() + " --out " + run_dir),
+                        "a NUL byte at offset 13");
+  EXPECT_FALSE(fs::exists(run_dir));
+}
+
+// No command replaces what relnav did not write: a user's file or folder
+// where an episode folder would go is refused and left as it was.
+TEST_F(Cli, Env2DNeverReplacesAUsersFileOrFolder) {
+  const fs::path out = dir_ / "eps";
+  fs::create_directories(out / "1");
+  write_file_atomic(out / "1" / "mydata.txt", "mine");
+  write_file_atomic(out / "0", "my file");
+  for (const char* seed : {"0", "1"})
+    expect_one_line_error(run("env2d --seed " + std::string(seed) + " --count 1 --out " + out.string()),
+                          "will not replace " + (out / seed).string() + ": relnav did not write it");
+  EXPECT_EQ(read_file(out / "0"), "my file");
+  EXPECT_EQ(read_file(out / "1" / "mydata.txt"), "mine");
+  // Its own folders it writes again.
+  ASSERT_EQ(run("env2d --seed 2 --count 1 --out " + out.string()).code, 0);
+  const Result again = run("env2d --seed 2 --count 1 --out " + out.string());
+  EXPECT_EQ(again.code, 0) << again.err;
+  EXPECT_TRUE(fs::exists(out / "2" / "rgb.png"));
+}
+
 TEST_F(Cli, BadModelKeysFailBeforeTheRunFolderExists) {
   const std::string out = (dir_ / "run").string();
   for (const char* kv : {"node_dim=0", "gnn_hidden=63", "gnn_heads=0", "goal_dim=-1", "ln_hidden=33", "head_hidden=0"}) {

@@ -167,6 +167,22 @@ TEST_F(SlurmSweep, BadSettingsAndLaunchesAreOneLineErrors) {
   expect_one_line_error(run("sweep " + write_sweep("\"slurm\": {\"cpus_per_task\": -1},").string() + " --slurm"),
                         "slurm.cpus_per_task must be an integer");
   expect_one_line_error(run("sweep " + write_sweep("\"workers_per_run\": 0,").string()), "workers_per_run");
+  // What reaches a job script: a line break in a path, a name that is not a file name.
+  for (const auto& [field, needle] :
+       std::vector<std::pair<std::string, std::string>>{{"\"out\": \"runs\\ntouch PWNED\\n#\",", "holds a control character"},
+                                                        {"\"name\": \"../x\",", "sweep name '../x' may hold only"},
+                                                        {"\"name\": \"\",", "sweep name '' is not a folder name"}}) {
+    std::string text = read_file(write_sweep(""));
+    text.replace(text.find("\"name\": \"tiny\", \"out\": \"runs\","), 30, field);
+    if (field.rfind("\"out\"", 0) != 0) text.insert(1, "\"out\": \"runs\", ");
+    const fs::path g = dir_ / "hostile.json";
+    write_file_atomic(g, text);
+    expect_one_line_error(run("sweep " + g.string() + " --slurm --dry-run"), needle);
+  }
+  expect_one_line_error(run("sweep " + write_sweep("").string() + " --slurm --dry-run --out \"$(printf 'runs\\n#')\""),
+                        "holds a control character");
+  EXPECT_FALSE(fs::exists(dir_ / "PWNED"));
+  EXPECT_FALSE(fs::exists(dir_ / "x"));
   const fs::path f = write_sweep("");
   fs::create_directories(dir_ / "empty");
   expect_one_line_error(run("sweep " + f.string() + " --slurm", "PATH=" + (dir_ / "empty").string() + " "),

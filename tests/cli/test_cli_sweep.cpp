@@ -154,6 +154,35 @@ TEST_F(SweepCli, SnapshotsAreEvaluatedBesideTheFinalCheckpoint) {
   EXPECT_NE(third.out.find("0 runs done, 1 finished before"), std::string::npos) << third.out;
 }
 
+// One writer per run folder and per sweep folder: a second is refused in one
+// line naming the first's pid, and the first goes on unharmed.
+TEST_F(SweepCli, ASecondWriterOfTheSameFolderIsRefusedNamingTheFirst) {
+  const fs::path own = dir_ / "run";
+  const pid_t first = start({"train", "--model", "sg_td", "--distractors", "0:5", "--steps", "100000", "--seed", "4",
+                             "--out", own.string(), "num_envs=8", "threads=1"});
+  ASSERT_TRUE(wait_for([&] { return rows(own / "metrics.csv") >= 2; })) << read_file(dir_ / "bg.err");
+  const std::string config = read_file(own / "config.json");
+  const std::string holder = "is in use by another relnav process (pid " + std::to_string(first) + ")";
+  expect_one_line_error(run("train --model sg_td --steps 64 --out " + own.string() + " num_envs=8 threads=1"),
+                        holder);
+  expect_one_line_error(run("train --resume --out " + own.string()), holder);
+  EXPECT_EQ(read_file(own / "config.json"), config);
+  ::kill(first, SIGINT);
+  EXPECT_EQ(exit_code(first), 130);
+  // Once it ended, the folder is free again.
+  const Result resumed = run("train --resume --out " + own.string() + " --threads 1", "timeout --preserve-status -s INT 3 ");
+  EXPECT_EQ(resumed.code, 130) << resumed.err;
+  EXPECT_EQ(resumed.err.find("in use"), std::string::npos) << resumed.err;
+
+  const fs::path f = write_sweep(100000);
+  const pid_t sweep = start({"sweep", f.string(), "--jobs", "1"});
+  ASSERT_TRUE(wait_for([&] { return fs::exists(run_dir(1) / "metrics.csv"); })) << read_file(dir_ / "bg.err");
+  expect_one_line_error(run("sweep " + f.string()), "runs is in use by another relnav process (pid " +
+                                                        std::to_string(sweep) + ")");
+  ::kill(-sweep, SIGINT);
+  EXPECT_EQ(exit_code(sweep), 130);
+}
+
 TEST_F(SweepCli, SigintDuringTrainingSavesAndResumeEndsLikeAnUnbrokenRun) {
   const std::string flags = "--model sg_td --distractors 0:5 --steps 1200 --seed 4";
   ASSERT_EQ(run("train " + flags + " --out " + (dir_ / "whole").string() + " num_envs=8 threads=1").code, 0);
@@ -224,6 +253,8 @@ TEST_F(SweepCli, BadSweepFilesAreOneLineErrorsAndStartNothing) {
   check(R"({"out": "runs", "models": ["sg"], "seeds": [1], "eval": {"episodez": 5}})", "unknown field 'eval.episodez'");
   check(R"({"out": "runs", "models": ["sg"], "seeds": [1], "eval": {"snapshots": 1}})", "eval.snapshots must be true");
   check(R"({"out": "runs", "models": ["sg"], "seeds": [1], "eval": {"snapshots": true}})", "set snapshot_every");
+  check(R"({"out": "runs", "models": ["sg"], "seeds": [1], "common": {"width": 4096, "height": 4096, "num_envs": 1024}})",
+        "1 runs at once need about");
   check(R"({"out": "runs", "models": ["x/y"], "seeds": [1], "per_model": {"x/y": {"model": "sg"}}})",
         "model name 'x/y'");
   check(R"({"out": "runs", "models": ["v"], "seeds": [1], "per_model": {"v": {"model": 3}}})",
@@ -402,6 +433,32 @@ TEST_F(SweepCli, ReportShowsTimeToAGoodPolicyFromSnapshotEvaluations) {
   write_file_atomic(dir_ / "sw" / "nav" / "rgbd" / "seed2" / "evals" / "step_100.json", "{\"success_rate\": 1}");
   expect_one_line_error(run("report " + (dir_ / "sw").string() + " --out " + (dir_ / "rep").string() + " --name t"),
                         "step_100.json: no success_rate/trained_env_steps");
+}
+
+// A sweep with failed runs still gets its report: what can be drawn is, and
+// the seeds column says how many runs were evaluated.
+TEST_F(SweepCli, ReportDrawsWhatItCanOfASweepWithFailedRuns) {
+  auto add = [&](const std::string& setting, int seed, const std::string& rows, bool evaluated) {
+    const fs::path d = dir_ / "sw" / setting / "sg" / ("seed" + std::to_string(seed));
+    fs::create_directories(d);
+    write_file_atomic(d / "config.json", json{{"model", "sg"}, {"seed", seed}}.dump());
+    write_file_atomic(d / "metrics.csv", "update,env_steps,episodes,success_rate,wall_s\n" + rows);
+    if (evaluated)
+      write_file_atomic(d / "eval.json", json{{"success_rate", 0.9}, {"std_error", 0.01}, {"episodes", 10}}.dump());
+  };
+  add("mixed", 1, "1,100,10,0.5,1.0\n", false);  // failed after its first update
+  add("mixed", 2, "1,100,10,0.5,1.0\n2,200,20,0.8,2.0\n", true);
+  add("lost", 1, "", false);  // failed before its first row
+  const Result r = run("report " + (dir_ / "sw").string() + " --out " + (dir_ / "rep").string() + " --name t");
+  ASSERT_EQ(r.code, 0) << r.err;
+  const std::string md = read_file(dir_ / "rep" / "t.md");
+  EXPECT_NE(md.find("| sg | 0.900 ± 0.000 | 1/2 |"), std::string::npos) << md;
+  EXPECT_NE(md.find("| sg | not evaluated | 0/1 |"), std::string::npos) << md;
+  const std::string dat = read_file(dir_ / "rep" / "sr_mixed.dat");
+  EXPECT_NE(dat.find("# sg (1 of 2 seeds)"), std::string::npos) << dat;
+  EXPECT_NE(dat.find("200 0.80000"), std::string::npos) << dat;  // the evaluated seed's whole curve
+  EXPECT_FALSE(fs::exists(dir_ / "rep" / "sr_lost.png"));
+  EXPECT_EQ(md.find("sr_lost.png"), std::string::npos) << md;
 }
 
 TEST_F(SweepCli, ReportFollowsTheReferencesOrderOfSettingsAndModels) {

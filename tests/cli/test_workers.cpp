@@ -3,7 +3,10 @@
 #include <spawn.h>
 #include <sys/wait.h>
 
+#include <unistd.h>
+
 #include <chrono>
+#include <utility>
 #include <vector>
 
 #include <gtest/gtest.h>
@@ -57,8 +60,49 @@ TEST(Workers, AStopIsForwardedAsSigterm) {
   how.stop_requested = [&polls] { return ++polls > 2; };
   const WorkersEnded e = wait_for_workers({spawn_shell("exec sleep 30"), spawn_shell("exec sleep 30")}, how);
   EXPECT_EQ(e.codes, (std::vector<int>{128 + SIGTERM, 128 + SIGTERM}));
-  EXPECT_EQ(e.result, 128 + SIGTERM);
+  EXPECT_EQ(e.result, 130);  // stopped, whatever each worker made of the signal
   EXPECT_FALSE(e.killed_after_grace);
+  EXPECT_EQ(e.error_line, "");
+}
+
+TEST(Workers, AWorkerKilledFromOutsideIsOneLineNamingItsRankAndSignal) {
+  const auto t0 = std::chrono::steady_clock::now();
+  const WorkersEnded e = wait_for_workers({spawn_shell("exec sleep 30"), spawn_shell("kill -9 $$")},
+                                          with_grace(std::chrono::seconds(60)));
+  EXPECT_EQ(e.codes, (std::vector<int>{128 + SIGKILL, 128 + SIGKILL}));
+  EXPECT_EQ(e.result, 128 + SIGKILL);
+  EXPECT_EQ(e.error_line, "relnav: error: worker 1 of 2 ended by signal 9 (Killed); the run stopped");
+  EXPECT_LT(std::chrono::steady_clock::now() - t0, std::chrono::seconds(10)) << "the other is stopped at once";
+}
+
+// A pipe whose write end a worker gets as its stderr.
+std::pair<pid_t, int> spawn_shell_piped(const char* script) {
+  int fds[2];
+  EXPECT_EQ(::pipe(fds), 0);
+  posix_spawn_file_actions_t fa;
+  posix_spawn_file_actions_init(&fa);
+  posix_spawn_file_actions_adddup2(&fa, fds[1], STDERR_FILENO);
+  posix_spawn_file_actions_addclose(&fa, fds[0]);
+  const char* argv[] = {"/bin/sh", "-c", script, nullptr};
+  pid_t pid = 0;
+  EXPECT_EQ(::posix_spawn(&pid, "/bin/sh", &fa, nullptr, const_cast<char**>(argv), environ), 0);
+  posix_spawn_file_actions_destroy(&fa);
+  ::close(fds[1]);
+  return {pid, fds[0]};
+}
+
+TEST(Workers, TheFirstFailingWorkersErrorLineIsTheRunsOnlyOne) {
+  const auto [a, fa] = spawn_shell_piped("sleep 0.3; echo 'relnav: error: worker 0: all-reduce failed' >&2; exit 2");
+  const auto [b, fb] = spawn_shell_piped("echo progress >&2; echo 'relnav: error: worker 1: cannot write x' >&2; exit 2");
+  WorkerWait how = with_grace(std::chrono::seconds(60));
+  how.stderr_fds = {fa, fb};
+  const WorkersEnded e = wait_for_workers({a, b}, how);
+  EXPECT_EQ(e.codes, (std::vector<int>{2, 2}));
+  EXPECT_EQ(e.error_line, "relnav: error: worker 1: cannot write x");
+  const WorkersEnded quiet = wait_for_workers({spawn_shell("exit 3")}, with_grace(std::chrono::seconds(60)));
+  EXPECT_EQ(quiet.error_line, "relnav: error: worker 0 of 1 failed with exit code 3");
+  ::close(fa);
+  ::close(fb);
 }
 
 TEST(Workers, OnlyTheWorkersAreReaped) {

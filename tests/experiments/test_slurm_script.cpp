@@ -135,7 +135,7 @@ TEST_F(SlurmScript, JobCoversTheUnfinishedRunsAndPassesBashN) {
   const std::string text = read_file(job.script);
   EXPECT_EQ(text.rfind("#!/bin/bash\n", 0), 0u);
   for (const std::string line :
-       {"#SBATCH --job-name=relnav-tiny\n", "#SBATCH --array=0-1\n", "#SBATCH --nodes=1\n#SBATCH --ntasks=1\n",
+       {"#SBATCH --job-name=\"relnav-tiny\"\n", "#SBATCH --array=0-1\n", "#SBATCH --nodes=1\n#SBATCH --ntasks=1\n",
         "#SBATCH --cpus-per-task=3\n", "#SBATCH --time=01:30:00\n", "#SBATCH --signal=B:TERM@120\n",
         "#SBATCH --partition=p1,p2\n", "#SBATCH --account=acc\n", "#SBATCH --mem=8G\n", "set -euo pipefail\n"})
     EXPECT_NE(text.find(line), std::string::npos) << line << text;
@@ -149,6 +149,76 @@ TEST_F(SlurmScript, JobCoversTheUnfinishedRunsAndPassesBashN) {
   ASSERT_EQ(task.code, 0) << text;
   EXPECT_EQ(task.out, "[sweep]\n[" + fs::absolute(sweep_file).string() + "]\n[--out]\n[" +
                           fs::absolute(s.out).string() + "]\n[--only]\n[a/sg/seed3]\n");
+}
+
+// One value of an #SBATCH line as sbatch reads it: split at unquoted
+// whitespace, '\\' escaping the next character, '"' or '\'' quoting, and an
+// unquoted '#' starting a comment (Slurm's sbatch/opt.c, _get_argument).
+std::string sbatch_argument(const std::string& line) {
+  std::string arg;
+  bool escaped = false;
+  char quote = 0;
+  for (char c : line) {
+    if (escaped) {
+      escaped = false;
+    } else if (c == '\\') {
+      escaped = true;
+      continue;
+    } else if (quote) {
+      if (c == quote) {
+        quote = 0;
+        continue;
+      }
+    } else if (c == '"' || c == '\'') {
+      quote = c;
+      continue;
+    } else if (c == '#' || c == ' ' || c == '\n') {
+      break;
+    }
+    arg += c;
+  }
+  return arg;
+}
+
+TEST_F(SlurmScript, SbatchQuotedValuesReadBackWhole) {
+  for (const std::string& v : kHostile) {
+    if (v.find_first_of("\n\t") != std::string::npos) continue;  // refused before any script is written
+    EXPECT_EQ(sbatch_argument("--output=" + sbatch_quoted(v) + " # a comment"), "--output=" + v) << sbatch_quoted(v);
+  }
+  EXPECT_EQ(sbatch_argument("--output=" + sbatch_quoted("a #b")), "--output=a #b");
+}
+
+// Out folders with every character a shell or sbatch treats specially: the
+// script passes bash -n, its task gets the path intact, its --output names
+// the same folder (each '%' doubled, which sbatch reads back as one), and
+// nothing injected runs.
+TEST_F(SlurmScript, HostilePathsReachTheScriptQuotedAndControlCharactersAreRefused) {
+  for (const std::string name : {"out $(touch pwned) `touch pwned` ; touch pwned #x", "it's \"q\" \\ 100% $HOME *"}) {
+    SweepSpec s = spec(1);
+    s.out = dir_ / name;
+    for (SweepRun& r : s.runs) r.dir = s.out / "a" / "sg" / ("seed" + std::to_string(r.seed));
+    const SlurmJob job = write_slurm_job(s, dir_ / "grid.json", fake_relnav());
+    ASSERT_EQ(job.runs, 1) << name;
+    const std::string text = read_file(job.script);
+    EXPECT_EQ(run({"bash", "-n", job.script.string()}).code, 0) << text;
+    const Ran task = run({"bash", job.script.string()}, {"SLURM_ARRAY_TASK_ID=0"});
+    ASSERT_EQ(task.code, 0) << text;
+    EXPECT_NE(task.out.find("[--out]\n[" + fs::absolute(s.out).string() + "]\n"), std::string::npos) << task.out;
+    const size_t at = text.find("#SBATCH --output=");
+    ASSERT_NE(at, std::string::npos) << text;
+    std::string output = sbatch_argument(text.substr(at + 8, text.find('\n', at) - at - 8));
+    for (size_t p = 0; (p = output.find("%%", p)) != std::string::npos; ++p) output.erase(p, 1);
+    EXPECT_EQ(output, "--output=" + (fs::absolute(s.out) / "slurm" / job.script.stem()).string() + "-%a.log") << text;
+    EXPECT_FALSE(fs::exists(dir_ / "pwned")) << text;
+    EXPECT_FALSE(fs::exists(fs::current_path() / "pwned"));
+  }
+  SweepSpec s = spec(1);
+  s.out = dir_ / "runs\ntouch PWNED\n#";
+  EXPECT_THROW(write_slurm_job(s, dir_ / "grid.json", fake_relnav()), std::invalid_argument);
+  s = spec(1);
+  EXPECT_THROW(write_slurm_job(s, dir_ / "grid\n.json", fake_relnav()), std::invalid_argument);
+  EXPECT_FALSE(fs::exists(dir_ / "runs\ntouch PWNED\n#"));
+  EXPECT_FALSE(fs::exists(s.out / "slurm"));
 }
 
 TEST_F(SlurmScript, DdPpoJobIsNodesTimesTasksWithAnSrunStep) {

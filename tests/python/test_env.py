@@ -136,7 +136,7 @@ def test_render_is_the_current_frame(env2d):
     ({"distractors": "9:1"}, ["distractors=9:1"]),
     ({"dummy_types": "sofa"}, ["dummy_types=sofa"]),
     ({"widht": 64}, None),
-    ({"hfov": "wide"}, ["task=3d", "hfov=wide"]),
+    ({"hfov": 5.0}, ["task=3d", "hfov=5.0"]),
 ])
 def test_bad_config_raises_the_cli_message(relnav_bin, tmp_path, config, cli_args):
     task = "3d" if "hfov" in config else "2d"
@@ -171,6 +171,16 @@ def test_bad_arguments_raise_clear_exceptions(env2d):
         env2d.reset(seed=0, options={"start": 1})
     with pytest.raises(TypeError):
         relnav.make("2d", width=[64])
+    # Each keyword takes its key's type, as a JSON config does.
+    for kwargs, message in (({"width": "64"}, "config key 'width' takes an int, not str"),
+                            ({"width": 64.0}, "config key 'width' takes an int, not float"),
+                            ({"width": True}, "config key 'width' takes an int, not bool"),
+                            ({"hfov": "90"}, "config key 'hfov' takes a number, not str"),
+                            ({"furniture": 3}, "config key 'furniture' takes a string, not int"),
+                            ({"distractors": 2.5}, "config key 'distractors' takes a string, not float")):
+        with pytest.raises(TypeError, match=message):
+            relnav.make("2d", **kwargs)
+    relnav.make("3d", hfov=90, distractors=3, width=32, height=32).close()  # an int for a number, a count for text
     with pytest.raises(TypeError):
         relnav.make("2d", task="3d")
     env2d.close()

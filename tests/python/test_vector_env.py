@@ -198,3 +198,29 @@ def test_a_second_thread_in_the_same_env_is_refused_not_raced():
     t.join()
     assert all(e == "the env is busy in another thread's call" for e in errors)
     assert errors, "the two threads never met inside a step (3D steps take milliseconds)"
+
+
+def _rss_mb():
+    with open("/proc/self/status") as f:
+        return next(int(line.split()[1]) for line in f if line.startswith("VmRSS:")) / 1024
+
+
+def test_vector_envs_that_would_exhaust_memory_are_refused_before_any_is_made():
+    with pytest.raises(ValueError, match="4096 envs of 4096 x 4096 need about .* GiB, more than the"):
+        relnav.make_vec("2d", num_envs=4096, width=4096, height=4096)
+
+
+def test_making_and_closing_3d_vector_envs_keeps_memory_flat():
+    # Each make_vec used to start its pool's threads anew: a fresh malloc arena
+    # and renderer each, RSS up ~230 MB within 100 cycles, then 0.17 MB a cycle.
+    import gc
+    rss = []
+    for i in range(300):
+        envs = relnav.make_vec("3d", num_envs=2, num_threads=2)
+        envs.reset(seed=i)
+        envs.step(np.zeros(2, dtype=np.int64))
+        envs.close()
+        del envs
+        gc.collect()
+        rss.append(_rss_mb())
+    assert rss[-1] - rss[20] < 16, f"RSS {rss[20]:.0f} MB after 20 cycles, {rss[-1]:.0f} MB after 300"

@@ -66,17 +66,37 @@ TEST_F(FileIo, UncommittedStagedDirVanishes) {
   EXPECT_EQ(entries(), 0u);
 }
 
-TEST_F(FileIo, CommitReplacesAnExistingFolder) {
-  fs::create_directories(dir_ / "ep");
-  write_file_atomic(dir_ / "ep" / "old", std::string("old"));
-  {
+TEST_F(FileIo, CommitReplacesAFolderItWroteAndNothingElse) {
+  for (const char* content : {"old", "new"}) {
     StagedDir s(dir_ / "ep");
-    write_file_atomic(s.path() / "new", std::string("new"));
+    write_file_atomic(s.path() / content, std::string(content));
     s.commit();
   }
   EXPECT_TRUE(fs::exists(dir_ / "ep" / "new"));
   EXPECT_FALSE(fs::exists(dir_ / "ep" / "old"));
+  EXPECT_TRUE(fs::exists(dir_ / "ep" / kWrittenByRelnav));
   EXPECT_EQ(entries(), 1u);
+  // A user's folder or file at the final path: refused, before and at commit, and kept.
+  fs::create_directories(dir_ / "mine");
+  write_file_atomic(dir_ / "mine" / "data.txt", std::string("mine"));
+  write_file_atomic(dir_ / "file", std::string("my file"));
+  for (const char* name : {"mine", "file"}) {
+    try {
+      StagedDir s(dir_ / name);
+      FAIL() << name;
+    } catch (const std::runtime_error& e) {
+      EXPECT_NE(std::string(e.what()).find("relnav did not write it"), std::string::npos) << e.what();
+    }
+  }
+  {
+    StagedDir late(dir_ / "late");
+    fs::create_directories(dir_ / "late");  // appears while the staged one is filled
+    EXPECT_THROW(late.commit(), std::runtime_error);
+  }
+  EXPECT_EQ(read_file(dir_ / "mine" / "data.txt"), "mine");
+  EXPECT_EQ(read_file(dir_ / "file"), "my file");
+  EXPECT_TRUE(fs::is_empty(dir_ / "late"));
+  EXPECT_EQ(entries(), 4u);  // ep, mine, file, late: no staging folder left
 }
 
 TEST_F(FileIo, WritableDirChecks) {

@@ -3,6 +3,9 @@
 #include <gtest/gtest.h>
 
 #include <atomic>
+#include <mutex>
+#include <filesystem>
+#include <iterator>
 #include <chrono>
 #include <thread>
 #include <stdexcept>
@@ -53,6 +56,33 @@ TEST(ThreadPool, RethrowsAChunksException) {
   std::atomic<int> sum{0};
   pool.parallel_for(10, [&](int b, int e) { sum += e - b; });
   EXPECT_EQ(sum.load(), 10);
+}
+
+// A pool made after another ended runs on threads parked by it, not new
+// ones: their thread-local state (the 3D renderers) and malloc arenas are
+// reused.
+TEST(ThreadPool, PoolsOneAfterAnotherStartNoNewThreads) {
+  auto threads_now = [] {
+    return std::distance(std::filesystem::directory_iterator("/proc/self/task"), std::filesystem::directory_iterator());
+  };
+  auto use_pool = [](int threads) {
+    ThreadPool pool(threads);
+    std::atomic<int> arrived{0};
+    pool.parallel_for(threads, [&](int, int) {  // each item waits for all threads: each thread runs one
+      ++arrived;
+      while (arrived.load() < threads) std::this_thread::yield();
+    });
+  };
+  use_pool(4);
+  const auto before = threads_now();
+  for (int k = 0; k < 50; ++k) use_pool(k % 2 ? 4 : 2);
+  EXPECT_EQ(threads_now(), before);
+  // Two pools at once take threads of their own.
+  ThreadPool a(2), b(2);
+  std::atomic<int> sum{0};
+  a.parallel_for(10, [&](int x, int y) { sum += y - x; });
+  b.parallel_for(10, [&](int x, int y) { sum += y - x; });
+  EXPECT_EQ(sum.load(), 20);
 }
 
 }  // namespace

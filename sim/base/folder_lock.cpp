@@ -1,0 +1,53 @@
+#include "sim/base/folder_lock.h"
+
+#include <fcntl.h>
+#include <sys/file.h>
+#include <sys/stat.h>
+#include <sys/sysmacros.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <cstring>
+#include <fstream>
+#include <sstream>
+#include <stdexcept>
+
+namespace relnav {
+
+long flock_holder(const std::filesystem::path& path) {
+  struct stat st {};
+  if (::stat(path.c_str(), &st) != 0) return -1;
+  char id[64];
+  std::snprintf(id, sizeof id, "%02x:%02x:%llu", major(st.st_dev), minor(st.st_dev),
+                static_cast<unsigned long long>(st.st_ino));
+  // "1: FLOCK  ADVISORY  WRITE 4242 08:01:1234 0 EOF"
+  std::ifstream in("/proc/locks");
+  std::string line;
+  while (std::getline(in, line)) {
+    std::istringstream words(line);
+    std::string n, kind, mode, access, where;
+    long pid = -1;
+    if (words >> n >> kind >> mode >> access >> pid >> where && kind == "FLOCK" && where == id) return pid;
+  }
+  return -1;
+}
+
+FolderLock::FolderLock(const std::filesystem::path& dir) {
+  fd_ = ::open(dir.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);
+  if (fd_ < 0) throw std::runtime_error("cannot lock " + dir.string() + ": " + std::strerror(errno));
+  if (::flock(fd_, LOCK_EX | LOCK_NB) == 0) return;
+  const int err = errno;
+  ::close(fd_);
+  fd_ = -1;
+  if (err != EWOULDBLOCK) throw std::runtime_error("cannot lock " + dir.string() + ": " + std::strerror(err));
+  const long pid = flock_holder(dir);
+  throw std::runtime_error(dir.string() + " is in use by another relnav process" +
+                           (pid > 0 ? " (pid " + std::to_string(pid) + ")" : std::string()) +
+                           ", which writes its run there; wait for it to end or choose another folder");
+}
+
+FolderLock::~FolderLock() {
+  if (fd_ >= 0) ::close(fd_);
+}
+
+}  // namespace relnav
