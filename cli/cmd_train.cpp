@@ -146,8 +146,9 @@ TrainConfig config_for_resume(const TrainArgs& a, int workers) {
   return cfg;
 }
 
+// Once per process, at the start of run_train: a stop that arrives later,
+// while loading, must survive until training reads it.
 void catch_stop_signals() {
-  g_stop = 0;
   struct sigaction sa {};
   sa.sa_handler = on_stop;  // only sets the flag: training reads it between updates, the launcher in its wait loop
   sigemptyset(&sa.sa_mask);
@@ -291,7 +292,6 @@ void run_train(const TrainArgs& a) {
   opts.resume = a.resume;
   opts.dist = dist;
   // SIGINT / SIGTERM: finish the update, save checkpoint.pt, stop (every worker at the same update).
-  catch_stop_signals();
   opts.should_stop = [] { return g_stop != 0; };
   TrainResult r;
   try {

@@ -169,8 +169,11 @@ TEST_F(SweepCli, ASecondWriterOfTheSameFolderIsRefusedNamingTheFirst) {
   EXPECT_EQ(read_file(own / "config.json"), config);
   ::kill(first, SIGINT);
   EXPECT_EQ(exit_code(first), 130);
-  // Once it ended, the folder is free again.
-  const Result resumed = run("train --resume --out " + own.string() + " --threads 1", "timeout --preserve-status -s INT 3 ");
+  // Once it ended, the folder is free again. The stop may come while the
+  // checkpoint loads (slow under sanitizers): it must still stop the run
+  // (-k: a missed stop fails in a minute, not after the whole run).
+  const Result resumed =
+      run("train --resume --out " + own.string() + " --threads 1", "timeout --preserve-status -k 60 -s INT 3 ");
   EXPECT_EQ(resumed.code, 130) << resumed.err;
   EXPECT_EQ(resumed.err.find("in use"), std::string::npos) << resumed.err;
 
