@@ -121,13 +121,8 @@ void check_sweep_fits_memory(const SweepSpec& spec) {
   const size_t at_once = std::min(need.size(), static_cast<size_t>(spec.jobs > 0 ? spec.jobs : num_cores()));
   double total = 0;
   for (size_t i = 0; i < at_once; ++i) total += need[i];
-  const uint64_t available = available_memory_bytes();
-  if (available == 0 || total <= static_cast<double>(available)) return;
-  char buf[256];
-  std::snprintf(buf, sizeof buf, "sweep %s: %zu runs at once need about %.1f GiB, more than the %.1f GiB available; "
-                "lower jobs or the runs' sizes", spec.name.c_str(), at_once, total / (1 << 30),
-                static_cast<double>(available) / (1 << 30));
-  throw std::invalid_argument(buf);
+  check_memory_fits(total, "sweep " + spec.name + ": " + std::to_string(at_once) + " runs at once need", "",
+                    "; lower jobs or the runs' sizes");
 }
 
 int run_sweep_command(const SweepArgs& a) {

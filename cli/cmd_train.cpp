@@ -241,18 +241,12 @@ int launch_workers(int nproc) {
 // What `processes` runs of `cfg` would hold, against what this machine has
 // left: refused in one line before anything is written.
 void check_fits_memory(const TrainConfig& cfg, int processes) {
-  const uint64_t available = available_memory_bytes();
   const TrainConfig::MemoryEstimate m = cfg.memory_estimate();
-  const double gib = 1024.0 * 1024 * 1024, need = m.total() * processes;
-  if (available == 0 || need <= static_cast<double>(available)) return;
-  char buf[512];
-  std::snprintf(buf, sizeof buf,
-                "this run needs about %.1f GiB (%srollout %.1f, envs %.1f, learner %.1f, base %.1f GiB), more than "
-                "the %.1f GiB this machine has available; lower num_envs, num_steps or width/height, or raise "
-                "num_minibatches",
-                need / gib, processes > 1 ? (std::to_string(processes) + " workers x: ").c_str() : "", m.rollout / gib,
-                m.envs / gib, m.learner / gib, m.base / gib, static_cast<double>(available) / gib);
-  throw std::invalid_argument(buf);
+  const std::string workers = processes > 1 ? std::to_string(processes) + " workers x: " : "";
+  check_memory_fits(m.total() * processes, "this run needs",
+                    " (" + workers + "rollout " + gib_text(m.rollout) + ", envs " + gib_text(m.envs) + ", learner " +
+                        gib_text(m.learner) + ", base " + gib_text(m.base) + " GiB)",
+                    "; lower num_envs, num_steps or width/height, or raise num_minibatches");
 }
 
 void run_train(const TrainArgs& a) {

@@ -340,12 +340,8 @@ class PyEnv {
 // ValueError before any is made.
 void check_envs_fit(const EnvSpec& spec, int num_envs) {
   const double need = num_envs * env_memory_estimate(spec);
-  const uint64_t available = available_memory_bytes();
-  if (available == 0 || need <= static_cast<double>(available)) return;
-  char buf[256];
-  std::snprintf(buf, sizeof buf, "%d envs of %d x %d need about %.1f GiB, more than the %.1f GiB available", num_envs,
-                spec.width, spec.height, need / (1 << 30), static_cast<double>(available) / (1 << 30));
-  throw std::invalid_argument(buf);
+  check_memory_fits(need, std::to_string(num_envs) + " envs of " + std::to_string(spec.width) + " x " +
+                              std::to_string(spec.height) + " need");
 }
 
 class PyVecEnv {

@@ -17,6 +17,7 @@ add_executable(relnav_core_tests
   sim/env/test_evaluation.cpp
   sim/base/test_json_strict.cpp
   sim/base/test_file_io.cpp
+  sim/base/test_system_memory.cpp
   sim/nav/test_nav_grid.cpp
   sim/task/test_task_config.cpp)
 target_include_directories(relnav_core_tests PRIVATE ${PROJECT_SOURCE_DIR})

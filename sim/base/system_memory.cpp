@@ -1,9 +1,10 @@
 #include "sim/base/system_memory.h"
 
 #include <algorithm>
+#include <cstdio>
 #include <fstream>
 #include <sstream>
-#include <string>
+#include <stdexcept>
 
 namespace relnav {
 
@@ -41,6 +42,20 @@ uint64_t available_memory_bytes() {
   const uint64_t avail = mem_available(), left = cgroup_left();
   if (avail == 0) return left;
   return left == 0 ? avail : std::min(avail, left);
+}
+
+std::string gib_text(double bytes) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.1f", bytes / (1024.0 * 1024 * 1024));
+  return buf;
+}
+
+void check_memory_fits(double need_bytes, const std::string& claim, const std::string& detail,
+                       const std::string& advice) {
+  const uint64_t available = available_memory_bytes();
+  if (available == 0 || need_bytes <= static_cast<double>(available)) return;
+  throw std::invalid_argument(claim + " about " + gib_text(need_bytes) + " GiB" + detail + ", more than the " +
+                              gib_text(static_cast<double>(available)) + " GiB this machine has available" + advice);
 }
 
 }  // namespace relnav
