@@ -100,9 +100,9 @@ for _ in $(seq 50); do [ -s "$work/garbage" ] && break; sleep 0.1; done
 row 5 "rank 1 of 2 against a peer speaking HTTP, RELNAV_DIST_TIMEOUT=10" env RANK=1 WORLD_SIZE=2 MASTER_ADDR=127.0.0.1 \
   MASTER_PORT="$(cat "$work/garbage")" RELNAV_DIST_TIMEOUT=10 "$bin" train --task 2d --steps 64 --out http num_envs=8 threads=1
 kill $garbage 2>/dev/null
-(sleep 1; pkill -o -TERM -f "relnav train --task 2d --steps 1000000 --nproc 2 --out join") &
+(sleep 1; pkill -o -TERM -f "train --task 2d --steps 1000000 --nproc 2 --out join num_envs") &
 row 5 "SIGTERM to train --nproc 2 one second in" "$bin" train --task 2d --steps 1000000 --nproc 2 --out join num_envs=8 threads=1
-(sleep 3; pkill -o -TERM -f "relnav train --task 2d --steps 1000000 --nproc 2 --out joining") &
+(sleep 3; pkill -o -TERM -f "train --task 2d --steps 1000000 --nproc 2 --out joining num_envs") &
 row 5 "SIGTERM to train --nproc 2 three seconds in (its workers joining or at their first update)" "$bin" train --task 2d \
   --steps 1000000 --nproc 2 --out joining num_envs=8 threads=1
 "$bin" train --task 2d --steps 1000000 --nproc 2 --out "$work/killed" num_envs=8 threads=1 >/dev/null 2>"$work/killed.err" &
