@@ -15,10 +15,11 @@ add_subdirectory(asset)
 add_subdirectory(physics)
 add_subdirectory(render)
 add_subdirectory(nav)
+add_subdirectory(home)
 add_subdirectory(task3d)
 add_subdirectory(task)
 add_subdirectory(io)
 
 add_library(relnav_sim INTERFACE)
 target_link_libraries(relnav_sim INTERFACE relnav_base relnav_env relnav_task2d relnav_asset relnav_physics relnav_render
-  relnav_nav relnav_task3d relnav_task relnav_io)
+  relnav_nav relnav_home relnav_task3d relnav_task relnav_io)

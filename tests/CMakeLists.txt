@@ -19,6 +19,7 @@ add_executable(relnav_core_tests
   sim/base/test_file_io.cpp
   sim/base/test_system_memory.cpp
   sim/nav/test_nav_grid.cpp
+  sim/home/test_home_layout.cpp
   sim/task/test_task_config.cpp)
 target_include_directories(relnav_core_tests PRIVATE ${PROJECT_SOURCE_DIR})
 target_link_libraries(relnav_core_tests PRIVATE relnav_sim opencv_core opencv_imgcodecs
