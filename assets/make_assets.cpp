@@ -262,6 +262,92 @@ Asset make_table() {
   return a;
 }
 
+// The furniture of homes (the exploratory task), each offering the
+// relations its shape allows.
+
+Asset make_counter() {
+  Asset a;
+  a.name = "counter";
+  a.kind = "furniture";
+  a.description = "kitchen counter, open front, one inner board, stone top";
+  a.materials = {{"counter_body", {0.62, 0.80, 0.74}},
+                 {"counter_top", {0.22, 0.22, 0.24}},
+                 {"counter_back", {0.45, 0.60, 0.55}}};
+  const double hw = 0.80, hd = 0.30, h = 0.90, top = 0.04;
+  const double in = hw - kBoard, back_in = hd - kBack;
+  a.solid("side_left", "counter_body", {-hw, -hd, 0}, {-in, hd, h - top});
+  a.solid("side_right", "counter_body", {in, -hd, 0}, {hw, hd, h - top});
+  a.solid("top", "counter_top", {-hw, -hd, h - top}, {hw, hd, h});
+  a.solid("bottom", "counter_body", {-in, -hd, 0}, {in, back_in, kBoard});
+  a.solid("back", "counter_back", {-in, back_in, 0}, {in, hd, h - top});
+  const double board = 0.44;
+  a.solid("board", "counter_body", {-in, -hd, board}, {in, back_in, board + kBoard});
+  a.cavities.push_back({"lower", "inside", {{-in, -hd, kBoard}, {in, back_in, board}}});
+  a.cavities.push_back({"upper", "inside", {{-in, -hd, board + kBoard}, {in, back_in, h - top}}});
+  a.supports.push_back({"bottom", "inside", {{-in, -hd, kBoard}, {in, back_in, kBoard}}});
+  a.supports.push_back({"board", "inside", {{-in, -hd, board + kBoard}, {in, back_in, board + kBoard}}});
+  a.supports.push_back({"top", "on_top", {{-hw, -hd, h}, {hw, hd, h}}});
+  return a;
+}
+
+Asset make_bed() {
+  Asset a;
+  a.name = "bed";
+  a.kind = "furniture";
+  a.description = "bed, mattress on a frame on four legs, headboard at the back";
+  a.materials = {{"bed_frame", {0.30, 0.42, 0.30}},
+                 {"bed_mattress", {0.70, 0.78, 0.97}},
+                 {"bed_leg", {0.30, 0.20, 0.13}}};
+  const double hw = 0.70, hd = 1.00, under = 0.28, frame = 0.05, mattress = 0.20, board = 0.05;
+  const double leg = 0.06, top = under + frame + mattress;
+  a.solid("frame", "bed_frame", {-hw, -hd, under}, {hw, hd - board, under + frame});
+  a.solid("mattress", "bed_mattress", {-hw + 0.02, -hd + 0.02, under + frame}, {hw - 0.02, hd - board, top});
+  a.solid("headboard", "bed_frame", {-hw, hd - board, 0}, {hw, hd, 0.95});
+  const double lx0 = hw - leg, ly0 = hd - board - leg;
+  a.solid("leg_front_left", "bed_leg", {-hw, -hd, 0}, {-lx0, -hd + leg, under});
+  a.solid("leg_front_right", "bed_leg", {lx0, -hd, 0}, {hw, -hd + leg, under});
+  a.solid("leg_back_left", "bed_leg", {-hw, ly0, 0}, {-lx0, hd - board, under});
+  a.solid("leg_back_right", "bed_leg", {lx0, ly0, 0}, {hw, hd - board, under});
+  a.cavities.push_back({"under", "under", {{-lx0, -hd, 0}, {lx0, ly0, under}}});
+  a.supports.push_back({"mattress", "on_top", {{-hw + 0.02, -hd + 0.02, top}, {hw - 0.02, hd - board, top}}});
+  return a;
+}
+
+Asset make_sofa() {
+  Asset a;
+  a.name = "sofa";
+  a.kind = "furniture";
+  a.description = "sofa on a plinth, seat between two arms, back at the back; nothing fits under it";
+  a.materials = {{"sofa_cover", {0.55, 0.16, 0.14}}, {"sofa_seat", {0.66, 0.22, 0.19}}};
+  const double hw = 0.90, hd = 0.42, seat = 0.45, cushion = 0.08, back = 0.18, arm = 0.14;
+  a.solid("base", "sofa_cover", {-hw, -hd, 0}, {hw, hd, seat - cushion});
+  a.solid("seat", "sofa_seat", {-hw + arm, -hd, seat - cushion}, {hw - arm, hd - back, seat});
+  a.solid("back", "sofa_cover", {-hw, hd - back, seat - cushion}, {hw, hd, 0.85});
+  a.solid("arm_left", "sofa_cover", {-hw, -hd, seat - cushion}, {-hw + arm, hd - back, 0.62});
+  a.solid("arm_right", "sofa_cover", {hw - arm, -hd, seat - cushion}, {hw, hd - back, 0.62});
+  a.supports.push_back({"seat", "on_top", {{-hw + arm, -hd, seat}, {hw - arm, hd - back, seat}}});
+  return a;
+}
+
+Asset make_nightstand() {
+  Asset a;
+  a.name = "nightstand";
+  a.kind = "furniture";
+  a.description = "nightstand, one open compartment";
+  a.materials = {{"nightstand_body", {0.62, 0.52, 0.36}}, {"nightstand_back", {0.48, 0.40, 0.27}}};
+  const double hw = 0.25, hd = 0.20, h = 0.55;
+  const double in = hw - kBoard, back_in = hd - kBack;
+  a.solid("side_left", "nightstand_body", {-hw, -hd, 0}, {-in, hd, h - kBoard});
+  a.solid("side_right", "nightstand_body", {in, -hd, 0}, {hw, hd, h - kBoard});
+  a.solid("top", "nightstand_body", {-hw, -hd, h - kBoard}, {hw, hd, h});
+  a.solid("bottom", "nightstand_body", {-in, -hd, 0}, {in, back_in, kBoard});
+  a.solid("back", "nightstand_back", {-in, back_in, 0}, {in, hd, h - kBoard});
+  a.cavities.push_back({"compartment", "inside", {{-in, -hd, kBoard}, {in, back_in, h - kBoard}}});
+  a.supports.push_back({"bottom", "inside", {{-in, -hd, kBoard}, {in, back_in, kBoard}}});
+  a.supports.push_back({"top", "on_top", {{-hw, -hd, h}, {hw, hd, h}}});
+  return a;
+}
+
 // Unit panels; the world scales them to size.
 Asset make_wall() {
   Asset a;
@@ -531,7 +617,9 @@ int main(int argc, char** argv) {
   const std::string dir = argv[1];
   const std::vector<Asset> assets = {make_shelf(), make_cabinet(), make_table(),  make_wall(),
                                      make_floor(), make_bowl(),    make_cup(),    make_apple(),
-                                     make_box(),   make_book(),    make_bottle(), make_shoe()};
+                                     make_box(),   make_book(),    make_bottle(), make_shoe(),
+                                     // The homes' furniture after the directed task's: its catalog entries stay first.
+                                     make_counter(), make_bed(), make_sofa(), make_nightstand()};
   json catalog{{"format", "relnav-assets-1"},
                {"conventions",
                 "metres; +z up; +x is the asset's right, -y its front; origin at the footprint "

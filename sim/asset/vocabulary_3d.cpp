@@ -8,4 +8,15 @@ const Vocabulary& vocabulary_3d() {
   return v;
 }
 
+const Vocabulary& vocabulary_home() {
+  static const Vocabulary v = [] {
+    Vocabulary all = vocabulary_3d();
+    for (const char* c : {"counter", "bed", "sofa", "nightstand", "living_room", "kitchen", "bedroom", "bathroom",
+                          "study", "corridor"})
+      all.categories.push_back(c);
+    return all;
+  }();
+  return v;
+}
+
 }  // namespace relnav

@@ -168,7 +168,7 @@ struct World3D::Impl {
 
   void build() {
     opt.validate();
-    const Vocabulary& vocab = vocabulary_3d();
+    const Vocabulary& vocab = vocabulary_home();
     // Bullet's default pools (4096 manifolds and algorithms) are zeroed on
     // construction, which cost more than the settling itself; a scene holds a
     // few dozen bodies, and an exhausted pool falls back to the heap.

@@ -81,7 +81,7 @@ struct BodyInfo {
   int id = 0;                 // 1..N
   std::string name;           // BodySpec::name
   std::string category;       // asset name
-  int category_id = 0;        // in vocabulary_3d(); structures: 0 (the room)
+  int category_id = 0;        // in vocabulary_home(); structures: 0 (the room)
   AssetKind kind = AssetKind::kObject;
   // Furniture only, in world coordinates (furniture never moves).
   std::vector<WorldRegion> cavities;  // kInside / kUnder free volumes

@@ -50,7 +50,9 @@ TEST(AssetCatalog, LoadsEveryAsset) {
       {"floor", AssetKind::kStructure}, {"bowl", AssetKind::kObject},
       {"cup", AssetKind::kObject},      {"apple", AssetKind::kObject},
       {"box", AssetKind::kObject},      {"bottle", AssetKind::kObject},
-      {"book", AssetKind::kObject},     {"shoe", AssetKind::kObject}};
+      {"book", AssetKind::kObject},     {"shoe", AssetKind::kObject},
+      {"counter", AssetKind::kFurniture}, {"bed", AssetKind::kFurniture},
+      {"sofa", AssetKind::kFurniture},  {"nightstand", AssetKind::kFurniture}};
   ASSERT_EQ(catalog().assets.size(), want.size());
   for (const auto& [name, kind] : want) {
     const Asset* a = catalog().find(name);
@@ -58,8 +60,8 @@ TEST(AssetCatalog, LoadsEveryAsset) {
     EXPECT_EQ(a->kind, kind) << name;
     EXPECT_EQ(a->mesh.name, name);
   }
-  EXPECT_EQ(catalog().find("sofa"), nullptr);
-  EXPECT_THROW(catalog().at("sofa"), std::out_of_range);
+  EXPECT_EQ(catalog().find("piano"), nullptr);
+  EXPECT_THROW(catalog().at("piano"), std::out_of_range);
 }
 
 TEST(AssetCatalog, MeshesHaveTrianglesUnitNormalsAndOutwardWinding) {
@@ -123,6 +125,10 @@ TEST(AssetCatalog, SizesInTheStatedRanges) {
       {"shelf", {{0.76f, 0.33f, 1.14f}, {0.84f, 0.37f, 1.26f}}},
       {"cabinet", {{0.76f, 0.42f, 0.76f}, {0.84f, 0.48f, 0.84f}}},
       {"table", {{0.95f, 0.57f, 0.68f}, {1.05f, 0.63f, 0.76f}}},
+      {"counter", {{1.52f, 0.57f, 0.86f}, {1.68f, 0.63f, 0.94f}}},
+      {"bed", {{1.33f, 1.90f, 0.90f}, {1.47f, 2.10f, 1.00f}}},
+      {"sofa", {{1.71f, 0.80f, 0.81f}, {1.89f, 0.88f, 0.89f}}},
+      {"nightstand", {{0.47f, 0.38f, 0.52f}, {0.53f, 0.42f, 0.58f}}},
       {"bowl", {{0.14f, 0.14f, 0.05f}, {0.18f, 0.18f, 0.09f}}},
       {"cup", {{0.07f, 0.06f, 0.09f}, {0.10f, 0.09f, 0.11f}}},
       {"apple", {{0.07f, 0.07f, 0.07f}, {0.09f, 0.09f, 0.09f}}},
@@ -202,7 +208,9 @@ TEST(AssetCatalog, FurnitureCavitiesAreFreeSpaceInsideTheFurniture) {
       continue;
     }
     SCOPED_TRACE(a.name);
-    EXPECT_FALSE(a.cavities.empty());
+    // Every kind holds something in a cavity but the sofa, which stands on a
+    // plinth: nothing fits inside or under it.
+    EXPECT_EQ(a.cavities.empty(), a.name == "sofa");
     EXPECT_FALSE(a.supports.empty());
     std::set<std::string> names;
     for (const AssetRegion& r : a.cavities) {
@@ -233,10 +241,14 @@ TEST(AssetCatalog, SupportsLieOnTopOfACollisionBox) {
         carried = carried || (std::fabs(b.max[2] - s.box.min[2]) < 1e-5f &&
                               within({{s.box.min[0], s.box.min[1], b.min[2]}, s.box.max}, b));
       EXPECT_TRUE(carried);
-      // The top surface is the furniture's top.
-      if (s.relation == EdgeType::kOnTop) {
-        EXPECT_FLOAT_EQ(s.box.max[2], a.local_aabb.max[2]);
-      }
+      // Nothing of the furniture stands over its top surface (a headboard or
+      // a sofa's back may rise beside it).
+      if (s.relation == EdgeType::kOnTop)
+        for (const Box3& b : a.collision.boxes) {
+          const bool over = b.min[0] < s.box.max[0] - 1e-5f && s.box.min[0] < b.max[0] - 1e-5f &&
+                            b.min[1] < s.box.max[1] - 1e-5f && s.box.min[1] < b.max[1] - 1e-5f;
+          EXPECT_FALSE(over && b.max[2] > s.box.max[2] + 1e-5f);
+        }
     }
     EXPECT_EQ(on_top, 1);
   }

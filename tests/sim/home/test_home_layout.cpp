@@ -7,6 +7,7 @@
 #include <stdexcept>
 #include <string>
 
+#include "sim/asset/vocabulary_3d.h"
 #include "sim/nav/nav_grid.h"
 
 namespace relnav {
@@ -140,6 +141,14 @@ TEST(HomeLayout, RoomTypeNamesReadBack) {
   }
   RoomType none;
   EXPECT_FALSE(room_type_from_name("garage", &none));
+}
+
+// Room nodes carry their type as a category of the 3D vocabulary.
+TEST(HomeLayout, EveryRoomTypeIsACategoryOfTheHomeVocabulary) {
+  for (int t = 0; t < kNumRoomTypes; ++t) EXPECT_GE(vocabulary_home().id(room_type_name(static_cast<RoomType>(t))), 0);
+  EXPECT_EQ(std::vector<std::string>(vocabulary_home().categories.begin(),
+                                     vocabulary_home().categories.begin() + vocabulary_3d().size()),
+            vocabulary_3d().categories);
 }
 
 }  // namespace

@@ -118,6 +118,27 @@ TEST(World3D, EveryObjectRestsOnTheShelfTop) {
   }
 }
 
+// The homes' furniture holds what its regions say: an object dropped on each
+// support, or on the floor of each under-space, reads back in that relation
+// by the same rules (contacts and boxes) as the directed task's furniture.
+TEST(World3D, HomeFurnitureHoldsObjectsInTheRelationsItsRegionsOffer) {
+  for (const char* furniture : {"counter", "bed", "sofa", "nightstand"}) {
+    const World3D probe(catalog(), room_with(furniture));
+    std::vector<std::pair<std::string, EdgeType>> regions;
+    for (const WorldRegion& r : probe.info(6).supports) regions.emplace_back(r.name, r.relation);
+    for (const WorldRegion& r : probe.info(6).cavities)
+      if (r.relation == EdgeType::kUnder) regions.emplace_back(r.name, r.relation);
+    ASSERT_FALSE(regions.empty()) << furniture;
+    for (const auto& [region, relation] : regions)
+      for (const char* obj : {"bowl", "box", "book"}) {
+        SettleResult r;
+        const World3D w = drop_and_settle(furniture, region, obj, &r);
+        EXPECT_TRUE(r.settled) << furniture << " " << region << " " << obj;
+        EXPECT_EQ(w.relation(7, 6), relation) << furniture << " " << region << " " << obj;
+      }
+  }
+}
+
 TEST(World3D, ContactNormalsPointFromBToA) {
   SettleResult r;
   const World3D w = drop_and_settle("cabinet", "top", "box", &r);
