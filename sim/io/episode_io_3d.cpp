@@ -92,7 +92,7 @@ json scene_3d_state_json(const Scene3D& sc) {
             {"near", r6(cam.near_m)},
             {"far", r6(cam.far_m)}}},
           {"agent", {{"position", vec(sc.agent.position)}, {"yaw", r6(sc.agent.yaw)}}},
-          {"room", {{"min", vec(w.spec().room.min)}, {"max", vec(w.spec().room.max)}}},
+          {"room", {{"min", vec(w.spec().rooms_extent().min)}, {"max", vec(w.spec().rooms_extent().max)}}},
           {"goal",
            {{"text", sc.goal.text},
             {"relation", edge_type_name(sc.goal.relation)},
@@ -142,7 +142,7 @@ class TopDown {
   TopDown(const Scene3D& sc, int size)
       : sc_(sc),
         w_(*sc.world),
-        room_(w_.spec().room),
+        room_(w_.spec().rooms_extent()),
         size_(size),
         img_(size + kLegendH, size, CV_8UC3, cv::Scalar(255, 255, 255)),
         scale_(float(size - 2 * kMargin) / std::max(room_.max[0] - room_.min[0], room_.max[1] - room_.min[1])) {}

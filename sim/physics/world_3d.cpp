@@ -403,12 +403,14 @@ std::vector<Contact3> World3D::contacts() const {
 
 std::vector<Body3> World3D::graph_bodies() const {
   std::vector<Body3> out;
-  Body3 room;
-  room.kind = BodyKind3::kRoom;
-  room.category = 0;
-  room.body_id = -1;
-  room.box = impl_->spec.room;
-  out.push_back(room);
+  for (const RoomSpec& r : impl_->spec.rooms) {
+    Body3 room;
+    room.kind = BodyKind3::kRoom;
+    room.category = r.category;
+    room.body_id = -1;
+    room.box = r.box;
+    out.push_back(room);
+  }
   for (const BodyInfo& s : impl_->infos) {
     if (s.kind == AssetKind::kStructure) continue;
     Body3 b;

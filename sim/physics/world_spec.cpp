@@ -1,5 +1,6 @@
 #include "sim/physics/world_spec.h"
 
+#include <algorithm>
 #include <cmath>
 #include <stdexcept>
 
@@ -58,6 +59,17 @@ BodySpec object_spec(const std::string& name, const std::string& asset, const Ve
   return b;
 }
 
+Box3 WorldSpec::rooms_extent() const {
+  if (rooms.empty()) return {};
+  Box3 e = rooms.front().box;
+  for (const RoomSpec& r : rooms)
+    for (int k = 0; k < 3; ++k) {
+      e.min[k] = std::min(e.min[k], r.box.min[k]);
+      e.max[k] = std::max(e.max[k], r.box.max[k]);
+    }
+  return e;
+}
+
 WorldSpec room_spec(const Vec3f& size, const std::array<float, 2>& centre, float wall_thickness) {
   if (!(size[0] > 0 && size[1] > 0 && size[2] > 0))
     throw std::invalid_argument("room_spec: room size must be positive");
@@ -65,7 +77,7 @@ WorldSpec room_spec(const Vec3f& size, const std::array<float, 2>& centre, float
   const float sx = size[0], sy = size[1], h = size[2], t = wall_thickness;
   const float cx = centre[0], cy = centre[1];
   WorldSpec w;
-  w.room = {{cx - sx / 2, cy - sy / 2, 0}, {cx + sx / 2, cy + sy / 2, h}};
+  w.rooms = {{{{cx - sx / 2, cy - sy / 2, 0}, {cx + sx / 2, cy + sy / 2, h}}, 0}};
   // The floor asset's top face is at z = 0; it reaches under the walls.
   BodySpec floor = body_spec("floor", "floor", {cx, cy, 0});
   floor.scale = {sx + 2 * t, sy + 2 * t, t};

@@ -36,9 +36,20 @@ BodySpec body_spec(const std::string& name, const std::string& asset, const Vec3
 BodySpec object_spec(const std::string& name, const std::string& asset, const Vec3f& position,
                      float yaw = 0.f);
 
+// A room's interior, floor (z = 0) to ceiling, and the category of its
+// graph node: 0, the directed task's one untyped room, or a room type of
+// vocabulary_home().
+struct RoomSpec {
+  Box3 box;
+  int category = 0;
+};
+
 struct WorldSpec {
-  Box3 room;                     // interior, floor (z = 0) to ceiling; the graph's room node
+  std::vector<RoomSpec> rooms;   // the graph's room nodes, in order; one in a directed scene
   std::vector<BodySpec> bodies;  // body id = index + 1
+
+  // The smallest box around every room (a single room's box).
+  Box3 rooms_extent() const;
 };
 
 // A room of interior size `size` (x, y, height) centred on `centre` (x, y):

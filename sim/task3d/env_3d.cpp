@@ -173,7 +173,7 @@ std::string Env3D::prepare(const Scene3D& sc) {
       const Box3& box = w.body(b.id).aabb;
       cur_.obstacles.push_back({box.min[0], box.min[1], box.max[0], box.max[1]});
     }
-  const Box3& room = w.spec().room;
+  const Box3 room = w.spec().rooms_extent();
   cur_.bounds = {room.min[0], room.min[1], room.max[0], room.max[1]};
   cur_.grid = std::make_unique<NavGrid>(cur_.bounds, cur_.obstacles, NavGridConfig{cfg_.nav_cell, cfg_.agent_radius});
   const Vec3f tc = w.body(sc.target_id).aabb.centre();

@@ -81,8 +81,8 @@ class Sampler {
       footprints_.push_back(transform_box_quarter(fa.local_aabb, pos[f], -1));
       add_slots(fa, pos[f], f);
     }
-    floor_ = {{L.spec.room.min[0] + 0.1f, L.spec.room.min[1] + 0.1f, 0},
-              {L.spec.room.max[0] - 0.1f, L.spec.room.max[1] - 0.1f, 0}};
+    const Box3& room = L.spec.rooms.front().box;
+    floor_ = {{room.min[0] + 0.1f, room.min[1] + 0.1f, 0}, {room.max[0] - 0.1f, room.max[1] - 0.1f, 0}};
     floor_slot_.surface = floor_;
 
     // Target and twin, in random id order so that ids say nothing about the answer.
@@ -267,7 +267,7 @@ std::string verify_scene_3d(const Scene3D& sc) {
   if (tw != sc.twin_relation) return "twin reads " + name(tw) + ", wanted " + edge_type_name(sc.twin_relation);
   for (const BodyInfo& b : w.infos()) {
     const Box3& box = w.body(b.id).aabb;
-    if (b.kind == AssetKind::kObject && (!is_in_room_3d(box, w.spec().room) || box.min[2] < -0.05f))
+    if (b.kind == AssetKind::kObject && (!is_in_room_3d(box, w.spec().rooms.front().box) || box.min[2] < -0.05f))
       return b.name + " left the room";
     if (b.kind == AssetKind::kFurniture && w.relation(sc.twin_id, b.id) == sc.goal.relation)
       return "twin is " + name(sc.goal.relation) + " " + b.name;

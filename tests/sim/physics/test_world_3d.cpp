@@ -241,7 +241,7 @@ TEST(World3D, RejectsBadSpecs) {
     s.bodies.push_back(b);
     return s;
   };
-  EXPECT_THROW(World3D(catalog(), with(body_spec("x", "sofa", {1, 0, 0}))), std::invalid_argument);
+  EXPECT_THROW(World3D(catalog(), with(body_spec("x", "piano", {1, 0, 0}))), std::invalid_argument);
   EXPECT_THROW(World3D(catalog(), with(body_spec("floor", "table", {1, 0, 0}))), std::invalid_argument);
   BodySpec turned = body_spec("t", "table", {1, 0, 0});
   turned.pose.orientation = quat_from_yaw(0.3f);

@@ -160,7 +160,7 @@ TEST(Env3D, AgentStopsAtTheWall) {
   for (int k = 0; k < 12; ++k) env.step(kActTurnLeft);  // facing -x, open floor to the back wall
   ASSERT_DOUBLE_EQ(env.yaw_deg(), 180.0);
   for (int k = 0; k < 20; ++k) env.step(kActForward);
-  const Box3& room = env.world().spec().room;
+  const Box3& room = env.world().spec().rooms.front().box;
   EXPECT_NEAR(env.agent().position[0], room.min[0] + env.config().agent_radius, 0.011);
   EXPECT_GE(env.agent().position[0], room.min[0] + env.config().agent_radius);
 }

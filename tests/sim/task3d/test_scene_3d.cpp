@@ -99,10 +99,11 @@ TEST(Scene3D, ScenesOverManySeedsReadAsIntended) {
     for (const BodyInfo& b : w.infos()) {
       if (b.kind == AssetKind::kStructure) continue;
       const Box3& box = w.body(b.id).aabb;
-      EXPECT_TRUE(is_in_room_3d(box, w.spec().room)) << b.name;
+      const Box3& room = w.spec().rooms.front().box;
+      EXPECT_TRUE(is_in_room_3d(box, room)) << b.name;
       for (int k = 0; k < 3; ++k) {
-        EXPECT_GE(box.min[k], w.spec().room.min[k] - 0.01f) << b.name;
-        EXPECT_LE(box.max[k], w.spec().room.max[k] + 0.01f) << b.name;
+        EXPECT_GE(box.min[k], room.min[k] - 0.01f) << b.name;
+        EXPECT_LE(box.max[k], room.max[k] + 0.01f) << b.name;
       }
     }
   }
