@@ -40,7 +40,7 @@ gtest_discover_tests(relnav_gl_tests DISCOVERY_TIMEOUT 60)
 
 # The Bullet world and the 3D scene generator (renders through OSMesa, like relnav_gl_tests).
 add_executable(relnav_world_tests sim/physics/test_world_3d.cpp sim/task3d/test_scene_3d.cpp sim/task3d/test_env_3d.cpp sim/task3d/test_oracle_3d.cpp
-  sim/task3d/test_baseline_3d.cpp sim/home/test_home_world.cpp)
+  sim/task3d/test_baseline_3d.cpp sim/task3d/test_home_scene_3d.cpp sim/home/test_home_world.cpp)
 target_include_directories(relnav_world_tests PRIVATE ${PROJECT_SOURCE_DIR})
 target_link_libraries(relnav_world_tests PRIVATE relnav_sim opencv_core opencv_imgproc opencv_imgcodecs
   GTest::gtest_main relnav_exe_defaults relnav_warnings)

@@ -15,6 +15,7 @@ struct Goal {
   EdgeType relation = EdgeType::kAbove;
   int target_category = 0;     // e.g. circle, bowl
   int reference_category = 0;  // e.g. rectangle, shelf
+  int room_category = -1;      // the exploratory task's room type (vocabulary_home()); -1 elsewhere
   std::string text;            // "circle above rectangle"
 };
 

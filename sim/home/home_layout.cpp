@@ -175,6 +175,7 @@ HomeLayout generate_home_layout(const HomeLayoutConfig& cfg, uint64_t seed) {
   HomeLayout home;
   home.seed = seed;
   home.wall_height = cfg.wall_height;
+  home.wall_thickness = cfg.wall_thickness;
   std::map<Cell, int> room_of;
   for (int i = 0; i < n; ++i) {
     const int gx = cells[i].first - min_x, gy = cells[i].second - min_y;

@@ -48,7 +48,7 @@ struct HomeLayout {
   std::vector<RoomPlan> rooms;
   std::vector<Doorway> doors;
   std::vector<Rect2> walls;  // footprints of wall boxes, floor to wall_height
-  float wall_height = 0;
+  float wall_height = 0, wall_thickness = 0;
   Rect2 bounds;              // everything, outer walls included
 
   // The room whose interior holds (x, y), or -1 (a wall, a doorway, outside).

@@ -7,8 +7,9 @@
 
 namespace relnav {
 
-// Bodies: "floor" (one slab under the whole home, top at z = 0), then
-// "wall_0", "wall_1", ... in layout order. Rooms: one per layout room, its
+// Bodies: "floor_0", "floor_1", ... (a slab per room, top at z = 0, reaching
+// half way under its walls, so that neighbours' floors meet under doorways),
+// then "wall_0", "wall_1", ... in layout order. Rooms: one per layout room, its
 // interior from the floor to the wall height, its category the room type's
 // id in vocabulary_home().
 WorldSpec home_world_spec(const HomeLayout& home);

@@ -8,6 +8,7 @@
 #include <utility>
 
 #include "sim/base/rng.h"
+#include "sim/task3d/placement_3d.h"
 
 namespace relnav {
 
@@ -16,29 +17,6 @@ namespace {
 constexpr double kPi = 3.14159265358979323846;
 constexpr uint64_t kSceneStream = 0x3D5CE7E;  // derive_seed stream of the 3D scene sampler
 const char* const kFurnitureTypes[] = {"shelf", "cabinet", "table"};
-
-// A flat place an object can be set down on.
-struct Slot {
-  int furniture = -1;          // index into the two copies; -1 = the floor
-  EdgeType relation = EdgeType::kOnTop;  // what an object set here should read as
-  Box3 surface;                // flat box at the support's height (world)
-  float headroom = 0;          // free height above the surface
-};
-
-struct Placed {
-  Box3 box;  // world AABB at its start pose
-};
-
-bool overlaps(const Box3& a, const Box3& b, float gap) {
-  for (int k = 0; k < 3; ++k)
-    if (a.max[k] + gap <= b.min[k] || b.max[k] + gap <= a.min[k]) return false;
-  return true;
-}
-
-Box3 offset(const Box3& b, const Vec3f& d) {
-  return {{b.min[0] + d[0], b.min[1] + d[1], b.min[2] + d[2]},
-          {b.max[0] + d[0], b.max[1] + d[1], b.max[2] + d[2]}};
-}
 
 // One sampled layout, before physics.
 struct Layout {
@@ -53,7 +31,11 @@ struct Layout {
 
 class Sampler {
  public:
-  Sampler(const Scene3DConfig& cfg, const AssetCatalog& cat, Rng* rng) : cfg_(cfg), cat_(cat), rng_(*rng) {}
+  Sampler(const Scene3DConfig& cfg, const AssetCatalog& cat, Rng* rng)
+      : cfg_(cfg),
+        cat_(cat),
+        rng_(*rng),
+        placer_(cat, {cfg.drop_height, cfg.edge_margin, cfg.object_gap, cfg.max_placement_tries}, rng) {}
 
   // A layout, or the reason none was found this attempt.
   std::optional<Layout> sample(std::string* why) {
@@ -79,7 +61,7 @@ class Sampler {
     L.right_id = static_cast<int>(L.spec.bodies.size());
     for (int f = 0; f < 2; ++f) {
       footprints_.push_back(transform_box_quarter(fa.local_aabb, pos[f], -1));
-      add_slots(fa, pos[f], f);
+      add_furniture_slots(fa, pos[f], -1, f, &slots_);
     }
     const Box3& room = L.spec.rooms.front().box;
     floor_ = {{room.min[0] + 0.1f, room.min[1] + 0.1f, 0}, {room.max[0] - 0.1f, room.max[1] - 0.1f, 0}};
@@ -125,75 +107,25 @@ class Sampler {
   }
 
  private:
-  void add_slots(const Asset& fa, const Vec3f& pos, int f) {
-    std::vector<Box3> cavities;
-    for (const AssetRegion& c : fa.cavities) {
-      const Box3 w = transform_box_quarter(c.box, pos, -1);
-      if (c.relation == EdgeType::kInside) cavities.push_back(w);
-      if (c.relation == EdgeType::kUnder)  // the floor beneath, up to the underside of the top
-        slots_.push_back({f, EdgeType::kUnder, {{w.min[0], w.min[1], 0}, {w.max[0], w.max[1], 0}}, w.max[2]});
-    }
-    for (const AssetRegion& s : fa.supports) {
-      const Box3 w = transform_box_quarter(s.box, pos, -1);
-      if (s.relation == EdgeType::kOnTop) {
-        slots_.push_back({f, EdgeType::kOnTop, w, 0.5f});
-      } else {
-        // A board: the cavity whose floor it is gives the headroom.
-        for (const Box3& c : cavities)
-          if (std::fabs(c.min[2] - w.max[2]) < 1e-4f && footprint_overlap(w, c) > 0.5f)
-            slots_.push_back({f, EdgeType::kInside, w, c.max[2] - w.max[2]});
-      }
-    }
-  }
-
-  // Sets `category` down at a random pose on one of `choices`; false when no
-  // free spot turned up within max_placement_tries.
+  // Sets `category` down on one of `choices`; a floor spot keeps clear of the
+  // furniture and of the agent.
   bool place(const std::string& category, const std::string& name, const std::vector<const Slot*>& choices,
              WorldSpec* spec) {
-    if (choices.empty()) return false;
-    const Asset& a = cat_.at(category);
-    const float m = cfg_.edge_margin;
-    for (int t = 0; t < cfg_.max_placement_tries; ++t) {
-      const Slot& s = *choices[static_cast<size_t>(rng_.uniform_int(0, static_cast<int64_t>(choices.size()) - 1))];
-      const float yaw = rng_.uniformf(0.f, static_cast<float>(2 * kPi));
-      Pose3 pose;
-      pose.orientation = quat_from_yaw(yaw);
-      const Box3 local = asset_world_aabb(a, pose);  // about the asset origin
-      const Vec3f e = local.size(), c = local.centre();
-      if (e[2] + cfg_.drop_height + 0.01f > s.headroom) continue;
-      const float x0 = s.surface.min[0] + e[0] / 2 + m, x1 = s.surface.max[0] - e[0] / 2 - m;
-      const float y0 = s.surface.min[1] + e[1] / 2 + m, y1 = s.surface.max[1] - e[1] / 2 - m;
-      if (x0 > x1 || y0 > y1) continue;
-      const float cx = rng_.uniformf(x0, x1), cy = rng_.uniformf(y0, y1);
-      pose.position = {cx - c[0], cy - c[1], s.surface.max[2] + cfg_.drop_height - local.min[2]};
-      const Box3 box = offset(local, pose.position);
-      if (s.furniture < 0) {  // the floor: clear of furniture and of the agent
-        bool blocked = false;
-        for (const Box3& fp : footprints_) blocked |= overlaps(box, fp, 0.05f);
-        const float r = cfg_.agent_clearance + 0.5f * std::max(e[0], e[1]);
-        blocked |= cx * cx + cy * cy < r * r;
-        if (blocked) continue;
-      }
-      bool clash = false;
-      for (const Placed& p : placed_) clash |= overlaps(box, p.box, cfg_.object_gap);
-      if (clash) continue;
-      placed_.push_back({box});
-      BodySpec b;
-      b.name = name;
-      b.asset = category;
-      b.pose = pose;
-      spec->bodies.push_back(b);
-      return true;
-    }
-    return false;
+    const FloorCheck clear = [this](const Box3& box, float cx, float cy, const Vec3f& e) {
+      bool blocked = false;
+      for (const Box3& fp : footprints_) blocked |= boxes_overlap(box, fp, 0.05f);
+      const float r = cfg_.agent_clearance + 0.5f * std::max(e[0], e[1]);
+      return blocked || cx * cx + cy * cy < r * r;
+    };
+    return placer_.place(category, name, choices, clear, spec);
   }
 
   const Scene3DConfig& cfg_;
   const AssetCatalog& cat_;
   Rng& rng_;
+  ObjectPlacer placer_;
   std::vector<Slot> slots_;
   std::vector<Box3> footprints_;
-  std::vector<Placed> placed_;
   Box3 floor_;
   Slot floor_slot_{-1, EdgeType::kOnTop, {}, 10.f};  // surface set once the room is known
 };

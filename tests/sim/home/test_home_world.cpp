@@ -18,7 +18,8 @@ TEST(HomeWorld, WallsRoomsAndFloorStandWhereThePlanSays) {
   const HomeLayout home = generate_home_layout({}, 5);
   WorldSpec spec = home_world_spec(home);
   ASSERT_EQ(spec.rooms.size(), home.rooms.size());
-  ASSERT_EQ(spec.bodies.size(), 1 + home.walls.size());
+  ASSERT_EQ(spec.bodies.size(), home.rooms.size() + home.walls.size());
+  const int first_wall = static_cast<int>(home.rooms.size()) + 1;
   for (size_t i = 0; i < home.rooms.size(); ++i) {
     const Vec3f c = spec.rooms[i].box.centre();
     spec.bodies.push_back(object_spec("box_" + std::to_string(i), "box", {c[0], c[1], 0.05f}));
@@ -26,7 +27,7 @@ TEST(HomeWorld, WallsRoomsAndFloorStandWhereThePlanSays) {
   World3D w(shared_default_catalog(), spec);
   EXPECT_TRUE(w.settle().settled);
   for (size_t i = 0; i < home.walls.size(); ++i) {
-    const Box3& box = w.body(static_cast<int>(i) + 2).aabb;
+    const Box3& box = w.body(first_wall + static_cast<int>(i)).aabb;
     EXPECT_NEAR(box.min[0], home.walls[i].x0, 1e-4f);
     EXPECT_NEAR(box.max[1], home.walls[i].y1, 1e-4f);
     EXPECT_NEAR(box.max[2], home.wall_height, 1e-4f);
@@ -40,7 +41,7 @@ TEST(HomeWorld, WallsRoomsAndFloorStandWhereThePlanSays) {
   w.build_graph({}, &g);
   const int rooms = static_cast<int>(home.rooms.size());
   for (int i = 0; i < rooms; ++i) {
-    const int box_id = 2 + static_cast<int>(home.walls.size()) + i;
+    const int box_id = first_wall + static_cast<int>(home.walls.size()) + i;
     EXPECT_NEAR(w.body(box_id).aabb.min[2], 0.f, 0.01f);
     // The box's node is contained in its own room's node, and in no other.
     int node = -1;
