@@ -13,6 +13,7 @@
 #include "experiments/record.h"
 #include "policy/checkpoint.h"
 #include "policy/train_config.h"
+#include "sim/base/system_memory.h"
 
 namespace relnav::cli {
 
@@ -147,8 +148,11 @@ void run_record(const RecordArgs& a) {
   if (!(a.hold > 0 && a.hold <= 10)) throw std::invalid_argument("--hold must be in (0, 10] seconds");
   if (a.seed < 0 || a.seed >= (1ll << 31)) throw std::invalid_argument("--seed must be in 0..2^31-1");
   if (fs::path(a.out).extension() != ".mp4") throw std::invalid_argument("--out must name an .mp4 file");
-  if (requested.has_navigation()) record_video(plan_3d(a, requested));
-  else record_video(plan_2d(a));
+  RecordPlan plan = requested.has_navigation() ? plan_3d(a, requested) : plan_2d(a);
+  // One env plays the episodes; its frames are what can grow.
+  check_memory_fits(env_memory_estimate(plan.task.spec()), "this recording needs", "",
+                    "; lower --width/--height");
+  record_video(std::move(plan));
 }
 
 }  // namespace

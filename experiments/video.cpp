@@ -97,6 +97,7 @@ bool is_frame_png(const fs::path& p) {
 VideoSink::VideoSink(const fs::path& out, const std::string& frames_dir, double fps, cv::Size size)
     : out_(out), size_(size) {
   ensure_writable_dir(out.parent_path().empty() ? fs::path(".") : out.parent_path());
+  claim_ = std::make_unique<FileClaim>(out);
   if (!frames_dir.empty()) {
     fs::path d = fs::path(frames_dir).lexically_normal();
     if (!d.has_filename() && d.has_relative_path()) d = d.parent_path();  // "frames/"
@@ -113,7 +114,8 @@ VideoSink::VideoSink(const fs::path& out, const std::string& frames_dir, double 
     ensure_writable_dir(d.parent_path().empty() ? fs::path(".") : d.parent_path());
     frames_dir_ = std::make_unique<StagedDir>(d);
   }
-  // The container follows the file name, so the temporary keeps ".mp4".
+  // The container follows the file name, so the temporary keeps ".mp4" (one
+  // name: the claim keeps a second writer away).
   tmp_ = out.parent_path() / ("." + out.stem().string() + ".tmp.mp4");
   video_.open(tmp_.string(), cv::VideoWriter::fourcc('a', 'v', 'c', '1'), fps, size);
   if (!video_.isOpened()) {

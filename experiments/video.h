@@ -16,6 +16,7 @@
 #include "graph/scene_graph.h"
 #include "sim/env/image.h"
 #include "sim/base/file_io.h"
+#include "sim/base/folder_lock.h"
 
 namespace relnav::experiments {
 
@@ -58,6 +59,7 @@ class VideoSink {
 
  private:
   std::filesystem::path out_, tmp_;
+  std::unique_ptr<FileClaim> claim_;  // one recording per --out at a time
   std::unique_ptr<StagedDir> frames_dir_;
   cv::Size size_;
   cv::VideoWriter video_;

@@ -50,4 +50,25 @@ FolderLock::~FolderLock() {
   if (fd_ >= 0) ::close(fd_);
 }
 
+FileClaim::FileClaim(const std::filesystem::path& output)
+    : lock_file_(output.parent_path() / ("." + output.filename().string() + ".lock")) {
+  fd_ = ::open(lock_file_.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
+  if (fd_ < 0) throw std::runtime_error("cannot lock " + output.string() + ": " + std::strerror(errno));
+  if (::flock(fd_, LOCK_EX | LOCK_NB) == 0) return;
+  const int err = errno;
+  ::close(fd_);
+  fd_ = -1;
+  if (err != EWOULDBLOCK) throw std::runtime_error("cannot lock " + output.string() + ": " + std::strerror(err));
+  const long pid = flock_holder(lock_file_);
+  throw std::runtime_error(output.string() + " is being written by another relnav process" +
+                           (pid > 0 ? " (pid " + std::to_string(pid) + ")" : std::string()) +
+                           "; wait for it to end or choose another name");
+}
+
+FileClaim::~FileClaim() {
+  if (fd_ < 0) return;
+  ::unlink(lock_file_.c_str());  // before the lock goes: a later claim makes a new one
+  ::close(fd_);
+}
+
 }  // namespace relnav

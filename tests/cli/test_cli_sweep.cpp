@@ -186,6 +186,24 @@ TEST_F(SweepCli, ASecondWriterOfTheSameFolderIsRefusedNamingTheFirst) {
   EXPECT_EQ(exit_code(sweep), 130);
 }
 
+// A video has one writer at a time too: a second recording of the same --out
+// is refused naming the first; a killed recording's claim does not outlive it.
+TEST_F(SweepCli, ASecondRecordingOfTheSameVideoIsRefusedNamingTheFirst) {
+  const fs::path video = dir_ / "v.mp4";
+  const pid_t first = start({"record", "--task", "3d", "--policy", "oracle", "--episodes", "500", "--out", video.string()});
+  ASSERT_TRUE(wait_for([&] { return fs::exists(dir_ / ".v.tmp.mp4"); })) << read_file(dir_ / "bg.err");
+  expect_one_line_error(run("record --task 3d --policy oracle --episodes 1 --out " + video.string()),
+                        "v.mp4 is being written by another relnav process (pid " + std::to_string(first) + ")");
+  ::kill(first, SIGKILL);
+  (void)exit_code(first);
+  EXPECT_FALSE(fs::exists(video));
+  const Result again = run("record --task 3d --policy oracle --episodes 1 --out " + video.string());
+  ASSERT_EQ(again.code, 0) << again.err;
+  EXPECT_TRUE(fs::exists(video));
+  for (const auto& e : fs::directory_iterator(dir_))
+    EXPECT_TRUE(e.path().extension() != ".lock" && e.path().string().find(".tmp") == std::string::npos) << e.path();
+}
+
 TEST_F(SweepCli, SigintDuringTrainingSavesAndResumeEndsLikeAnUnbrokenRun) {
   const std::string flags = "--model sg_td --distractors 0:5 --steps 1200 --seed 4";
   ASSERT_EQ(run("train " + flags + " --out " + (dir_ / "whole").string() + " num_envs=8 threads=1").code, 0);
