@@ -279,7 +279,7 @@ class TopDown {
   static constexpr auto kFont = cv::FONT_HERSHEY_SIMPLEX;
   const Scene3D& sc_;
   const World3D& w_;
-  const Box3& room_;
+  const Box3 room_;  // every room's extent, a value: WorldSpec makes it on request
   const int size_;
   cv::Mat img_;
   const float scale_;  // pixels per metre
