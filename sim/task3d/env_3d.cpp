@@ -79,6 +79,7 @@ void Env3DConfig::validate() const {
   };
   auto num = [](double v) { return std::to_string(v); };
   scene.validate();
+  if (explore) home.validate();
   need(max_episode_steps >= 1, "max_episode_steps must be >= 1, got " + std::to_string(max_episode_steps));
   need(move_step > 0 && move_step <= 2, "move_step must be in (0, 2] metres, got " + num(move_step));
   need(turn_deg > 0 && turn_deg <= 180, "turn_deg must be in (0, 180], got " + num(turn_deg));
@@ -105,15 +106,24 @@ void Env3DConfig::validate() const {
 
 EnvSpec env_3d_spec(const Env3DConfig& cfg) {
   EnvSpec s;
-  s.task = "3d";
+  s.task = cfg.explore ? "explore" : "3d";
   s.width = cfg.scene.width;
   s.height = cfg.scene.height;
   s.has_depth = true;
   s.has_navigation = true;
   s.action_names = {"move_forward", "turn_left", "turn_right", "choose"};
-  s.vocabulary = vocabulary_3d();
+  s.vocabulary = cfg.explore ? vocabulary_home() : vocabulary_3d();
   s.max_episode_steps = cfg.max_episode_steps;
   s.episodes_per_scene = cfg.episodes_per_scene;
+  if (cfg.explore) {
+    // Rooms, their furniture, target, twin and distractors; each body in one
+    // room, each object relating to at most two pieces.
+    const int rooms = cfg.home.layout.max_rooms, furniture = rooms * cfg.home.max_furniture;
+    const int objects = 2 + cfg.home.num_distractors;
+    s.max_nodes = rooms + furniture + objects;
+    s.max_edges = (furniture + objects) + 2 * objects;
+    return s;
+  }
   // The room, two furniture copies, target, twin and distractors; each body
   // is in the room, each object relates to at most both copies.
   const int objects = 2 + cfg.scene.num_distractors;
@@ -163,7 +173,7 @@ SceneGraph Env3D::full_graph() const {
   return g;
 }
 
-std::string Env3D::prepare(const Scene3D& sc) {
+std::string Env3D::prepare(const Scene3D& sc, const std::vector<Rect2>& walls) {
   const World3D& w = *sc.world;
   // Nothing moves after settling (physics is not stepped), so bodies and
   // contacts are read once per episode.
@@ -173,6 +183,7 @@ std::string Env3D::prepare(const Scene3D& sc) {
       const Box3& box = w.body(b.id).aabb;
       cur_.obstacles.push_back({box.min[0], box.min[1], box.max[0], box.max[1]});
     }
+  cur_.obstacles.insert(cur_.obstacles.end(), walls.begin(), walls.end());
   const Box3 room = w.spec().rooms_extent();
   cur_.bounds = {room.min[0], room.min[1], room.max[0], room.max[1]};
   cur_.grid = std::make_unique<NavGrid>(cur_.bounds, cur_.obstacles, NavGridConfig{cfg_.nav_cell, cfg_.agent_radius});
@@ -261,8 +272,11 @@ const Observation& Env3D::reset(uint64_t seed) {
   steps_ = 0;
   chosen_id_ = 0;
   seen_.assign(static_cast<size_t>(w.num_bodies()) + 1, 0);
+  rooms_seen_.assign(w.spec().rooms.size(), 0);
+  see_rooms();  // the room the agent starts in: the directed task's one room
   seen_bodies_.clear();
-  seen_bodies_.push_back(cur_.bodies.front());  // the room, known from the start
+  for (size_t r = 0; r < rooms_seen_.size(); ++r)
+    if (rooms_seen_[r]) seen_bodies_.push_back(cur_.bodies[r]);
   obs_.goal = cur_.scene.goal;
   render_and_observe();
   active_ = true;
@@ -291,9 +305,17 @@ void Env3D::use_scene(uint64_t scene_seed) {
 
 void Env3D::generate(uint64_t scene_seed) {
   cur_.scene.world.reset();  // a throw below leaves no scene to reuse
-  Scene3D sc = generate_scene_3d(cfg_.scene, shared_default_catalog(), scene_seed,
-                                 [this](const Scene3D& s) { return prepare(s); });
-  cur_.scene = std::move(sc);
+  if (cfg_.explore) {
+    HomeScene3D h = generate_home_scene_3d(cfg_.scene, cfg_.home, shared_default_catalog(), scene_seed,
+                                           [this](const HomeScene3D& s) { return prepare(s.scene, s.layout.walls); });
+    cur_.scene = std::move(h.scene);
+    cur_.layout = std::move(h.layout);
+    cur_.start_room = h.start_room;
+    cur_.target_room = h.target_room;
+  } else {
+    cur_.scene = generate_scene_3d(cfg_.scene, shared_default_catalog(), scene_seed,
+                                   [this](const Scene3D& s) { return prepare(s, {}); });
+  }
   cur_.seed = scene_seed;
   ++scenes_generated_;
   cur_.standard_start = cur_.scene.agent;
@@ -345,13 +367,34 @@ void Env3D::render_and_observe() {
       seen_[static_cast<size_t>(id)] = 1;
       grew = true;
     }
+  grew = see_rooms() || grew;
   if (grew) {
     seen_bodies_.clear();
-    for (const Body3& b : cur_.bodies)
-      if (b.kind == BodyKind3::kRoom || seen(b.body_id)) seen_bodies_.push_back(b);
+    for (size_t i = 0; i < cur_.bodies.size(); ++i) {
+      const Body3& b = cur_.bodies[i];
+      if (b.kind == BodyKind3::kRoom ? rooms_seen_[i] != 0 : seen(b.body_id)) seen_bodies_.push_back(b);
+    }
   }
   // Positions are in the agent frame, so the graph is rebuilt at every pose.
   build_graph_3d(seen_bodies_, cur_.contacts, cur_.scene.agent, &obs_.graph);
+}
+
+bool Env3D::see_rooms() {
+  bool grew = false;
+  const Vec3f at{agent().position[0], agent().position[1], 0.5f};
+  for (size_t r = 0; r < rooms_seen_.size(); ++r) {
+    if (rooms_seen_[r]) continue;
+    const Box3& room = cur_.bodies[r].box;
+    bool seen_here = is_in_room_3d({at, at}, room);
+    for (size_t i = rooms_seen_.size(); i < cur_.bodies.size() && !seen_here; ++i)
+      seen_here = seen(cur_.bodies[i].body_id) && is_in_room_3d(cur_.bodies[i].box, room);
+    if (seen_here) rooms_seen_[r] = 1, grew = true;
+  }
+  return grew;
+}
+
+bool Env3D::room_seen(int index) const {
+  return index >= 0 && static_cast<size_t>(index) < rooms_seen_.size() && rooms_seen_[static_cast<size_t>(index)];
 }
 
 int Env3D::choose_rule(const Scene3D& sc, const std::vector<int>& pixels, float x, float y) const {

@@ -10,6 +10,7 @@
 #include "sim/env/env.h"
 #include "sim/nav/nav_grid.h"
 #include "sim/base/rng.h"
+#include "sim/task3d/home_scene_3d.h"
 #include "sim/task3d/scene_3d.h"
 
 namespace relnav {
@@ -18,6 +19,11 @@ enum Action3D : int { kActForward = 0, kActTurnLeft = 1, kActTurnRight = 2, kAct
 
 struct Env3DConfig {
   Scene3DConfig scene;
+  // The exploratory task (docs/task-explore.md): scenes are homes drawn by
+  // `home` (scene keeps the camera, image size, object categories, physics and
+  // placement settings; its furniture and distractor fields are unused).
+  bool explore = false;
+  HomeSceneConfig home;
   int max_episode_steps = 100;
   float move_step = 0.25f;        // metres per move_forward
   float turn_deg = 15.f;          // degrees per turn
@@ -85,6 +91,14 @@ class Env3D final : public Env {
   const World3D& world() const { return *cur_.scene.world; }
   const AgentPose3& agent() const { return cur_.scene.agent; }
   double yaw_deg() const { return yaw_deg_; }  // heading in degrees, (-180, 180]
+  // The home of an exploratory episode (its rooms, doorways and walls), the
+  // rooms of the start and the target; empty / -1 for the directed task.
+  const HomeLayout& home() const { return cur_.layout; }
+  int start_room() const { return cur_.start_room; }
+  int target_room() const { return cur_.target_room; }
+  // Whether the partial graph holds room `index` (the agent has been in it or
+  // seen something in it; the directed task's one room from the start).
+  bool room_seen(int index) const;
   // The full ground-truth scene graph seen from the current pose.
   SceneGraph full_graph() const;
   // The last render's segmentation (body ids, 0 = nothing) and pixels per body
@@ -145,7 +159,9 @@ class Env3D final : public Env {
     Scene3D scene;                  // its agent and camera follow the agent's current pose
     std::vector<Body3> bodies;      // World3D::graph_bodies()
     std::vector<Contact3> contacts;
-    std::vector<Rect2> obstacles;   // furniture footprints
+    std::vector<Rect2> obstacles;   // furniture footprints, and a home's walls
+    HomeLayout layout;              // a home's plan (explore); empty otherwise
+    int start_room = -1, target_room = -1;
     Rect2 bounds;                   // the room's interior
     std::unique_ptr<NavGrid> grid;
     std::vector<float> field;
@@ -163,7 +179,10 @@ class Env3D final : public Env {
   int choose_target() const;
   // Builds the grid, field and obstacles of `sc` and finds its witness: "" or
   // why there is none.
-  std::string prepare(const Scene3D& sc);
+  std::string prepare(const Scene3D& sc, const std::vector<Rect2>& walls);
+  // Marks the rooms the agent stands in or has seen a body in; true when one
+  // is new.
+  bool see_rooms();
   // The choose rule over `pixels` (index = body id) at (x, y).
   int choose_rule(const Scene3D& sc, const std::vector<int>& pixels, float x, float y) const;
 
@@ -174,6 +193,7 @@ class Env3D final : public Env {
   RenderOutput view_;
   std::vector<int> pixels_;
   std::vector<uint8_t> seen_;       // index = body id
+  std::vector<uint8_t> rooms_seen_; // index = room (the first graph bodies)
   std::vector<Body3> seen_bodies_;  // the room and the seen ones, in graph_bodies order
   double yaw_deg_ = 0;
   uint64_t episode_seed_ = 0;

@@ -1,4 +1,5 @@
 #include "sim/task3d/home_scene_3d.h"
+#include "sim/task3d/oracle_3d.h"
 
 #include <gtest/gtest.h>
 
@@ -87,6 +88,78 @@ TEST(HomeScene3D, BadSettingsAreOneLineErrors) {
   refused([](HomeSceneConfig& c) { c.num_distractors = 61; }, "num_distractors");
   refused([](HomeSceneConfig& c) { c.min_furniture = 0; }, "furniture per room");
   refused([](HomeSceneConfig& c) { c.door_clearance = -1; }, "door_clearance");
+}
+
+}  // namespace
+}  // namespace relnav
+
+namespace relnav {
+namespace {
+
+Env3DConfig explore_config() {
+  Env3DConfig c;
+  c.explore = true;
+  c.scene.width = c.scene.height = 64;
+  c.max_episode_steps = 500;
+  return c;
+}
+
+// The privileged oracle finds the target across the home from another room,
+// and the partial graph holds only rooms the agent has been in or seen into,
+// growing as it walks.
+TEST(EnvExplore, TheOracleFindsTheTargetFromAnotherRoomAndTheGraphGrowsRoomByRoom) {
+  Env3D env(explore_config());
+  EXPECT_EQ(env.spec().task, "explore");
+  Oracle3D oracle;
+  int successes = 0, episodes = 0;
+  double spl_sum = 0;
+  for (uint64_t seed = 0; seed < 12; ++seed) {
+    const Observation& first = env.reset(seed);
+    ASSERT_NE(env.start_room(), env.target_room());
+    const int rooms = static_cast<int>(env.home().rooms.size());
+    auto rooms_in_graph = [&](const SceneGraph& g) {
+      int n = 0;
+      for (const Node& node : g.nodes) n += node.type == NodeType::kRoom;
+      return n;
+    };
+    // A room is in the graph once the agent has stood in it or seen a body
+    // in it (through a doorway, too), and not before.
+    std::vector<int> visited(static_cast<size_t>(rooms), 0);
+    auto check_rooms = [&](const SceneGraph& g) {
+      const Vec3f& p = env.agent().position;
+      if (const int r = env.home().room_at(p[0], p[1]); r >= 0) visited[static_cast<size_t>(r)] = 1;
+      int expected = 0;
+      for (int r = 0; r < rooms; ++r) {
+        bool known = visited[static_cast<size_t>(r)] != 0;
+        for (int id = 1; id <= env.world().num_bodies() && !known; ++id) {
+          const Vec3f c = env.world().body(id).aabb.centre();
+          known = env.seen(id) && env.home().room_at(c[0], c[1]) == r;
+        }
+        EXPECT_EQ(env.room_seen(r), known) << "seed " << seed << ", room " << r;
+        expected += known;
+      }
+      EXPECT_EQ(rooms_in_graph(g), expected) << "seed " << seed;
+      return expected;
+    };
+    EXPECT_TRUE(env.room_seen(env.start_room()));
+    int before = check_rooms(first.graph);
+    EXPECT_LT(before, rooms) << "seed " << seed << ": the whole home known from the start";
+    StepOutput out;
+    do {
+      out = env.step(oracle.act(env));
+      const int now = check_rooms(out.observation->graph);
+      EXPECT_GE(now, before);
+      before = now;
+    } while (!out.done);
+    ++episodes;
+    successes += out.info.success;
+    spl_sum += out.info.spl;
+    EXPECT_TRUE(out.info.success) << "seed " << seed << " (" << env.scene().goal.text << "): outcome "
+                                  << static_cast<int>(out.info.outcome) << " after " << out.info.episode_steps << " steps";
+    EXPECT_TRUE(env.room_seen(env.target_room()));
+  }
+  std::printf("explore oracle: SR %.2f, SPL %.3f over %d episodes\n", double(successes) / episodes, spl_sum / episodes,
+              episodes);
 }
 
 }  // namespace
