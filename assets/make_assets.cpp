@@ -212,6 +212,36 @@ Asset make_shelf() {
   return a;
 }
 
+// An open-fronted carcass: two sides, a top `top` thick, a bottom board, a
+// back panel, and inner boards with their undersides at `boards` (ascending).
+// The free space between bottom, boards and top is one cavity each, named
+// `cavities` in order; their floors are supports ("bottom", then "board" for
+// one inner board), and the top is the on-top surface.
+struct Carcass {
+  double hw, hd, h, top;
+  std::vector<double> boards;
+  std::vector<std::string> cavities;
+  std::string body, top_material, back, board_material;
+};
+
+void add_carcass(Asset& a, const Carcass& c) {
+  const double in = c.hw - kBoard, back_in = c.hd - kBack, under_top = c.h - c.top;
+  a.solid("side_left", c.body, {-c.hw, -c.hd, 0}, {-in, c.hd, under_top});
+  a.solid("side_right", c.body, {in, -c.hd, 0}, {c.hw, c.hd, under_top});
+  a.solid("top", c.top_material, {-c.hw, -c.hd, under_top}, {c.hw, c.hd, c.h});
+  a.solid("bottom", c.body, {-in, -c.hd, 0}, {in, back_in, kBoard});
+  a.solid("back", c.back, {-in, back_in, 0}, {in, c.hd, under_top});
+  for (double b : c.boards) a.solid("board", c.board_material, {-in, -c.hd, b}, {in, back_in, b + kBoard});
+  std::vector<double> floors{kBoard}, ceilings;
+  for (double b : c.boards) ceilings.push_back(b), floors.push_back(b + kBoard);
+  ceilings.push_back(under_top);
+  for (size_t i = 0; i < floors.size(); ++i)
+    a.cavities.push_back({c.cavities.at(i), "inside", {{-in, -c.hd, floors[i]}, {in, back_in, ceilings[i]}}});
+  for (size_t i = 0; i < floors.size(); ++i)
+    a.supports.push_back({i == 0 ? "bottom" : "board", "inside", {{-in, -c.hd, floors[i]}, {in, back_in, floors[i]}}});
+  a.supports.push_back({"top", "on_top", {{-c.hw, -c.hd, c.h}, {c.hw, c.hd, c.h}}});
+}
+
 Asset make_cabinet() {
   Asset a;
   a.name = "cabinet";
@@ -220,23 +250,8 @@ Asset make_cabinet() {
   a.materials = {{"cabinet_body", {0.33, 0.43, 0.55}},
                  {"cabinet_board", {0.48, 0.58, 0.68}},
                  {"cabinet_back", {0.25, 0.32, 0.42}}};
-  const double hw = 0.40, hd = 0.225, h = 0.80;
-  const double in = hw - kBoard;
-  const double back_in = hd - kBack;
-  a.solid("side_left", "cabinet_body", {-hw, -hd, 0}, {-in, hd, h - kBoard});
-  a.solid("side_right", "cabinet_body", {in, -hd, 0}, {hw, hd, h - kBoard});
-  a.solid("top", "cabinet_body", {-hw, -hd, h - kBoard}, {hw, hd, h});
-  a.solid("bottom", "cabinet_body", {-in, -hd, 0}, {in, back_in, kBoard});
-  a.solid("back", "cabinet_back", {-in, back_in, 0}, {in, hd, h - kBoard});
-  const double board = 0.39;
-  a.solid("board", "cabinet_board", {-in, -hd, board}, {in, back_in, board + kBoard});
-  a.cavities.push_back({"lower", "inside", {{-in, -hd, kBoard}, {in, back_in, board}}});
-  a.cavities.push_back(
-      {"upper", "inside", {{-in, -hd, board + kBoard}, {in, back_in, h - kBoard}}});
-  a.supports.push_back({"bottom", "inside", {{-in, -hd, kBoard}, {in, back_in, kBoard}}});
-  a.supports.push_back(
-      {"board", "inside", {{-in, -hd, board + kBoard}, {in, back_in, board + kBoard}}});
-  a.supports.push_back({"top", "on_top", {{-hw, -hd, h}, {hw, hd, h}}});
+  add_carcass(a, {0.40, 0.225, 0.80, kBoard, {0.39}, {"lower", "upper"}, "cabinet_body", "cabinet_body",
+                  "cabinet_back", "cabinet_board"});
   return a;
 }
 
@@ -273,20 +288,8 @@ Asset make_counter() {
   a.materials = {{"counter_body", {0.62, 0.80, 0.74}},
                  {"counter_top", {0.22, 0.22, 0.24}},
                  {"counter_back", {0.45, 0.60, 0.55}}};
-  const double hw = 0.80, hd = 0.30, h = 0.90, top = 0.04;
-  const double in = hw - kBoard, back_in = hd - kBack;
-  a.solid("side_left", "counter_body", {-hw, -hd, 0}, {-in, hd, h - top});
-  a.solid("side_right", "counter_body", {in, -hd, 0}, {hw, hd, h - top});
-  a.solid("top", "counter_top", {-hw, -hd, h - top}, {hw, hd, h});
-  a.solid("bottom", "counter_body", {-in, -hd, 0}, {in, back_in, kBoard});
-  a.solid("back", "counter_back", {-in, back_in, 0}, {in, hd, h - top});
-  const double board = 0.44;
-  a.solid("board", "counter_body", {-in, -hd, board}, {in, back_in, board + kBoard});
-  a.cavities.push_back({"lower", "inside", {{-in, -hd, kBoard}, {in, back_in, board}}});
-  a.cavities.push_back({"upper", "inside", {{-in, -hd, board + kBoard}, {in, back_in, h - top}}});
-  a.supports.push_back({"bottom", "inside", {{-in, -hd, kBoard}, {in, back_in, kBoard}}});
-  a.supports.push_back({"board", "inside", {{-in, -hd, board + kBoard}, {in, back_in, board + kBoard}}});
-  a.supports.push_back({"top", "on_top", {{-hw, -hd, h}, {hw, hd, h}}});
+  add_carcass(a, {0.80, 0.30, 0.90, 0.04, {0.44}, {"lower", "upper"}, "counter_body", "counter_top", "counter_back",
+                  "counter_body"});
   return a;
 }
 
@@ -335,16 +338,8 @@ Asset make_nightstand() {
   a.kind = "furniture";
   a.description = "nightstand, one open compartment";
   a.materials = {{"nightstand_body", {0.62, 0.52, 0.36}}, {"nightstand_back", {0.48, 0.40, 0.27}}};
-  const double hw = 0.25, hd = 0.20, h = 0.55;
-  const double in = hw - kBoard, back_in = hd - kBack;
-  a.solid("side_left", "nightstand_body", {-hw, -hd, 0}, {-in, hd, h - kBoard});
-  a.solid("side_right", "nightstand_body", {in, -hd, 0}, {hw, hd, h - kBoard});
-  a.solid("top", "nightstand_body", {-hw, -hd, h - kBoard}, {hw, hd, h});
-  a.solid("bottom", "nightstand_body", {-in, -hd, 0}, {in, back_in, kBoard});
-  a.solid("back", "nightstand_back", {-in, back_in, 0}, {in, hd, h - kBoard});
-  a.cavities.push_back({"compartment", "inside", {{-in, -hd, kBoard}, {in, back_in, h - kBoard}}});
-  a.supports.push_back({"bottom", "inside", {{-in, -hd, kBoard}, {in, back_in, kBoard}}});
-  a.supports.push_back({"top", "on_top", {{-hw, -hd, h}, {hw, hd, h}}});
+  add_carcass(a, {0.25, 0.20, 0.55, kBoard, {}, {"compartment"}, "nightstand_body", "nightstand_body",
+                  "nightstand_back", ""});
   return a;
 }
 

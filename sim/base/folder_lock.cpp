@@ -32,38 +32,37 @@ long flock_holder(const std::filesystem::path& path) {
   return -1;
 }
 
-FolderLock::FolderLock(const std::filesystem::path& dir) {
-  fd_ = ::open(dir.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);
-  if (fd_ < 0) throw std::runtime_error("cannot lock " + dir.string() + ": " + std::strerror(errno));
-  if (::flock(fd_, LOCK_EX | LOCK_NB) == 0) return;
+namespace {
+
+// Takes an exclusive flock on `fd` (opened on `locked`) or throws: one line,
+// "<what> <busy> (pid N)<advice>" when another process holds it.
+int lock_or_throw(int fd, const std::filesystem::path& locked, const std::string& what, const std::string& busy,
+                  const std::string& advice) {
+  if (fd < 0) throw std::runtime_error("cannot lock " + what + ": " + std::strerror(errno));
+  if (::flock(fd, LOCK_EX | LOCK_NB) == 0) return fd;
   const int err = errno;
-  ::close(fd_);
-  fd_ = -1;
-  if (err != EWOULDBLOCK) throw std::runtime_error("cannot lock " + dir.string() + ": " + std::strerror(err));
-  const long pid = flock_holder(dir);
-  throw std::runtime_error(dir.string() + " is in use by another relnav process" +
-                           (pid > 0 ? " (pid " + std::to_string(pid) + ")" : std::string()) +
-                           ", which writes its run there; wait for it to end or choose another folder");
+  ::close(fd);
+  if (err != EWOULDBLOCK) throw std::runtime_error("cannot lock " + what + ": " + std::strerror(err));
+  const long pid = flock_holder(locked);
+  throw std::runtime_error(what + " " + busy + (pid > 0 ? " (pid " + std::to_string(pid) + ")" : std::string()) +
+                           advice);
 }
+
+}  // namespace
+
+FolderLock::FolderLock(const std::filesystem::path& dir)
+    : fd_(lock_or_throw(::open(dir.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC), dir, dir.string(),
+                        "is in use by another relnav process",
+                        ", which writes its run there; wait for it to end or choose another folder")) {}
 
 FolderLock::~FolderLock() {
   if (fd_ >= 0) ::close(fd_);
 }
 
 FileClaim::FileClaim(const std::filesystem::path& output)
-    : lock_file_(output.parent_path() / ("." + output.filename().string() + ".lock")) {
-  fd_ = ::open(lock_file_.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
-  if (fd_ < 0) throw std::runtime_error("cannot lock " + output.string() + ": " + std::strerror(errno));
-  if (::flock(fd_, LOCK_EX | LOCK_NB) == 0) return;
-  const int err = errno;
-  ::close(fd_);
-  fd_ = -1;
-  if (err != EWOULDBLOCK) throw std::runtime_error("cannot lock " + output.string() + ": " + std::strerror(err));
-  const long pid = flock_holder(lock_file_);
-  throw std::runtime_error(output.string() + " is being written by another relnav process" +
-                           (pid > 0 ? " (pid " + std::to_string(pid) + ")" : std::string()) +
-                           "; wait for it to end or choose another name");
-}
+    : lock_file_(output.parent_path() / ("." + output.filename().string() + ".lock")),
+      fd_(lock_or_throw(::open(lock_file_.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644), lock_file_, output.string(),
+                        "is being written by another relnav process", "; wait for it to end or choose another name")) {}
 
 FileClaim::~FileClaim() {
   if (fd_ < 0) return;
