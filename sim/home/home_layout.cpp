@@ -87,11 +87,11 @@ std::vector<float> grid_lines(const std::vector<float>& sides, float wall) {
   return lines;
 }
 
-bool overlaps(const Rect2& a, const Rect2& b) {
+}  // namespace
+
+bool rects_overlap(const Rect2& a, const Rect2& b) {
   return a.x0 < b.x1 && b.x0 < a.x1 && a.y0 < b.y1 && b.y0 < a.y1;
 }
-
-}  // namespace
 
 const char* room_type_name(RoomType t) { return kRoomTypeNames.at(static_cast<size_t>(t)); }
 
@@ -247,9 +247,9 @@ std::string verify_home_layout(const HomeLayout& home, float agent_radius) {
     if (r.x0 < home.bounds.x0 || r.y0 < home.bounds.y0 || r.x1 > home.bounds.x1 || r.y1 > home.bounds.y1)
       return "room " + std::to_string(i) + " lies outside the home's bounds";
     for (int j = i + 1; j < n; ++j)
-      if (overlaps(r, home.rooms[j].interior)) return "rooms " + std::to_string(i) + " and " + std::to_string(j) + " overlap";
+      if (rects_overlap(r, home.rooms[j].interior)) return "rooms " + std::to_string(i) + " and " + std::to_string(j) + " overlap";
     for (const Rect2& w : home.walls)
-      if (overlaps(r, w)) return "a wall cuts into room " + std::to_string(i);
+      if (rects_overlap(r, w)) return "a wall cuts into room " + std::to_string(i);
   }
   for (const Doorway& d : home.doors) {
     const RoomPlan &a = home.rooms.at(d.room_a), &b = home.rooms.at(d.room_b);
@@ -260,7 +260,7 @@ std::string verify_home_layout(const HomeLayout& home, float agent_radius) {
       return "the doorway between rooms " + std::to_string(d.room_a) + " and " + std::to_string(d.room_b) +
              " is too narrow for the agent";
     for (const Rect2& w : home.walls)
-      if (overlaps(d.opening, w)) return "a wall blocks the doorway between rooms " + std::to_string(d.room_a) + " and " +
+      if (rects_overlap(d.opening, w)) return "a wall blocks the doorway between rooms " + std::to_string(d.room_a) + " and " +
                                          std::to_string(d.room_b);
   }
   for (int r = 1; r < n; ++r)

@@ -59,6 +59,9 @@ struct HomeLayout {
   int doors_between(int room_a, int room_b) const;
 };
 
+// Whether two floor rectangles overlap with positive area (touching edges do not).
+bool rects_overlap(const Rect2& a, const Rect2& b);
+
 // Deterministic: the same config and seed give the same layout. Rooms grow
 // from one cell into a connected set of grid cells (the next cell drawn from
 // the free cells beside those taken); every room pair that shares a wall may

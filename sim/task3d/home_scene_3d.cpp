@@ -40,7 +40,6 @@ struct HomeDraft {
   AgentPose3 start;
 };
 
-bool overlap(const Rect2& a, const Rect2& b) { return a.x0 < b.x1 && b.x0 < a.x1 && a.y0 < b.y1 && b.y0 < a.y1; }
 Rect2 grown(const Rect2& r, float d) { return {r.x0 - d, r.y0 - d, r.x1 + d, r.y1 + d}; }
 bool inside(const Rect2& a, const Rect2& outer) {
   return a.x0 >= outer.x0 && a.y0 >= outer.y0 && a.x1 <= outer.x1 && a.y1 <= outer.y1;
@@ -130,9 +129,9 @@ class HomeSampler {
       if (!inside(front, in)) continue;
       bool blocked = false;
       for (const Piece& p : d->pieces)
-        blocked |= overlap(grown(fp, cfg_.furniture_gap), p.footprint) || overlap(fp, p.approach) ||
-                   overlap(front, p.footprint);
-      for (const Doorway& door : home_.doors) blocked |= overlap(fp, grown(door.opening, cfg_.door_clearance));
+        blocked |= rects_overlap(grown(fp, cfg_.furniture_gap), p.footprint) || rects_overlap(fp, p.approach) ||
+                   rects_overlap(front, p.footprint);
+      for (const Doorway& door : home_.doors) blocked |= rects_overlap(fp, grown(door.opening, cfg_.door_clearance));
       if (blocked) continue;
       const int index = static_cast<int>(d->pieces.size());
       d->spec.bodies.push_back(
@@ -225,9 +224,9 @@ class HomeSampler {
     const FloorCheck clear = [&](const Box3& box, float cx, float cy, const Vec3f& e) {
       const Rect2 fp{box.min[0], box.min[1], box.max[0], box.max[1]};
       for (const Piece& p : d->pieces)
-        if (overlap(fp, grown(p.footprint, 0.05f)) || overlap(fp, p.approach)) return true;
+        if (rects_overlap(fp, grown(p.footprint, 0.05f)) || rects_overlap(fp, p.approach)) return true;
       for (const Doorway& door : home_.doors)
-        if (overlap(fp, grown(door.opening, cfg_.door_clearance))) return true;
+        if (rects_overlap(fp, grown(door.opening, cfg_.door_clearance))) return true;
       const float r = cfg_.start_clearance + 0.5f * std::max(e[0], e[1]);
       const float dx = cx - d->start.position[0], dy = cy - d->start.position[1];
       return dx * dx + dy * dy < r * r;
