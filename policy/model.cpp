@@ -137,6 +137,7 @@ ModelConfig model_config_for(const EnvSpec& spec) {
   c.image_height = spec.height;
   c.image_width = spec.width;
   c.has_depth = spec.has_depth;
+  c.goal_room = spec.goal_has_room;
   return c;
 }
 
@@ -199,13 +200,16 @@ PolicyInput make_policy_input(const std::vector<const Observation*>& obs,
     }
     in.graphs = collate_graphs(ptrs);
   }
-  in.goal = torch::empty({b, 3}, torch::kInt64);
+  const int64_t parts = opts.goal_room ? 4 : 3;
+  in.goal = torch::empty({b, parts}, torch::kInt64);
   int64_t* gp = in.goal.data_ptr<int64_t>();
   for (int64_t k = 0; k < b; ++k) {
     const Goal& g = obs[static_cast<size_t>(k)]->goal;
-    gp[3 * k] = static_cast<int64_t>(g.relation);
-    gp[3 * k + 1] = g.target_category;
-    gp[3 * k + 2] = g.reference_category;
+    int64_t* row = gp + parts * k;
+    row[0] = static_cast<int64_t>(g.relation);
+    row[1] = g.target_category;
+    row[2] = g.reference_category;
+    if (opts.goal_room) row[3] = g.room_category;
   }
   return in;
 }
@@ -234,7 +238,7 @@ PolicyModelImpl::PolicyModelImpl(const std::string& name, const ModelConfig& cfg
     if (spec_.pooling == GraphPooling::kLearned)
       ln_pool_ = register_module(
           "ln_pool",
-          LearnedAttentionPool(cfg_.node_dim, 3 * cfg_.goal_dim, cfg_.ln_hidden, cfg_.ln_layers,
+          LearnedAttentionPool(cfg_.node_dim, cfg_.goal_parts() * cfg_.goal_dim, cfg_.ln_hidden, cfg_.ln_layers,
                                kNumNodeTypes, 2 * kNumEdgeTypes, cfg_.ln_heads));
     feature_dim_ += cfg_.gnn_hidden;
   }
@@ -244,7 +248,9 @@ PolicyModelImpl::PolicyModelImpl(const std::string& name, const ModelConfig& cfg
       register_module("goal_target", torch::nn::Embedding(cfg_.vocab_size, cfg_.goal_dim));
   goal_reference_ =
       register_module("goal_reference", torch::nn::Embedding(cfg_.vocab_size, cfg_.goal_dim));
-  feature_dim_ += 3 * cfg_.goal_dim;
+  if (cfg_.goal_room)
+    goal_room_ = register_module("goal_room", torch::nn::Embedding(cfg_.vocab_size, cfg_.goal_dim));
+  feature_dim_ += cfg_.goal_parts() * cfg_.goal_dim;
   // Small last actor layer: the initial policy is near uniform, the usual PPO
   // choice (it keeps early updates from committing to an arbitrary action).
   int64_t head_in = feature_dim_;
@@ -267,6 +273,7 @@ InputOptions PolicyModelImpl::input_options() const {
   o.depth = spec_.depth;
   o.graph = spec_.graph;
   o.max_depth = cfg_.max_depth;
+  o.goal_room = cfg_.goal_room;
   return o;
 }
 
@@ -274,17 +281,22 @@ torch::Tensor PolicyModelImpl::encode_goal(const torch::Tensor& goal) {
   require_ids(goal.select(1, 0), kNumEdgeTypes, "relation");
   require_ids(goal.select(1, 1), cfg_.vocab_size, "target");
   require_ids(goal.select(1, 2), cfg_.vocab_size, "reference");
-  return torch::cat({goal_relation_(goal.select(1, 0)), goal_target_(goal.select(1, 1)),
-                     goal_reference_(goal.select(1, 2))},
-                    1);
+  std::vector<torch::Tensor> parts = {goal_relation_(goal.select(1, 0)), goal_target_(goal.select(1, 1)),
+                                      goal_reference_(goal.select(1, 2))};
+  if (goal_room_) {
+    require_ids(goal.select(1, 3), cfg_.vocab_size, "room");
+    parts.push_back(goal_room_(goal.select(1, 3)));
+  }
+  return torch::cat(parts, 1);
 }
 
 PolicyOutput PolicyModelImpl::forward(const PolicyInput& in) { return forward_sequence(in, 1, {}); }
 
 PolicyOutput PolicyModelImpl::forward_sequence(const PolicyInput& in, int64_t steps, const torch::Tensor& starts) {
-  require(in.goal.defined() && in.goal.dim() == 2 && in.goal.size(1) == 3 &&
+  const int64_t parts = cfg_.goal_parts();
+  require(in.goal.defined() && in.goal.dim() == 2 && in.goal.size(1) == parts &&
               in.goal.scalar_type() == torch::kInt64,
-          "PolicyModel: goal must be [B, 3] int64");
+          "PolicyModel: goal must be [B, " + std::to_string(parts) + "] int64");
   const int64_t b = in.goal.size(0);
   auto check_image = [&](const torch::Tensor& t, int64_t channels, const char* what) {
     require(t.defined(), std::string("PolicyModel '") + spec_.name + "' needs " + what);

@@ -47,7 +47,7 @@ struct ModelConfig {
   int ln_hidden = 32;  // learned-attention scorer
   int ln_layers = 1;
   int ln_heads = 2;
-  int goal_dim = 16;       // per goal part (relation, target, reference)
+  int goal_dim = 16;       // per goal part (relation, target, reference, room)
   int head_hidden = 128;   // actor and critic MLPs
   float max_depth = 10.f;  // metres that map to 1; farther is clipped
   // Recurrent core: "none", or "gru" (a GRU cell over the fused embedding whose
@@ -59,6 +59,8 @@ struct ModelConfig {
   int num_actions = 0;
   int image_height = 0, image_width = 0;  // 0 = accept any size
   bool has_depth = false;
+  bool goal_room = false;  // the goal's fourth part, its room (EnvSpec::goal_has_room)
+  int goal_parts() const { return goal_room ? 4 : 3; }
   void validate() const;  // throws std::invalid_argument naming the field
 };
 
@@ -68,7 +70,7 @@ struct PolicyInput {
   torch::Tensor rgb;    // [B, 3, H, W] float 0..1, may be undefined
   torch::Tensor depth;  // [B, 1, H, W] float 0..1, or undefined
   GraphBatch graphs;    // num_graphs == B where the model uses graphs
-  torch::Tensor goal;   // [B, 3] int64: relation, target, reference
+  torch::Tensor goal;   // [B, 3] int64: relation, target, reference; [B, 4] with the room
   // With memory: the recurrent state before this step, [B, memory_dim] (zeros
   // at an episode's start); ignored without.
   torch::Tensor memory;
@@ -87,11 +89,12 @@ struct InputOptions {
   bool depth = false;
   bool graph = true;
   float max_depth = 10.f;
+  bool goal_room = false;  // the goal's room as a fourth column
 };
 
 // rgb: HWC uint8 -> CHW float / 255; depth: metres / max_depth clipped to
 // [0, 1], negative -> 0, NaN and +inf (no return) -> 1; graphs: to_tensors +
-// collate_graphs; goal: [B, 3]. Only the parts `opts` asks for are built.
+// collate_graphs; goal: [B, 3], or [B, 4] with the room. Only the parts `opts` asks for are built.
 // Throws std::invalid_argument for an empty batch or images of differing sizes.
 PolicyInput make_policy_input(const std::vector<const Observation*>& obs, const InputOptions& opts);
 
@@ -131,7 +134,7 @@ class PolicyModelImpl : public torch::nn::Module {
   NodeEmbedding node_embed_{nullptr};
   HGTEncoder gnn_{nullptr};
   LearnedAttentionPool ln_pool_{nullptr};
-  torch::nn::Embedding goal_relation_{nullptr}, goal_target_{nullptr}, goal_reference_{nullptr};
+  torch::nn::Embedding goal_relation_{nullptr}, goal_target_{nullptr}, goal_reference_{nullptr}, goal_room_{nullptr};
   torch::nn::Sequential actor_{nullptr}, critic_{nullptr};
   torch::nn::GRUCell gru_{nullptr};
 };

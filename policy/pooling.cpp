@@ -18,11 +18,11 @@ void check_batch(const torch::Tensor& x, const torch::Tensor& batch, int64_t num
 
 // num_graphs < 0 accepts any number of rows.
 void check_goal(const torch::Tensor& goal, int64_t num_graphs, const char* fn) {
-  if (!goal.defined() || goal.dim() != 2 || goal.size(1) != 3 ||
+  if (!goal.defined() || goal.dim() != 2 || (goal.size(1) != 3 && goal.size(1) != 4) ||
       goal.scalar_type() != torch::kInt64 || (num_graphs >= 0 && goal.size(0) != num_graphs))
     throw std::invalid_argument(std::string(fn) + ": goal must be [" +
                                 (num_graphs >= 0 ? std::to_string(num_graphs) : std::string("B")) +
-                                ", 3] int64");
+                                ", 3 or 4] int64");
 }
 
 }  // namespace
@@ -37,9 +37,9 @@ torch::Tensor task_driven_mask(const torch::Tensor& category, const torch::Tenso
   if (category.dim() != 1 || batch.dim() != 1 || category.size(0) != batch.size(0))
     throw std::invalid_argument("task_driven_mask: expected category [N] and batch [N]");
   check_goal(goal, -1, "task_driven_mask");
-  const torch::Tensor node_goal = goal.index_select(0, batch);  // [N, 3]
-  const torch::Tensor hit =
-      category.eq(node_goal.select(1, 1)) | category.eq(node_goal.select(1, 2));
+  const torch::Tensor node_goal = goal.index_select(0, batch);  // [N, 3 or 4]
+  torch::Tensor hit = category.eq(node_goal.select(1, 1)) | category.eq(node_goal.select(1, 2));
+  if (goal.size(1) == 4) hit = hit | category.eq(node_goal.select(1, 3));  // the goal's room
   return hit.to(dtype);
 }
 

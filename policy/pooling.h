@@ -20,8 +20,9 @@ struct PoolResult {
 torch::Tensor mean_pool(const torch::Tensor& x, const torch::Tensor& batch, int64_t num_graphs);
 
 // 1 for nodes whose category is the target or the reference category of their
-// graph's goal, else 0. goal: [num_graphs, 3] int64 (relation, target,
-// reference). Returned in `dtype`.
+// graph's goal, or its room's where the goal names one, else 0. goal:
+// [num_graphs, 3] int64 (relation, target, reference), or [num_graphs, 4]
+// with the room. Returned in `dtype`.
 torch::Tensor task_driven_mask(const torch::Tensor& category, const torch::Tensor& batch,
                                const torch::Tensor& goal,
                                torch::ScalarType dtype = torch::kFloat32);

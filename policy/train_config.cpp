@@ -117,7 +117,7 @@ void apply_json(TrainConfig* cfg, const json& j) {
   for (const auto& [key, value] : j.items()) {
     const auto want = types.find(key);
     if (want != types.end()) {
-      const bool counts = key == "distractors" || key == "dummy_types";  // "4" or 4
+      const bool counts = key == "distractors" || key == "dummy_types" || key == "rooms";  // "4" or 4
       const bool ok = want->is_boolean()  ? value.is_boolean()
                       : want->is_number() ? value.is_number()
                                           : value.is_string() || (counts && value.is_number_unsigned());
@@ -132,17 +132,8 @@ void apply_json(TrainConfig* cfg, const json& j) {
 
 TrainConfig default_config_for(const TaskConfig& task) {
   TrainConfig c;
-  c.task = task;
+  c.task = task.standard_setting();
   if (!task.has_navigation()) return c;
-  // The benchmark's 3D setting: 64 x 64 RGB-D, 4 distractors, 60 steps, a
-  // cheap wrong choice and the curriculum start.
-  c.task.width = c.task.height = 64;
-  c.task.distractors = "4";
-  c.task.nav3d.max_episode_steps = 60;
-  c.task.nav3d.failure_penalty = 1;
-  c.task.nav3d.timeout_penalty = 1;
-  c.task.nav3d.curriculum_start_prob = 0.5f;
-  c.task.nav3d.curriculum_start_distance = 0.5f;
   // The learner: the image encoder sized for 64 px, two shards on two cores,
   // half CleanRL's epochs at twice its lr (how they were chosen:
   // bench/results/README.md, "Learning speed").
@@ -246,6 +237,7 @@ ModelConfig TrainConfig::filled_net() const {
   filled.image_height = from_task.image_height;
   filled.image_width = from_task.image_width;
   filled.has_depth = from_task.has_depth;
+  filled.goal_room = from_task.goal_room;
   return filled;
 }
 

@@ -56,6 +56,7 @@ py::dict spec_dict(const EnvSpec& s) {
   d["max_episode_steps"] = s.max_episode_steps;
   d["max_nodes"] = s.max_nodes;
   d["max_edges"] = s.max_edges;
+  d["goal_has_room"] = s.goal_has_room;
   return d;
 }
 
@@ -69,14 +70,14 @@ T* data_of(py::array_t<T>& a) {
 class ObservationArrays {
  public:
   ObservationArrays(const EnvSpec& s, int n, bool batched)
-      : spec_(s), h_(s.height), w_(s.width), nn_(s.max_nodes), ne_(s.max_edges) {
+      : spec_(s), h_(s.height), w_(s.width), nn_(s.max_nodes), ne_(s.max_edges), goal_parts_(s.goal_has_room ? 4 : 3) {
     auto shape = [&](std::vector<py::ssize_t> dims) {
       if (batched) dims.insert(dims.begin(), n);
       return dims;
     };
     rgb_ = py::array_t<uint8_t>(shape({h_, w_, 3}));
     if (s.has_depth) depth_ = py::array_t<float>(shape({h_, w_}));
-    goal_ = py::array_t<int64_t>(shape({3}));
+    goal_ = py::array_t<int64_t>(shape({goal_parts_}));
     node_category_ = py::array_t<int64_t>(shape({nn_}));
     node_type_ = py::array_t<int64_t>(shape({nn_}));
     node_features_ = py::array_t<float>(shape({nn_, kNodeFeatureDim}));
@@ -125,10 +126,11 @@ class ObservationArrays {
       if (o.depth.data.size() != pixels) throw std::logic_error("observation depth is not the spec's size");
       std::memcpy(p_.depth + k * pixels, o.depth.data.data(), pixels * sizeof(float));
     }
-    int64_t* goal = p_.goal + k * 3;
+    int64_t* goal = p_.goal + k * static_cast<size_t>(goal_parts_);
     goal[0] = static_cast<int64_t>(o.goal.relation);
     goal[1] = o.goal.target_category;
     goal[2] = o.goal.reference_category;
+    if (goal_parts_ == 4) goal[3] = o.goal.room_category;
 
     const SceneGraph& g = o.graph;
     if (g.num_nodes() > nn_ || g.num_edges() > ne_)
@@ -205,7 +207,7 @@ class ObservationArrays {
     bool* edge_mask;
   };
   const EnvSpec& spec_;
-  py::ssize_t h_, w_, nn_, ne_;
+  py::ssize_t h_, w_, nn_, ne_, goal_parts_;
   py::array_t<uint8_t> rgb_;
   py::array_t<float> depth_;
   py::array_t<int64_t> goal_, node_category_, node_type_;

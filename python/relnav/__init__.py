@@ -1,4 +1,4 @@
-"""relnav: relational object search, 2D and 3D, as Gymnasium-style envs over
+"""relnav: relational object search, 2D, 3D and exploratory, as Gymnasium-style envs over
 the C++ simulator.
 
     env = relnav.make("2d", distractors="0:75")
@@ -6,6 +6,7 @@ the C++ simulator.
     obs, reward, terminated, truncated, info = env.step(env.action_space.sample())
 
     envs = relnav.make_vec("3d", num_envs=8, num_threads=2, distractors=4, width=64, height=64)
+    home = relnav.make("explore", rooms="5", distractors=8, width=64, height=64)
 
 Config keywords are relnav's task keys (`relnav train`'s, docs/training.md "Config keys"),
 checked by the same C++ code: a bad key or value raises ValueError with the
@@ -32,7 +33,7 @@ __all__ = ["make", "make_vec", "task_keys", "RelnavEnv", "RelnavVectorEnv", "Res
 
 
 def make(task, **config):
-    """One env of task '2d' or '3d'."""
+    """One env of task '2d', '3d' or 'explore'."""
     return RelnavEnv(task, **config)
 
 

@@ -35,7 +35,7 @@ class ClosedEnvError(RuntimeError):
 
 _KEY_KINDS = dict(_core.task_key_kinds())
 # Text keys that also take a plain integer, as in a JSON config (docs/training.md).
-_COUNT_TEXT_KEYS = ("distractors", "dummy_types")
+_COUNT_TEXT_KEYS = ("distractors", "dummy_types", "rooms")
 
 
 def _check_kind(key, value):
@@ -68,7 +68,7 @@ def _config_text(key, value):
 
 def _config(task, config):
     if not isinstance(task, str):
-        raise TypeError(f"task must be a string ('2d' or '3d'), not {type(task).__name__}")
+        raise TypeError(f"task must be a string ('2d', '3d' or 'explore'), not {type(task).__name__}")
     values = {k: _config_text(k, v) for k, v in config.items()}
     values["task"] = task
     return values
@@ -84,7 +84,7 @@ def _seed_value(seed, what="seed"):
 
 
 class RelnavEnv(_EnvBase):
-    """One env of the 2D or 3D task. reset(seed=S) plays episode S, the one
+    """One env of the 2D, 3D or exploratory task. reset(seed=S) plays episode S, the one
     `relnav env2d --seed S` / `relnav env3d --seed S` writes, and seeds the
     stream later seedless resets draw from; a first reset without a seed is
     seed 0."""

@@ -173,8 +173,10 @@ def observation_space(spec, num_envs=None):
     fields = {"rgb": box(0, 255, (h, w, 3), np.uint8)}
     if spec["has_depth"]:
         fields["depth"] = box(0, np.inf, (h, w), np.float32)
+    # relation, target, reference; and the room where the goal names one.
+    goal_high = [len(spec["relations"]) - 1, v - 1, v - 1] + [v - 1] * spec["goal_has_room"]
     fields.update({
-        "goal": box(0, np.array([len(spec["relations"]) - 1, v - 1, v - 1]), (3,), np.int64),
+        "goal": box(0, np.array(goal_high), (len(goal_high),), np.int64),
         "node_category": box(0, v - 1, (nn,), np.int64),
         "node_type": box(0, len(spec["node_types"]) - 1, (nn,), np.int64),
         "node_features": box(-np.inf, np.inf, (nn, spec["node_feature_dim"]), np.float32),

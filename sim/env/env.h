@@ -42,6 +42,8 @@ struct EnvSpec {
   bool has_navigation = false;
   // Bounds on any observation's scene graph (padded arrays, Python spaces).
   int max_nodes = 0, max_edges = 0;
+  // The goal names a room too (Goal::room_category; the exploratory task).
+  bool goal_has_room = false;
   int num_actions() const { return static_cast<int>(action_names.size()); }
 };
 

@@ -48,9 +48,32 @@ cv::Scalar asset_bgr(const Asset& a) {
 
 }  // namespace
 
-json scene_3d_state_json(const Scene3D& sc) {
+HomeView home_view(const Env3D& env) {
+  if (!env.config().explore) return {};
+  return {&env.home(), env.start_room(), env.target_room()};
+}
+
+namespace {
+
+json xy(float x, float y) { return json::array({r6(x), r6(y)}); }
+
+// The home's rooms and doorways for state.json.
+void add_home_json(const HomeLayout& L, json* rooms, json* doors) {
+  for (const RoomPlan& r : L.rooms)
+    rooms->push_back({{"type", room_type_name(r.type)},
+                      {"min", xy(r.interior.x0, r.interior.y0)},
+                      {"max", xy(r.interior.x1, r.interior.y1)}});
+  for (const Doorway& d : L.doors)
+    doors->push_back({{"rooms", json::array({d.room_a, d.room_b})},
+                      {"min", xy(d.opening.x0, d.opening.y0)},
+                      {"max", xy(d.opening.x1, d.opening.y1)}});
+}
+
+}  // namespace
+
+json scene_3d_state_json(const Scene3D& sc, const HomeView& home) {
   const World3D& w = *sc.world;
-  const Vocabulary& vocab = vocabulary_3d();
+  const Vocabulary& vocab = home.layout ? vocabulary_home() : vocabulary_3d();
   const Camera& cam = sc.camera;
   json bodies = json::array();
   for (const BodyInfo& b : w.infos()) {
@@ -72,7 +95,7 @@ json scene_3d_state_json(const Scene3D& sc) {
   }
   json distractors = json::array();
   for (int id : sc.distractor_ids) distractors.push_back(id);
-  return {{"format", "relnav-scene3d-1"},
+  json state = {{"format", "relnav-scene3d-1"},
           {"frame", "metres; agent at the origin facing +x, +y left, +z up"},
           {"quaternion_order", "xyzw"},
           {"seed", sc.seed},
@@ -109,6 +132,17 @@ json scene_3d_state_json(const Scene3D& sc) {
           {"target_side", sc.target_left ? "left" : "right"},
           {"distractor_ids", std::move(distractors)},
           {"bodies", std::move(bodies)}};
+  if (home.layout) {
+    json rooms = json::array(), doors = json::array();
+    add_home_json(*home.layout, &rooms, &doors);
+    state["goal"]["room_category"] = vocab.name(sc.goal.room_category);
+    state["goal"]["room_category_id"] = sc.goal.room_category;
+    state["rooms"] = std::move(rooms);
+    state["doors"] = std::move(doors);
+    state["start_room"] = home.start_room;
+    state["target_room"] = home.target_room;
+  }
+  return state;
 }
 
 ImageU16 depth_to_millimetres(const ImageF32& depth) {
@@ -139,8 +173,9 @@ class TopDown {
  public:
   static constexpr int kLegendH = 96, kMargin = 16;
 
-  TopDown(const Scene3D& sc, int size)
+  TopDown(const Scene3D& sc, int size, const HomeView& home)
       : sc_(sc),
+        home_(home),
         w_(*sc.world),
         room_(w_.spec().rooms_extent()),
         size_(size),
@@ -159,9 +194,35 @@ class TopDown {
     cv::putText(img_, s, at, kFont, 0.4, colour, 1, cv::LINE_AA);
   }
 
+  cv::Rect rect(const Rect2& r) const { return rect(Box3{{r.x0, r.y0, 0}, {r.x1, r.y1, 0}}); }
+
   void draw_room() {
+    if (home_.layout) return draw_home();
     cv::rectangle(img_, rect(room_), cv::Scalar(232, 236, 238), cv::FILLED);
     cv::rectangle(img_, rect(room_), cv::Scalar(60, 60, 60), 3);
+  }
+
+  // Each room's floor, tinted by its type, and the walls (doorways are their gaps).
+  void draw_home() {
+    static const cv::Scalar kTint[kNumRoomTypes] = {{214, 232, 242}, {206, 238, 226}, {238, 222, 230},
+                                                    {242, 234, 210}, {226, 226, 240}, {230, 230, 230}};
+    for (const RoomPlan& r : home_.layout->rooms)
+      cv::rectangle(img_, rect(r.interior), kTint[static_cast<int>(r.type)], cv::FILLED);
+    for (const Rect2& wall : home_.layout->walls) cv::rectangle(img_, rect(wall), cv::Scalar(60, 60, 60), cv::FILLED);
+  }
+
+  // Room names at each room's top-left corner, over everything else.
+  void draw_room_names() {
+    if (!home_.layout) return;
+    const std::vector<RoomPlan>& rooms = home_.layout->rooms;
+    for (size_t i = 0; i < rooms.size(); ++i) {
+      std::string name = room_type_name(rooms[i].type);
+      std::replace(name.begin(), name.end(), '_', ' ');
+      if (static_cast<int>(i) == home_.start_room) name += " (start)";
+      if (static_cast<int>(i) == home_.target_room) name += " (target)";
+      const cv::Rect r = rect(rooms[i].interior);
+      label(name, cv::Point(r.x + 4, r.y + 14), cv::Scalar(70, 70, 70));
+    }
   }
 
   void draw_furniture() {
@@ -278,6 +339,7 @@ class TopDown {
  private:
   static constexpr auto kFont = cv::FONT_HERSHEY_SIMPLEX;
   const Scene3D& sc_;
+  const HomeView home_;
   const World3D& w_;
   const Box3 room_;  // every room's extent, a value: WorldSpec makes it on request
   const int size_;
@@ -288,30 +350,32 @@ class TopDown {
 
 }  // namespace
 
-ImageU8 render_topdown_3d(const Scene3D& sc, int size, const std::vector<Vec3f>& path) {
+ImageU8 render_topdown_3d(const Scene3D& sc, int size, const std::vector<Vec3f>& path, const HomeView& home) {
   if (size < 128 || size > 4096) throw std::invalid_argument("render_topdown_3d: size must be 128-4096");
-  TopDown map(sc, size);
+  TopDown map(sc, size, home);
   map.draw_room();
   map.draw_furniture();
   map.draw_objects();
   map.draw_target_and_twin();
   map.draw_path(path);
   map.draw_agent();
+  map.draw_room_names();
   map.draw_legend(!path.empty());
   return map.rgb();
 }
 
 void write_scene_3d(const Scene3D& sc, const RenderOutput& view, const SceneGraph& graph,
-                    const std::filesystem::path& dir, Sync sync) {
+                    const std::filesystem::path& dir, Sync sync, const HomeView& home) {
+  const Vocabulary& vocab = home.layout ? vocabulary_home() : vocabulary_3d();
   StagedDir staged(dir / std::to_string(sc.seed));
   const std::filesystem::path& p = staged.path();
   write_file_atomic(p / "rgb.png", encode_png_rgb(view.rgb), Sync::kByCaller);
   write_file_atomic(p / "depth.png", encode_png_u16(depth_to_millimetres(view.depth)), Sync::kByCaller);
   write_file_atomic(p / "seg.png", encode_png_u16(view.seg), Sync::kByCaller);
-  write_file_atomic(p / "graph.json", graph_to_json(graph, vocabulary_3d()).dump(1) + "\n", Sync::kByCaller);
-  write_file_atomic(p / "graph.png", render_graph_png(graph, vocabulary_3d()), Sync::kByCaller);
-  write_file_atomic(p / "topdown.png", encode_png_rgb(render_topdown_3d(sc)), Sync::kByCaller);
-  write_file_atomic(p / "state.json", scene_3d_state_json(sc).dump(1) + "\n", Sync::kByCaller);
+  write_file_atomic(p / "graph.json", graph_to_json(graph, vocab).dump(1) + "\n", Sync::kByCaller);
+  write_file_atomic(p / "graph.png", render_graph_png(graph, vocab), Sync::kByCaller);
+  write_file_atomic(p / "topdown.png", encode_png_rgb(render_topdown_3d(sc, 512, {}, home)), Sync::kByCaller);
+  write_file_atomic(p / "state.json", scene_3d_state_json(sc, home).dump(1) + "\n", Sync::kByCaller);
   staged.commit(sync);
 }
 

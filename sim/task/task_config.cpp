@@ -18,15 +18,31 @@ bool parse_long(const std::string& s, long* out) {
   }
 }
 
+// "MIN:MAX" or "N" as two longs; false for anything else.
+bool parse_long_range(const std::string& spec, long* lo, long* hi) {
+  const size_t colon = spec.find(':');
+  return colon == std::string::npos
+             ? parse_long(spec, lo) && (*hi = *lo, true)
+             : parse_long(spec.substr(0, colon), lo) && parse_long(spec.substr(colon + 1), hi);
+}
+
 }  // namespace
 
-void parse_distractor_range(const std::string& spec, int* min, int* max) {
-  const size_t colon = spec.find(':');
+void parse_room_range(const std::string& spec, int* min, int* max) {
   long lo = 0, hi = 0;
-  const bool ok = colon == std::string::npos
-                      ? parse_long(spec, &lo) && (hi = lo, true)
-                      : parse_long(spec.substr(0, colon), &lo) && parse_long(spec.substr(colon + 1), &hi);
-  if (!ok) throw std::invalid_argument("--distractors '" + spec + "': expected MIN:MAX or N");
+  const std::string what = "config key 'rooms': '" + spec + "'";
+  if (!parse_long_range(spec, &lo, &hi)) throw std::invalid_argument(what + ": expected MIN:MAX or N");
+  if (lo > hi) throw std::invalid_argument(what + ": MIN > MAX");
+  if (lo < kMinRooms || hi > kMaxRooms)
+    throw std::invalid_argument(what + ": a home has " + std::to_string(kMinRooms) + " to " +
+                                std::to_string(kMaxRooms) + " rooms");
+  *min = static_cast<int>(lo);
+  *max = static_cast<int>(hi);
+}
+
+void parse_distractor_range(const std::string& spec, int* min, int* max) {
+  long lo = 0, hi = 0;
+  if (!parse_long_range(spec, &lo, &hi)) throw std::invalid_argument("--distractors '" + spec + "': expected MIN:MAX or N");
   if (lo < 0 || hi < 0)
     throw std::invalid_argument("--distractors '" + spec + "': counts must not be negative");
   if (lo > hi) throw std::invalid_argument("--distractors '" + spec + "': MIN > MAX");
@@ -37,12 +53,18 @@ void parse_distractor_range(const std::string& spec, int* min, int* max) {
   *max = static_cast<int>(hi);
 }
 
-const char* task_name(TaskKind kind) { return kind == TaskKind::k3D ? "3d" : "2d"; }
+const char* task_name(TaskKind kind) {
+  switch (kind) {
+    case TaskKind::k3D: return "3d";
+    case TaskKind::kExplore: return "explore";
+    default: return "2d";
+  }
+}
 
 TaskKind parse_task_kind(const std::string& name) {
-  if (name == "2d") return TaskKind::k2D;
-  if (name == "3d") return TaskKind::k3D;
-  throw std::invalid_argument("config key 'task': unknown task '" + name + "' (known: 2d, 3d)");
+  for (TaskKind k : {TaskKind::k2D, TaskKind::k3D, TaskKind::kExplore})
+    if (name == task_name(k)) return k;
+  throw std::invalid_argument("config key 'task': unknown task '" + name + "' (known: 2d, 3d, explore)");
 }
 
 Env2DConfig TaskConfig::env_2d() const {
@@ -56,11 +78,25 @@ Env2DConfig TaskConfig::env_2d() const {
 
 Env3DConfig TaskConfig::env_3d() const {
   Env3DConfig c = nav3d;
-  int lo = 0;
-  parse_distractor_range(distractors, &lo, &c.scene.num_distractors);
+  int lo = 0, count = 0;
+  parse_distractor_range(distractors, &lo, &count);
+  c.explore = kind == TaskKind::kExplore;
+  (c.explore ? c.home.num_distractors : c.scene.num_distractors) = count;
   c.scene.width = width;
   c.scene.height = height;
+  c.max_episode_steps = episode_step_limit();
   return c;
+}
+
+std::string TaskConfig::rooms_text() const {
+  const HomeLayoutConfig& l = nav3d.home.layout;
+  return l.min_rooms == l.max_rooms ? std::to_string(l.min_rooms)
+                                    : std::to_string(l.min_rooms) + ":" + std::to_string(l.max_rooms);
+}
+
+int TaskConfig::episode_step_limit() const {
+  if (max_episode_steps > 0) return max_episode_steps;
+  return kind == TaskKind::kExplore ? 500 : 100;
 }
 
 void TaskConfig::validate() const {
@@ -78,20 +114,33 @@ void TaskConfig::validate() const {
   int lo = 0, hi = 0;
   parse_distractor_range(distractors, &lo, &hi);
   if (lo != hi)
-    throw std::invalid_argument("config key 'distractors': the 3d task takes one count, not the range '" +
-                                distractors + "'");
+    throw std::invalid_argument(std::string("config key 'distractors': the ") + task_name(kind) +
+                                " task takes one count, not the range '" + distractors + "'");
   try {
     env_3d().validate();
   } catch (const std::invalid_argument& e) {
-    throw std::invalid_argument(std::string("task 3d: ") + e.what());
+    throw std::invalid_argument(std::string("task ") + task_name(kind) + ": " + e.what());
   }
 }
 
-EnvSpec TaskConfig::spec() const { return kind == TaskKind::k3D ? env_3d_spec(env_3d()) : env_2d_spec(env_2d()); }
+EnvSpec TaskConfig::spec() const { return has_navigation() ? env_3d_spec(env_3d()) : env_2d_spec(env_2d()); }
 
 std::unique_ptr<Env> TaskConfig::make_env() const {
-  if (kind == TaskKind::k3D) return std::make_unique<Env3D>(env_3d());
+  if (has_navigation()) return std::make_unique<Env3D>(env_3d());
   return std::make_unique<Env2D>(env_2d());
+}
+
+TaskConfig TaskConfig::standard_setting() const {
+  TaskConfig c = *this;
+  if (!has_navigation()) return c;
+  c.width = c.height = 64;
+  c.distractors = kind == TaskKind::kExplore ? "8" : "4";
+  c.max_episode_steps = kind == TaskKind::kExplore ? 0 : 60;
+  c.nav3d.failure_penalty = 1;
+  c.nav3d.timeout_penalty = 1;
+  c.nav3d.curriculum_start_prob = 0.5f;
+  c.nav3d.curriculum_start_distance = 0.5f;
+  return c;
 }
 
 TaskConfig TaskConfig::for_evaluation() const {
@@ -101,8 +150,8 @@ TaskConfig TaskConfig::for_evaluation() const {
   return c;
 }
 
-bool TaskConfig::has_navigation() const { return kind == TaskKind::k3D; }
-bool TaskConfig::has_depth() const { return kind == TaskKind::k3D; }
+bool TaskConfig::has_navigation() const { return kind != TaskKind::k2D; }
+bool TaskConfig::has_depth() const { return kind != TaskKind::k2D; }
 int TaskConfig::eval_batch_envs() const { return has_navigation() ? 16 : 64; }
 
 const std::vector<ConfigKey<TaskConfig>>& task_config_keys() {
@@ -128,7 +177,13 @@ const std::vector<ConfigKey<TaskConfig>>& task_config_keys() {
       {"furniture", [](TaskConfig& c, const std::string&, const std::string& v) { c.nav3d.scene.furniture = v; },
        [](const TaskConfig& c) { return json(c.nav3d.scene.furniture); }},
       scalar_key<TaskConfig>("hfov", RELNAV_MEMBER(nav3d.scene.hfov_deg)),
-      scalar_key<TaskConfig>("max_episode_steps", RELNAV_MEMBER(nav3d.max_episode_steps)),
+      {"max_episode_steps",
+       [](TaskConfig& c, const std::string& k, const std::string& v) {
+         const int n = parse_value<int>(k, v);
+         if (n < 1) throw std::invalid_argument(config_key_text(k) + ": must be at least 1, got " + v);
+         c.max_episode_steps = n;
+       },
+       [](const TaskConfig& c) { return json(c.episode_step_limit()); }},
       scalar_key<TaskConfig>("success_reward", RELNAV_MEMBER(nav3d.success_reward)),
       scalar_key<TaskConfig>("failure_penalty", RELNAV_MEMBER(nav3d.failure_penalty)),
       scalar_key<TaskConfig>("time_penalty", RELNAV_MEMBER(nav3d.time_penalty)),
@@ -137,6 +192,12 @@ const std::vector<ConfigKey<TaskConfig>>& task_config_keys() {
       scalar_key<TaskConfig>("curriculum_start_prob", RELNAV_MEMBER(nav3d.curriculum_start_prob)),
       scalar_key<TaskConfig>("curriculum_start_distance", RELNAV_MEMBER(nav3d.curriculum_start_distance)),
       scalar_key<TaskConfig>("episodes_per_scene", RELNAV_MEMBER(nav3d.episodes_per_scene)),
+      scalar_key<TaskConfig>("premap", RELNAV_MEMBER(nav3d.premap)),
+      {"rooms",
+       [](TaskConfig& c, const std::string&, const std::string& v) {
+         parse_room_range(v, &c.nav3d.home.layout.min_rooms, &c.nav3d.home.layout.max_rooms);
+       },
+       [](const TaskConfig& c) { return json(c.rooms_text()); }},
   };
   return kKeys;
 }

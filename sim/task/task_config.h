@@ -16,13 +16,17 @@
 
 namespace relnav {
 
-enum class TaskKind { k2D, k3D };
+enum class TaskKind { k2D, k3D, kExplore };
+
+// "MIN:MAX" or "N": the exploratory task's room count, within 2..12. Throws
+// std::invalid_argument "config key 'rooms' ...".
+void parse_room_range(const std::string& spec, int* min, int* max);
 
 // "MIN:MAX" or "N", at most kMaxDistractors2D. Throws std::invalid_argument
 // "--distractors '...': ..." (the 3D task then takes one count).
 void parse_distractor_range(const std::string& spec, int* min, int* max);
 
-const char* task_name(TaskKind kind);  // "2d", "3d"
+const char* task_name(TaskKind kind);  // "2d", "3d", "explore"
 // Throws std::invalid_argument "config key 'task': unknown task ..." for anything else.
 TaskKind parse_task_kind(const std::string& name);
 
@@ -33,16 +37,26 @@ struct TaskConfig {
   // count, so a 3D task refuses a range.
   std::string distractors = "0:0";
   std::string dummy_types = "1";    // 2D: a count or a comma list of names
-  // 3D: the rules and the scene; env_3d() sets its image size and distractor
-  // count from the fields above.
+  // 3D and explore: the step limit; 0 is the task's own (3d 100, explore 500).
+  int max_episode_steps = 0;
+  // 3D and explore: the rules and the scene (explore: the home too);
+  // env_3d() sets its image size, distractor count, step limit and task from
+  // the fields above.
   Env3DConfig nav3d;
 
   Env2DConfig env_2d() const;
   Env3DConfig env_3d() const;
+  int episode_step_limit() const;  // max_episode_steps, or the task's own
+  std::string rooms_text() const;  // the rooms key's value: "MIN:MAX", or "N"
   // Throws std::invalid_argument naming the key at fault.
   void validate() const;
   EnvSpec spec() const;
   std::unique_ptr<Env> make_env() const;  // of a validated config
+  // This task in its benchmark's setting (docs/training.md, "Defaults per
+  // task"): 2d as it is; 3d 64 x 64 RGB-D, 4 distractors, 60
+  // steps, a cheap wrong choice and the curriculum start; explore the same
+  // with 8 distractors and its 500 steps.
+  TaskConfig standard_setting() const;
   // This task as evaluation plays it: training aids (the curriculum start,
   // scenes shared by episodes) off.
   TaskConfig for_evaluation() const;
@@ -55,7 +69,7 @@ struct TaskConfig {
 };
 
 // The task keys in their documented order: task, distractors, dummy_types,
-// width, height, then the 3D keys.
+// width, height, then the 3D keys, then the exploratory task's.
 const std::vector<ConfigKey<TaskConfig>>& task_config_keys();
 // Sets one task key from text; throws std::invalid_argument "unknown config
 // key 'K' (known: ...)" for a key outside task_config_keys(), or what the

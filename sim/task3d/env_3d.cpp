@@ -115,6 +115,7 @@ EnvSpec env_3d_spec(const Env3DConfig& cfg) {
   s.vocabulary = cfg.explore ? vocabulary_home() : vocabulary_3d();
   s.max_episode_steps = cfg.max_episode_steps;
   s.episodes_per_scene = cfg.episodes_per_scene;
+  s.goal_has_room = cfg.explore;
   if (cfg.explore) {
     // Rooms, their furniture, target, twin and distractors; each body in one
     // room, each object relating to at most two pieces.
@@ -272,11 +273,13 @@ const Observation& Env3D::reset(uint64_t seed) {
   steps_ = 0;
   chosen_id_ = 0;
   seen_.assign(static_cast<size_t>(w.num_bodies()) + 1, 0);
-  rooms_seen_.assign(w.spec().rooms.size(), 0);
+  rooms_seen_.assign(w.spec().rooms.size(), cfg_.premap ? 1 : 0);
+  if (cfg_.premap)
+    for (const BodyInfo& b : w.infos())
+      if (b.kind != AssetKind::kStructure && b.id != cur_.scene.target_id && b.id != cur_.scene.twin_id)
+        seen_[static_cast<size_t>(b.id)] = 1;
   see_rooms();  // the room the agent starts in: the directed task's one room
-  seen_bodies_.clear();
-  for (size_t r = 0; r < rooms_seen_.size(); ++r)
-    if (rooms_seen_[r]) seen_bodies_.push_back(cur_.bodies[r]);
+  collect_seen_bodies();
   obs_.goal = cur_.scene.goal;
   render_and_observe();
   active_ = true;
@@ -368,15 +371,17 @@ void Env3D::render_and_observe() {
       grew = true;
     }
   grew = see_rooms() || grew;
-  if (grew) {
-    seen_bodies_.clear();
-    for (size_t i = 0; i < cur_.bodies.size(); ++i) {
-      const Body3& b = cur_.bodies[i];
-      if (b.kind == BodyKind3::kRoom ? rooms_seen_[i] != 0 : seen(b.body_id)) seen_bodies_.push_back(b);
-    }
-  }
+  if (grew) collect_seen_bodies();
   // Positions are in the agent frame, so the graph is rebuilt at every pose.
   build_graph_3d(seen_bodies_, cur_.contacts, cur_.scene.agent, &obs_.graph);
+}
+
+void Env3D::collect_seen_bodies() {
+  seen_bodies_.clear();
+  for (size_t i = 0; i < cur_.bodies.size(); ++i) {
+    const Body3& b = cur_.bodies[i];
+    if (b.kind == BodyKind3::kRoom ? rooms_seen_[i] != 0 : seen(b.body_id)) seen_bodies_.push_back(b);
+  }
 }
 
 bool Env3D::see_rooms() {

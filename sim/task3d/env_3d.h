@@ -24,6 +24,11 @@ struct Env3DConfig {
   // placement settings; its furniture and distractor fields are unused).
   bool explore = false;
   HomeSceneConfig home;
+  // The pre-mapped graph (the iGibson project's premap variants): every room,
+  // piece of furniture and object but the target and the twin is in the
+  // partial graph from the first step, as if mapped before; the target and
+  // the twin join it when seen. Separates memory from perception.
+  bool premap = false;
   int max_episode_steps = 100;
   float move_step = 0.25f;        // metres per move_forward
   float turn_deg = 15.f;          // degrees per turn
@@ -183,6 +188,8 @@ class Env3D final : public Env {
   // Marks the rooms the agent stands in or has seen a body in; true when one
   // is new.
   bool see_rooms();
+  // The bodies the partial graph holds: the rooms seen and the bodies seen.
+  void collect_seen_bodies();
   // The choose rule over `pixels` (index = body id) at (x, y).
   int choose_rule(const Scene3D& sc, const std::vector<int>& pixels, float x, float y) const;
 

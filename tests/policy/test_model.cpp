@@ -215,6 +215,39 @@ TEST(Model, OutputDependsOnEveryGoalPart) {
   }
 }
 
+// The exploratory task's goal names a room: a fourth column, embedded beside
+// the others, which the output depends on; the directed task's models have no
+// room embedding and take three columns.
+TEST(Model, AGoalWithARoomIsAFourthColumnTheOutputDependsOn) {
+  torch::manual_seed(6);
+  std::vector<Observation> obs = random_observations(2, 7);
+  obs[0].goal.room_category = 3;
+  obs[1].goal.room_category = 5;
+  ModelConfig c = small_config();
+  c.goal_room = true;
+  for (const char* name : {"rgb", "sg_td", "sg_ln"}) {
+    PolicyModel m(name, c);
+    torch::NoGradGuard no_grad;
+    const PolicyInput in = m->make_input(pointers(obs));
+    EXPECT_TRUE(torch::equal(in.goal.select(1, 3), torch::tensor({3, 5}, torch::kInt64)));
+    const torch::Tensor base = m->forward(in).value;
+    PolicyInput changed = in;
+    changed.goal = in.goal.clone();
+    changed.goal.select(1, 3).fill_(8);
+    EXPECT_FALSE(torch::allclose(m->forward(changed).value, base, 1e-6, 1e-6)) << name << " ignores the room";
+    PolicyInput three = in;
+    three.goal = in.goal.slice(1, 0, 3);
+    EXPECT_THROW(m->forward(three), std::invalid_argument) << name;
+    PolicyInput bad = in;
+    bad.goal = in.goal.clone();
+    bad.goal[0][3] = kVocab;
+    EXPECT_THROW(m->forward(bad), std::invalid_argument) << name;
+  }
+  PolicyModel plain("sg_td", small_config());
+  EXPECT_EQ(plain->make_input(pointers(obs)).goal.size(1), 3);
+  for (const auto& p : plain->named_parameters()) EXPECT_EQ(p.key().find("goal_room"), std::string::npos);
+}
+
 TEST(Model, InputConversion) {
   std::vector<Observation> obs = random_observations(2, 3);
   obs[1].rgb.at(5, 7)[0] = 255;

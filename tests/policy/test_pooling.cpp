@@ -41,6 +41,11 @@ TEST(Pooling, TaskDrivenWeightsAreExactlyTheGoalMask) {
   const torch::Tensor goal2 = goal.clone();
   goal2.select(1, 0).fill_(4);
   EXPECT_TRUE(torch::equal(task_driven_mask(category, batch, goal2), r.weights));
+  // A fourth column, the goal's room, keeps that category's nodes too.
+  const torch::Tensor with_room = torch::cat({goal, i64({0, 4, 1}).view({3, 1})}, 1);
+  EXPECT_TRUE(torch::equal(task_driven_mask(category, batch, with_room),
+                           torch::tensor({1.f, 1.f, 1.f, 0.f, 1.f, 1.f, 1.f, 0.f, 1.f, 1.f})));
+  EXPECT_THROW(task_driven_mask(category, batch, torch::zeros({3, 5}, torch::kInt64)), std::invalid_argument);
   // Gradients only reach masked nodes, and stay finite for the empty graph.
   torch::Tensor xg = x.clone().requires_grad_(true);
   task_driven_pool(xg, category, batch, 3, goal).pooled.sum().backward();

@@ -23,7 +23,7 @@ TEST(TrainConfigDefaults, TheThreeDTaskStartsFromTheFastRecipe) {
   EXPECT_EQ(c.task.width, 64);
   EXPECT_EQ(c.task.height, 64);
   EXPECT_EQ(c.task.distractors, "4");
-  EXPECT_EQ(c.task.nav3d.max_episode_steps, 60);
+  EXPECT_EQ(c.task.episode_step_limit(), 60);
   EXPECT_EQ(c.shards, 2);
   EXPECT_EQ(c.net.resnet.widths, (std::vector<int>{16, 32, 64}));
   EXPECT_NE(config_to_json(c), config_to_json(default_config_for(TaskConfig{})));

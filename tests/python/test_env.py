@@ -122,6 +122,31 @@ def test_3d_observations_equal_relnav_env3d(relnav_bin, tmp_path):
         check_graph_json(folder / "graph.json", obs)
 
 
+def test_explore_goal_names_the_room_and_observations_equal_relnav_env3d(relnav_bin, tmp_path):
+    r = run_cli(relnav_bin, "env3d", "--task", "explore", "--seed", 2, "--actions", "l,f", "--rooms", 4,
+                "--distractors", 3, "--width", 64, "--height", 64, "--out", tmp_path / "ep")
+    assert r.returncode == 0, r.stderr
+    env = relnav.make("explore", rooms=4, distractors=3, width=64, height=64)
+    assert env.spec_info["task"] == "explore" and env.spec_info["max_episode_steps"] == 500
+    assert env.observation_space["goal"].shape == (4,)
+    obs, info = env.reset(seed=2)
+    check_observation(env, obs)
+    episode = json.loads((tmp_path / "ep" / "episode.json").read_text())
+    categories = env.spec_info["categories"]
+    assert categories[obs["goal"][3]] == episode["goal"]["room"]
+    assert info["goal_text"].endswith(" in " + episode["goal"]["room"].replace("_", " "))
+    names = env.spec_info["action_names"]
+    for step, action in enumerate([None, "turn_left", "move_forward"]):
+        if action is not None:
+            obs = env.step(names.index(action))[0]
+            check_observation(env, obs)
+        folder = tmp_path / "ep" / f"step_{step:03d}"
+        assert np.array_equal(read_png(folder / "rgb.png"), obs["rgb"]), step
+        check_graph_json(folder / "graph.json", obs)
+    with pytest.raises(ValueError, match="config key 'rooms'"):
+        relnav.make("explore", rooms="1")
+
+
 def test_render_is_the_current_frame(env2d):
     obs, _ = env2d.reset(seed=3)
     frame = env2d.render()

@@ -48,8 +48,11 @@ TEST(HomeWorld, WallsRoomsAndFloorStandWhereThePlanSays) {
     for (int n = 0; n < g.num_nodes(); ++n)
       if (g.nodes[n].body_id == box_id) node = n;
     ASSERT_GE(node, 0);
-    for (const Edge& e : g.edges)
-      if (e.type == EdgeType::kContains && e.dst == node) EXPECT_EQ(e.src, i);
+    for (const Edge& e : g.edges) {
+      if (e.type == EdgeType::kContains && e.dst == node) {
+        EXPECT_EQ(e.src, i);
+      }
+    }
   }
 }
 

@@ -43,7 +43,7 @@ TEST(TaskConfig, EvaluationCopyTurnsTrainingAidsOffAndNothingElse) {
 }
 
 TEST(TaskConfig, CapabilitiesAgreeWithTheSpec) {
-  for (const char* task : {"2d", "3d"}) {
+  for (const char* task : {"2d", "3d", "explore"}) {
     TaskConfig c;
     set(&c, "task", task);
     if (c.has_navigation()) set(&c, "distractors", "2");
@@ -81,13 +81,67 @@ TEST(TaskConfig, BadTaskNamesAndRangesAreRefusedByKey) {
     set(&c, "task", "4d");
     FAIL();
   } catch (const std::invalid_argument& e) {
-    EXPECT_EQ(std::string(e.what()), "config key 'task': unknown task '4d' (known: 2d, 3d)");
+    EXPECT_EQ(std::string(e.what()), "config key 'task': unknown task '4d' (known: 2d, 3d, explore)");
   }
   EXPECT_THROW(set(&c, "distractors", "9:1"), std::invalid_argument);
   EXPECT_THROW(set(&c, "dummy_types", "sofa"), std::invalid_argument);
   EXPECT_EQ(c.distractors, "0:0");  // a refused value leaves the config as it was
   set(&c, "task", "3d");
   set(&c, "distractors", "2:6");
+  EXPECT_THROW(c.validate(), std::invalid_argument);
+}
+
+TEST(TaskConfig, ExploreTakesItsRoomsDistractorsAndStepLimitFromTheSharedKeys) {
+  TaskConfig c;
+  set(&c, "task", "explore");
+  EXPECT_EQ(c.episode_step_limit(), 500);  // the task's own default
+  set(&c, "rooms", "3:7");
+  set(&c, "distractors", "12");
+  set(&c, "width", "64");
+  c.validate();
+  const Env3DConfig e = c.env_3d();
+  EXPECT_TRUE(e.explore);
+  EXPECT_EQ(e.home.layout.min_rooms, 3);
+  EXPECT_EQ(e.home.layout.max_rooms, 7);
+  EXPECT_EQ(e.home.num_distractors, 12);
+  EXPECT_EQ(e.max_episode_steps, 500);
+  EXPECT_EQ(e.scene.width, 64);
+  const EnvSpec spec = c.spec();
+  EXPECT_EQ(spec.task, "explore");
+  EXPECT_TRUE(spec.goal_has_room);
+  EXPECT_EQ(spec.max_episode_steps, 500);
+  set(&c, "max_episode_steps", "80");
+  EXPECT_EQ(c.env_3d().max_episode_steps, 80);
+  set(&c, "rooms", "5");
+  EXPECT_EQ(c.env_3d().home.layout.min_rooms, 5);
+  EXPECT_EQ(c.env_3d().home.layout.max_rooms, 5);
+
+  // The directed task keeps its own limit and ignores the rooms.
+  TaskConfig d;
+  set(&d, "task", "3d");
+  EXPECT_EQ(d.env_3d().max_episode_steps, 100);
+  EXPECT_FALSE(d.env_3d().explore);
+  EXPECT_FALSE(d.spec().goal_has_room);
+}
+
+TEST(TaskConfig, BadRoomRangesAndStepLimitsAreOneLineErrorsNamingTheKey) {
+  TaskConfig c;
+  set(&c, "task", "explore");
+  for (const char* bad : {"1", "13", "6:3", "2:20", "a", "", "3:", " 4"}) {
+    try {
+      set(&c, "rooms", bad);
+      ADD_FAILURE() << bad;
+    } catch (const std::invalid_argument& e) {
+      const std::string what = e.what();
+      EXPECT_EQ(what.rfind("config key 'rooms': '" + std::string(bad) + "'", 0), 0u) << what;
+      EXPECT_EQ(what.find('\n'), std::string::npos) << what;
+    }
+  }
+  EXPECT_EQ(c.env_3d().home.layout.min_rooms, 4);  // a refused value leaves the config as it was
+  EXPECT_THROW(set(&c, "max_episode_steps", "0"), std::invalid_argument);
+  set(&c, "distractors", "2:6");
+  EXPECT_THROW(c.validate(), std::invalid_argument);
+  set(&c, "distractors", "61");  // more than a home takes
   EXPECT_THROW(c.validate(), std::invalid_argument);
 }
 

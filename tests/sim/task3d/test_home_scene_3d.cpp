@@ -162,5 +162,43 @@ TEST(EnvExplore, TheOracleFindsTheTargetFromAnotherRoomAndTheGraphGrowsRoomByRoo
               episodes);
 }
 
+// The pre-mapped graph holds every room, piece and object from the first step
+// but the target and the twin, which join it when seen; the episode itself
+// (poses, rewards, the oracle's walk) is the same as without it.
+TEST(EnvExplore, ThePremappedGraphHoldsAllButTheTargetAndTwinFromTheStart) {
+  Env3DConfig cfg = explore_config();
+  cfg.premap = true;
+  Env3D mapped(cfg);
+  Env3D plain(explore_config());
+  for (uint64_t seed : {0, 5}) {
+    const Observation& first = mapped.reset(seed);
+    plain.reset(seed);
+    const World3D& w = mapped.world();
+    std::set<int> in_graph;
+    int rooms = 0;
+    for (const Node& n : first.graph.nodes) {
+      rooms += n.type == NodeType::kRoom;
+      if (n.body_id > 0) in_graph.insert(n.body_id);
+    }
+    EXPECT_EQ(rooms, static_cast<int>(mapped.home().rooms.size()));
+    for (const BodyInfo& b : w.infos()) {
+      if (b.kind == AssetKind::kStructure) continue;
+      const bool hidden = b.id == mapped.scene().target_id || b.id == mapped.scene().twin_id;
+      EXPECT_EQ(in_graph.count(b.id) == 1, !hidden || mapped.seen(b.id)) << "seed " << seed << ", body " << b.id;
+    }
+    Oracle3D oracle;
+    StepOutput a, p;
+    do {
+      const int act = oracle.act(mapped);
+      a = mapped.step(act);
+      p = plain.step(act);
+      ASSERT_EQ(a.reward, p.reward);
+      ASSERT_EQ(mapped.agent().position, plain.agent().position);
+    } while (!a.done);
+    EXPECT_TRUE(a.info.success) << "seed " << seed;
+    EXPECT_TRUE(mapped.seen(mapped.scene().target_id));
+  }
+}
+
 }  // namespace
 }  // namespace relnav
