@@ -41,3 +41,8 @@ target_include_directories(bench_allreduce PRIVATE ${PROJECT_SOURCE_DIR})
 target_link_libraries(bench_allreduce PRIVATE relnav_policy CLI11::CLI11 relnav_exe_defaults relnav_warnings)
 target_precompile_headers(bench_allreduce PRIVATE ${PROJECT_SOURCE_DIR}/policy/pch.h)
 set_target_properties(bench_allreduce PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bench)
+
+add_executable(bench_env_explore bench_env_explore.cpp)
+target_include_directories(bench_env_explore PRIVATE ${PROJECT_SOURCE_DIR})
+target_link_libraries(bench_env_explore PRIVATE relnav_sim benchmark::benchmark relnav_exe_defaults relnav_warnings)
+set_target_properties(bench_env_explore PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bench)

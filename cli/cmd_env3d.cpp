@@ -6,6 +6,7 @@
 #include <filesystem>
 #include <iostream>
 #include <memory>
+#include <optional>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -26,6 +27,7 @@ namespace {
 namespace fs = std::filesystem;
 
 struct Env3DArgs {
+  std::string task = "3d", rooms;
   uint64_t seed = 0;
   std::string out;
   std::string actions;
@@ -33,9 +35,11 @@ struct Env3DArgs {
   bool interactive = false;
   bool oracle = false;
   std::string furniture = "random";
-  int distractors = Scene3DConfig().num_distractors;
+  int distractors = 0;
+  bool distractors_given = false;  // else the task's own default
   int width = 128, height = 128;
-  int max_steps = Env3DConfig().max_episode_steps;
+  int max_steps = 0;
+  bool max_steps_given = false;  // else the task's own limit
 };
 
 // One action name or letter; -1 when unknown. Letters follow both the flag's
@@ -90,17 +94,11 @@ void run_env3d(const Env3DArgs& a) {
   if (modes != 1) throw std::invalid_argument("give exactly one of --actions, --interactive, --oracle");
   std::vector<int> script;
   if (a.actions_given) script = parse_action_list(a.actions);
-  check_scene3d_flags(a.furniture, a.distractors, a.width, a.height);
-  if (a.max_steps < 1)
+  TaskConfig task = scene_task(a.task, a.furniture, a.distractors_given ? std::optional<int>(a.distractors) : std::nullopt,
+                               a.rooms, a.width, a.height);
+  if (a.max_steps_given && a.max_steps < 1)
     throw std::invalid_argument("--max-steps must be at least 1, got " + std::to_string(a.max_steps));
-  TaskConfig task;
-  task.kind = parse_task_kind("3d");
-  task.nav3d.scene.furniture = a.furniture;
-  task.distractors = std::to_string(a.distractors);
-  task.width = a.width;
-  task.height = a.height;
-  task.nav3d.max_episode_steps = a.max_steps;
-  task.validate();
+  if (a.max_steps_given) task.max_episode_steps = a.max_steps;
   fs::path dir(a.out);
   if (!dir.has_filename()) dir = dir.parent_path();  // "runs/ep/" names runs/ep
   if (dir.empty() || dir.filename() == "." || dir.filename() == "..")
@@ -150,6 +148,7 @@ void run_env3d(const Env3DArgs& a) {
 void add_env3d_command(CLI::App& app) {
   auto args = std::make_shared<Env3DArgs>();
   CLI::App* c = app.add_subcommand("env3d", "Play one 3D navigate-and-choose episode and write its frames");
+  c->add_option("--task", args->task, "3d (one room, the default) or explore (a home of several rooms)");
   add_number_option(c, "--seed", &args->seed, "Episode seed");
   c->add_option("--out", args->out, "Episode folder (step_###/ frames, episode.json)")->required();
   c->add_option_function<std::string>(
@@ -161,12 +160,19 @@ void add_env3d_command(CLI::App& app) {
       "Scripted actions, e.g. \"f,f,l,r,c\" (f forward, l left, r right, c choose)");
   c->add_flag("--interactive", args->interactive, "Read w/a/d/c/q commands from stdin, one per line");
   c->add_flag("--oracle", args->oracle, "Let the privileged oracle play");
-  c->add_option("--furniture", args->furniture, "shelf, cabinet, table or random");
-  add_number_option(c, "--distractors", &args->distractors, "Number of distractor objects");
+  c->add_option("--furniture", args->furniture, "shelf, cabinet, table or random (3d)");
+  CLI::Option* distractors =
+      add_number_option(c, "--distractors", &args->distractors, "Number of distractor objects (default: 3d 4, explore 8)");
+  c->add_option("--rooms", args->rooms, "explore: the home's room count, MIN:MAX or N (default 4:6)");
   add_number_option(c, "--width", &args->width, "Image width in pixels");
   add_number_option(c, "--height", &args->height, "Image height in pixels");
-  add_number_option(c, "--max-steps", &args->max_steps, "Step limit of the episode");
-  c->callback([args] { run_env3d(*args); });
+  CLI::Option* max_steps =
+      add_number_option(c, "--max-steps", &args->max_steps, "Step limit of the episode (default: 3d 100, explore 500)");
+  c->callback([args, max_steps, distractors] {
+    args->max_steps_given = max_steps->count() > 0;
+    args->distractors_given = distractors->count() > 0;
+    run_env3d(*args);
+  });
 }
 
 }  // namespace relnav::cli

@@ -25,14 +25,15 @@ using namespace experiments;
 namespace fs = std::filesystem;
 
 struct RecordArgs {
-  std::string task = task_name(TaskConfig().kind), checkpoint, policy, out, frames_dir, distractors, dummy_types, furniture;
+  std::string task = task_name(TaskConfig().kind), checkpoint, policy, out, frames_dir, distractors, dummy_types, furniture,
+      rooms;
   long long seed = 0;
   int episodes = 4;
   double fps = 10, hold = 1.0;
   int width = 0, height = 0, max_steps = 0;
   // Which of the task-specific flags were typed (a default must not count).
   bool has_distractors = false, has_dummy_types = false, has_furniture = false, has_width = false,
-       has_height = false, has_max_steps = false;
+       has_height = false, has_max_steps = false, has_rooms = false;
 };
 
 // A checkpoint records the task it learned; playing it on the other one is a user error.
@@ -58,8 +59,9 @@ RecordPlan common_plan(const RecordArgs& a) {
 
 RecordPlan plan_2d(const RecordArgs& a) {
   for (auto [given, flag] : {std::pair<bool, const char*>{a.has_furniture, "--furniture"},
-                             {a.has_max_steps, "--max-steps"}, {a.has_width, "--width"}, {a.has_height, "--height"}})
-    if (given) throw std::invalid_argument(std::string(flag) + " applies to --task 3d only");
+                             {a.has_max_steps, "--max-steps"}, {a.has_width, "--width"}, {a.has_height, "--height"},
+                             {a.has_rooms, "--rooms"}})
+    if (given) throw std::invalid_argument(std::string(flag) + " applies to --task 3d and explore only");
   TrainConfig cfg;
   LoadedCheckpoint ck;
   if (!a.checkpoint.empty()) {
@@ -78,14 +80,14 @@ RecordPlan plan_2d(const RecordArgs& a) {
 
 // The 3D scene takes one distractor count: "N" or "N:N", parsed as the
 // training config parses it (parse_distractor_range).
-int parse_count(const std::string& flag, const std::string& v) {
+int parse_count(const std::string& flag, const std::string& task, const std::string& v) {
   int lo = 0, hi = 0;
   try {
     parse_distractor_range(v, &lo, &hi);
   } catch (const std::invalid_argument&) {
     lo = -1;
   }
-  if (lo != hi || lo < 0) throw std::invalid_argument(flag + " for --task 3d takes one count N, got '" + v + "'");
+  if (lo != hi || lo < 0) throw std::invalid_argument(flag + " for --task " + task + " takes one count N, got '" + v + "'");
   return lo;
 }
 
@@ -100,10 +102,14 @@ RecordPlan plan_3d(const RecordArgs& a, const TaskConfig& requested) {
   }
   const Env3DConfig env_cfg = cfg.task.env_3d();
   const Scene3DConfig& scene = env_cfg.scene;
-  const int distractors = a.has_distractors ? parse_count("--distractors", a.distractors) : scene.num_distractors;
+  if (a.has_rooms && !env_cfg.explore) throw std::invalid_argument("--rooms applies to --task explore only");
+  const int distractors = a.has_distractors ? parse_count("--distractors", a.task, a.distractors)
+                          : env_cfg.explore ? env_cfg.home.num_distractors
+                                            : scene.num_distractors;
   const std::string furniture = a.has_furniture ? a.furniture : scene.furniture;
   const int width = a.has_width ? a.width : scene.width, height = a.has_height ? a.height : scene.height;
-  check_scene3d_flags(furniture, distractors, width, height);
+  check_scene3d_flags(furniture, distractors, width, height, env_cfg.explore ? kMaxDistractorsHome : kMaxDistractors3D);
+  if (a.has_rooms) set_rooms_flag(&cfg.task, a.rooms);
   // The network was built for its training image size.
   if (!a.checkpoint.empty() && (width != scene.width || height != scene.height))
     throw std::invalid_argument("--width/--height: the checkpoint was trained on " + std::to_string(scene.width) +
@@ -114,7 +120,7 @@ RecordPlan plan_3d(const RecordArgs& a, const TaskConfig& requested) {
   cfg.task.nav3d.scene.furniture = furniture;
   cfg.task.width = width;
   cfg.task.height = height;
-  if (a.has_max_steps) cfg.task.nav3d.max_episode_steps = a.max_steps;
+  if (a.has_max_steps) cfg.task.max_episode_steps = a.max_steps;
   // Videos show the episodes evaluation plays.
   const TaskConfig task = cfg.task.for_evaluation();
   task.validate();
@@ -160,14 +166,15 @@ void run_record(const RecordArgs& a) {
 void add_record_command(CLI::App& app) {
   auto a = std::make_shared<RecordArgs>();
   CLI::App* c = app.add_subcommand("record", "Record a video (H.264 MP4) of a policy playing held-out episodes");
-  c->add_option("--task", a->task, "Task: 2d or 3d");
+  c->add_option("--task", a->task, "Task: 2d, 3d or explore");
   c->add_option("--checkpoint", a->checkpoint, "checkpoint.pt of a training run");
   c->add_option("--policy", a->policy, "Instead of a checkpoint: random or oracle");
   add_number_option(c, "--seed", &a->seed, "Evaluation seed of the episodes");
   add_number_option(c, "--episodes", &a->episodes, 1, static_cast<int>(kMaxRecordEpisodes), "Number of episodes");
   add_number_option(c, "--fps", &a->fps, "Frame rate (3D: one frame per step)");
   add_number_option(c, "--hold", &a->hold, "Seconds each state is shown (3D: the first and last of each episode)");
-  c->add_option("--distractors", a->distractors, "Override the distractors: 2D a range MIN:MAX, 3D a count N");
+  c->add_option("--distractors", a->distractors, "Override the distractors: 2D a range MIN:MAX, 3D and explore a count N");
+  c->add_option("--rooms", a->rooms, "explore: the home's room count, MIN:MAX or N");
   c->add_option("--dummy-types", a->dummy_types, "2D: override the dummy types");
   c->add_option("--furniture", a->furniture, "3D: shelf, cabinet, table or random");
   add_number_option(c, "--width", &a->width, "3D: image width in pixels (a checkpoint keeps its own)");
@@ -182,6 +189,7 @@ void add_record_command(CLI::App& app) {
     a->has_width = c->count("--width") > 0;
     a->has_height = c->count("--height") > 0;
     a->has_max_steps = c->count("--max-steps") > 0;
+    a->has_rooms = c->count("--rooms") > 0;
     run_record(*a);
   });
 }

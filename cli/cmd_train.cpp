@@ -316,12 +316,12 @@ void run_train(const TrainArgs& a) {
 }
 
 struct EvalArgs {
-  std::string checkpoint, policy, distractors, dummy_types;
+  std::string checkpoint, policy, distractors, dummy_types, task = "3d";
   std::vector<std::string> overrides;
   long long episodes = 1000, seed = 0;
   int threads = 0;
   bool sample = false;
-  CLI::Option *o_distractors, *o_dummy;
+  CLI::Option *o_distractors, *o_dummy, *o_task;
 };
 
 // {"target": n, "twin": n, ...}: how a navigation task's evaluation episodes ended.
@@ -331,16 +331,18 @@ nlohmann::json outcomes_json(const EvalResult& r) {
   return out;
 }
 
-// --policy random|oracle: the scripted 3D policies on the task of the
-// key=value overrides (task=3d furniture=shelf distractors=4 width=64 ...).
+// --policy random|oracle: the scripted navigation policies on --task (3d or
+// explore) with the key=value overrides (furniture=shelf distractors=4 ...).
 void run_scripted_eval(const EvalArgs& a) {
   if (a.policy != "random" && a.policy != "oracle")
     throw std::invalid_argument("--policy must be random or oracle, got '" + a.policy + "'");
   if (a.sample) throw std::invalid_argument("--sample applies to a checkpoint's policy, not --policy");
   TrainConfig cfg;
-  cfg.task.kind = TaskKind::k3D;
+  if (a.task != "3d" && a.task != "explore")
+    throw std::invalid_argument("--task: the scripted policies play the 3d and explore tasks, not '" + a.task + "'");
+  cfg.task.kind = parse_task_kind(a.task);
   if (a.o_distractors->count()) set_config_value(&cfg, "distractors", a.distractors);
-  if (a.o_dummy->count()) throw std::invalid_argument("--dummy-types: the scripted policies play the 3d task");
+  if (a.o_dummy->count()) throw std::invalid_argument("--dummy-types: the scripted policies play the 3d and explore tasks");
   for (const std::string& o : a.overrides) {
     const std::string key = o.substr(0, o.find('='));
     bool task_key = false;
@@ -348,7 +350,8 @@ void run_scripted_eval(const EvalArgs& a) {
     if (!task_key) throw std::invalid_argument("'" + o + "': --policy takes task keys only");
     apply_override(&cfg, o);
   }
-  if (!cfg.task.has_navigation()) throw std::invalid_argument("--policy: the scripted policies play the 3d task");
+  if (!cfg.task.has_navigation())
+    throw std::invalid_argument("--policy: the scripted policies play the 3d and explore tasks");
   cfg.task.validate();
   const int threads = a.threads > 0 ? a.threads : num_cores();
   const experiments::ScriptedEvalResult r =
@@ -358,14 +361,14 @@ void run_scripted_eval(const EvalArgs& a) {
     failures.push_back({{"episode", f.episode}, {"seed", f.seed}, {"outcome", outcome_name(f.outcome)},
                         {"steps", f.steps}});
   const Env3DConfig env = cfg.task.env_3d();
-  const nlohmann::json out = {{"success_rate", r.eval.success_rate},
+  nlohmann::json out = {{"success_rate", r.eval.success_rate},
                               {"std_error", r.eval.std_error},
                               {"episodes", r.eval.episodes},
                               {"seed", a.seed},
                               {"policy", a.policy},
                               {"task", task_name(cfg.task.kind)},
                               {"furniture", env.scene.furniture},
-                              {"distractors", env.scene.num_distractors},
+                              {"distractors", env.explore ? env.home.num_distractors : env.scene.num_distractors},
                               {"width", env.scene.width},
                               {"height", env.scene.height},
                               {"spl", r.eval.spl},
@@ -374,6 +377,7 @@ void run_scripted_eval(const EvalArgs& a) {
                               {"unsolvable_redraws", r.unsolvable_redraws},
                               {"outcomes", outcomes_json(r.eval)},
                               {"failures", failures}};
+  if (env.explore) out["rooms"] = cfg.task.rooms_text();
   std::printf("%s\n", out.dump().c_str());
 }
 
@@ -384,6 +388,7 @@ void run_eval(const EvalArgs& a) {
   if (a.checkpoint.empty() == a.policy.empty())
     throw std::invalid_argument("give exactly one of --checkpoint and --policy");
   if (!a.policy.empty()) return run_scripted_eval(a);
+  if (a.o_task->count()) throw std::invalid_argument("--task goes with --policy: a checkpoint keeps its own task");
   if (!a.overrides.empty()) throw std::invalid_argument("key=value overrides go with --policy, not --checkpoint");
   LoadedCheckpoint ck = load_checkpoint(a.checkpoint);
   TrainConfig cfg = ck.meta.config;  // the task the model was trained on, unless overridden
@@ -425,7 +430,7 @@ void add_train_command(CLI::App& app) {
   auto a = std::make_shared<TrainArgs>();
   CLI::App* c = app.add_subcommand("train", "Train a policy with PPO");
   c->add_option("--config", a->config_file, "JSON object of config keys");
-  a->o_task = c->add_option("--task", a->task, "Task: 2d (one-step choice) or 3d (navigate and choose)");
+  a->o_task = c->add_option("--task", a->task, "Task: 2d (one-step choice), 3d (navigate and choose) or explore (search a home)");
   a->o_model = c->add_option("--model", a->model, "rgb, rgb_sg, rgb_sg_td, rgb_sg_ln, sg, sg_td, sg_ln");
   a->o_distractors = c->add_option("--distractors", a->distractors, "Distractor count range MIN:MAX");
   a->o_dummy = c->add_option("--dummy-types", a->dummy_types, "Distractor shape count or names");
@@ -446,6 +451,7 @@ void add_eval_command(CLI::App& app) {
   CLI::App* c = app.add_subcommand("eval", "Evaluate a checkpoint or a scripted 3D policy on held-out episodes; prints JSON");
   c->add_option("--checkpoint", a->checkpoint, "checkpoint.pt of a training run");
   c->add_option("--policy", a->policy, "Instead of a checkpoint, a scripted 3D policy: random or oracle");
+  a->o_task = c->add_option("--task", a->task, "With --policy: 3d (the default) or explore");
   add_number_option(c, "--episodes", &a->episodes, 1LL, kMaxEvalEpisodes, "Number of episodes");
   add_number_option(c, "--seed", &a->seed, "Evaluation seed (episodes never seen in training)");
   a->o_distractors = c->add_option("--distractors", a->distractors, "Override the trained distractor range");

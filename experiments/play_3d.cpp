@@ -51,9 +51,11 @@ void write_frames(const Env3D& env, const fs::path& dir, int step) {
   write_file_atomic(d / "rgb.png", encode_png_rgb(obs.rgb), Sync::kByCaller);
   write_file_atomic(d / "depth.png", encode_png_u16(depth_to_millimetres(depth)), Sync::kByCaller);
   write_file_atomic(d / "seg.png", encode_png_u16(env.segmentation()), Sync::kByCaller);
-  write_file_atomic(d / "graph.json", graph_to_json(obs.graph, vocabulary_3d()).dump(1) + "\n", Sync::kByCaller);
-  write_file_atomic(d / "graph.png", render_graph_png(obs.graph, vocabulary_3d()), Sync::kByCaller);
-  write_file_atomic(d / "topdown.png", encode_png_rgb(render_topdown_3d(env.scene())), Sync::kByCaller);
+  const Vocabulary& vocab = env.spec().vocabulary;
+  write_file_atomic(d / "graph.json", graph_to_json(obs.graph, vocab).dump(1) + "\n", Sync::kByCaller);
+  write_file_atomic(d / "graph.png", render_graph_png(obs.graph, vocab), Sync::kByCaller);
+  write_file_atomic(d / "topdown.png", encode_png_rgb(render_topdown_3d(env.scene(), 512, {}, home_view(env))),
+                    Sync::kByCaller);
 }
 
 }  // namespace
@@ -69,7 +71,8 @@ void play_episode_3d(const PlayOptions3D& o) {
   hooks.on_start = [&](int, int64_t) {
     staged = std::make_unique<StagedDir>(o.dir);
     const fs::path& p = staged->path();
-    write_file_atomic(p / "state.json", scene_3d_state_json(env.scene()).dump(1) + "\n", Sync::kByCaller);
+    write_file_atomic(p / "state.json", scene_3d_state_json(env.scene(), home_view(env)).dump(1) + "\n",
+                      Sync::kByCaller);
     write_frames(env, p, 0);
     json ids0 = json::array();
     std::printf("seed %llu: %s (%s); actions: w/f forward, a/l left, d/r right, c choose%s\n",
@@ -112,21 +115,22 @@ void play_episode_3d(const PlayOptions3D& o) {
   if (o.before_commit) o.before_commit();
 
   const Goal& g = env.scene().goal;
-  const json episode = {
+  const Vocabulary& vocab = env.spec().vocabulary;
+  json episode = {
       {"format", "relnav-env3d-1"},
       {"seed", o.seed},
       {"goal",
        {{"text", g.text},
         {"relation", edge_type_name(g.relation)},
         {"relation_id", static_cast<int>(g.relation)},
-        {"target", vocabulary_3d().name(g.target_category)},
+        {"target", vocab.name(g.target_category)},
         {"target_id", g.target_category},
-        {"reference", vocabulary_3d().name(g.reference_category)},
+        {"reference", vocab.name(g.reference_category)},
         {"reference_id", g.reference_category}}},
       {"furniture", env.scene().furniture},
       {"target_body_id", env.scene().target_id},
       {"twin_body_id", env.scene().twin_id},
-      {"max_episode_steps", o.task.nav3d.max_episode_steps},
+      {"max_episode_steps", o.task.episode_step_limit()},
       {"actions", actions},
       {"rewards", rewards},
       {"return", r4(total)},
@@ -139,6 +143,12 @@ void play_episode_3d(const PlayOptions3D& o) {
       {"shortest_path", r4(env.shortest_path())},
       {"path_length", r4(env.path_length())},
       {"steps", steps}};
+  if (env.config().explore) {
+    episode["goal"]["room"] = vocab.name(g.room_category);
+    episode["goal"]["room_id"] = g.room_category;
+    episode["start_room"] = env.start_room();
+    episode["target_room"] = env.target_room();
+  }
   write_file_atomic(staged->path() / "episode.json", episode.dump(1) + "\n", Sync::kByCaller);
   staged->commit();
   std::printf("wrote %d step%s to %s\n", env.episode_steps() + 1, env.episode_steps() == 0 ? "" : "s",

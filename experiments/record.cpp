@@ -171,7 +171,9 @@ class Recorder3D {
         hold_frames_(std::max(1, static_cast<int>(p.fps * p.hold + 0.5))) {
     // One fixed scale for the whole video (per-frame scaling would flicker):
     // the room's longer side, so most of the room spans the colours; farther is red.
-    max_depth_ = std::max(env_cfg_.scene.room_size[0], env_cfg_.scene.room_size[1]);
+    // A home: two rooms' depth, what a view through a doorway reaches.
+    max_depth_ = env_cfg_.explore ? 2 * env_cfg_.home.layout.max_room_side
+                                  : std::max(env_cfg_.scene.room_size[0], env_cfg_.scene.room_size[1]);
     std::snprintf(depth_label_, sizeof depth_label_, "depth: blue 0 m .. red %.1f m", max_depth_);
   }
 
@@ -198,7 +200,7 @@ class Recorder3D {
     caption(rgb, "RGB " + std::to_string(obs.rgb.width) + "x" + std::to_string(obs.rgb.height));
     cv::Mat depth = fit(depth_colour(obs.depth, max_depth_), kView3, kView3, {0, 0, 0});
     caption(depth, depth_label_);
-    const cv::Mat map = to_bgr(render_topdown_3d(env_.scene(), kTopdown3, path_));
+    const cv::Mat map = to_bgr(render_topdown_3d(env_.scene(), kTopdown3, path_, home_view(env_)));
     // The partial graph is small at first: a larger dpi keeps its labels readable.
     cv::Mat graph = graph_panel(obs.graph, spec_.vocabulary, weights, kGraph3W, kCol3, 108);
     caption(graph, weights.empty() ? "partial scene graph" : "partial scene graph: attention blue low .. red high");

@@ -49,6 +49,7 @@ target_compile_definitions(relnav_world_tests PRIVATE RELNAV_FIXTURES_DIR="${CMA
 gtest_discover_tests(relnav_world_tests DISCOVERY_TIMEOUT 60)
 
 add_executable(relnav_cli_tests cli/test_cli.cpp cli/test_cli_sweep.cpp cli/test_cli_record.cpp cli/test_cli_3d.cpp
+  cli/test_cli_explore.cpp
   cli/test_cli_distributed.cpp cli/test_cli_slurm.cpp)
 target_include_directories(relnav_cli_tests PRIVATE ${PROJECT_SOURCE_DIR})
 target_link_libraries(relnav_cli_tests PRIVATE relnav_sim nlohmann_json::nlohmann_json opencv_core opencv_imgcodecs opencv_videoio

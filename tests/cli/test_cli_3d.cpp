@@ -201,7 +201,7 @@ TEST_F(Cli3D, EvalScriptedBadInputIsAOneLineError) {
   expect_one_line_error(run("eval --policy genius task=3d"), "--policy must be random or oracle");
   expect_one_line_error(run("eval"), "exactly one of --checkpoint and --policy");
   expect_one_line_error(run("eval --policy oracle --checkpoint x.pt"), "exactly one of");
-  expect_one_line_error(run("eval --policy oracle task=2d"), "3d task");
+  expect_one_line_error(run("eval --policy oracle task=2d"), "3d and explore tasks");
   expect_one_line_error(run("eval --policy oracle lr=0.1"), "task keys only");
   expect_one_line_error(run("eval --policy oracle furniture=sofa"), "sofa");
   expect_one_line_error(run("eval --policy oracle --sample"), "--sample");
