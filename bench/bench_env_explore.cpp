@@ -55,11 +55,8 @@ void BM_ExploreReset(benchmark::State& state) {
   Env3D env(bench_task(state.range(0)).env_3d());
   uint64_t seed = 0;
   for (auto _ : state) benchmark::DoNotOptimize(env.reset(seed++).rgb.data.data());
-  state.counters["ms/reset"] =
-      benchmark::Counter(static_cast<double>(state.iterations()) / 1000.0, benchmark::Counter::kIsRate |
-                                                                           benchmark::Counter::kInvert);
 }
-BENCHMARK(BM_ExploreReset)->ArgName("rooms")->Arg(3)->Arg(5)->Arg(9)->UseRealTime();
+BENCHMARK(BM_ExploreReset)->ArgName("rooms")->Arg(3)->Arg(5)->Arg(9)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 void BM_HomeScene(benchmark::State& state) {
   const Env3DConfig cfg = bench_task(state.range(0)).env_3d();
@@ -69,11 +66,8 @@ void BM_HomeScene(benchmark::State& state) {
     HomeScene3D h = generate_home_scene_3d(cfg.scene, cfg.home, catalog, seed++);
     benchmark::DoNotOptimize(h.scene.target_id);
   }
-  state.counters["ms/scene"] =
-      benchmark::Counter(static_cast<double>(state.iterations()) / 1000.0, benchmark::Counter::kIsRate |
-                                                                           benchmark::Counter::kInvert);
 }
-BENCHMARK(BM_HomeScene)->ArgName("rooms")->Arg(5)->UseRealTime();
+BENCHMARK(BM_HomeScene)->ArgName("rooms")->Arg(5)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 }  // namespace
 }  // namespace relnav

@@ -89,6 +89,11 @@ std::vector<float> grid_lines(const std::vector<float>& sides, float wall) {
 
 }  // namespace
 
+float rect_distance(float x, float y, const Rect2& r) {
+  const float dx = std::max({r.x0 - x, 0.f, x - r.x1}), dy = std::max({r.y0 - y, 0.f, y - r.y1});
+  return std::sqrt(dx * dx + dy * dy);
+}
+
 bool rects_overlap(const Rect2& a, const Rect2& b) {
   return a.x0 < b.x1 && b.x0 < a.x1 && a.y0 < b.y1 && b.y0 < a.y1;
 }

@@ -61,6 +61,8 @@ struct HomeLayout {
 
 // Whether two floor rectangles overlap with positive area (touching edges do not).
 bool rects_overlap(const Rect2& a, const Rect2& b);
+// Distance in x-y from (x, y) to a floor rectangle; 0 inside it.
+float rect_distance(float x, float y, const Rect2& r);
 
 // Deterministic: the same config and seed give the same layout. Rooms grow
 // from one cell into a connected set of grid cells (the next cell drawn from

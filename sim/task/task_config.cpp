@@ -111,6 +111,9 @@ void TaskConfig::validate() const {
     }
     return;
   }
+  if (kind == TaskKind::kExplore && nav3d.scene.furniture != "random")
+    throw std::invalid_argument("config key 'furniture': the explore task furnishes each room by its type ('" +
+                                nav3d.scene.furniture + "' given; leave it at random)");
   int lo = 0, hi = 0;
   parse_distractor_range(distractors, &lo, &hi);
   if (lo != hi)

@@ -46,12 +46,6 @@ void pixels_seen_from(const World3D& world, const AgentPose3& pose, const Scene3
   count_pixels(seg, world.num_bodies(), pixels);
 }
 
-// Distance in x-y from (x, y) to a rectangle (0 inside it).
-float rect_distance(float x, float y, float x0, float y0, float x1, float y1) {
-  const float dx = std::max({x0 - x, 0.f, x - x1}), dy = std::max({y0 - y, 0.f, y - y1});
-  return std::sqrt(dx * dx + dy * dy);
-}
-
 }  // namespace
 
 // Whole-degree turns stay exact in double.
@@ -143,7 +137,7 @@ bool Env3D::collision_free(const Vec3f& p) const {
   if (p[0] - r < cur_.bounds.x0 || p[0] + r > cur_.bounds.x1 || p[1] - r < cur_.bounds.y0 || p[1] + r > cur_.bounds.y1)
     return false;
   for (const Rect2& o : cur_.obstacles)
-    if (rect_distance(p[0], p[1], o.x0, o.y0, o.x1, o.y1) < r) return false;
+    if (rect_distance(p[0], p[1], o) < r) return false;
   return true;
 }
 
@@ -193,10 +187,16 @@ std::string Env3D::prepare(const Scene3D& sc, const std::vector<Rect2>& walls) {
   const Vec3f start{sc.agent.position[0], sc.agent.position[1], 0.f};
   if (!collision_free(start)) return "the agent's start collides (agent_radius " + std::to_string(cfg_.agent_radius) + ")";
   if (!std::isfinite(cur_.grid->distance_at(cur_.field, start[0], start[1]))) return "the target's choose region is unreachable";
+  const std::vector<float> from_start = cur_.grid->reachable_from(start[0], start[1]);
+  // A home's grid spans its bounding box, and the choose region can reach
+  // through an outer wall: only the floor the start leads to counts, so that
+  // no curriculum start lies outside the home.
+  if (cfg_.explore)
+    for (size_t i = 0; i < cur_.field.size(); ++i)
+      if (!std::isfinite(from_start[i])) cur_.field[i] = kInf;
 
   // The witness: candidate viewpoints connected to the start, nearest it
   // (straight-line) first.
-  const std::vector<float> from_start = cur_.grid->reachable_from(start[0], start[1]);
   const int stride = std::max(1, static_cast<int>(std::lround(0.1f / cur_.grid->cell())));
   const float reach = cfg_.choose_radius - 0.2f;
   std::vector<std::pair<float, Vec3f>> candidates;
@@ -386,11 +386,13 @@ void Env3D::collect_seen_bodies() {
 
 bool Env3D::see_rooms() {
   bool grew = false;
-  const Vec3f at{agent().position[0], agent().position[1], 0.5f};
+  const Vec3f& at = agent().position;
   for (size_t r = 0; r < rooms_seen_.size(); ++r) {
     if (rooms_seen_[r]) continue;
     const Box3& room = cur_.bodies[r].box;
-    bool seen_here = is_in_room_3d({at, at}, room);
+    // Standing in it: the agent's disc reaches into it (in a doorway, both rooms').
+    bool seen_here = rect_distance(at[0], at[1], Rect2{room.min[0], room.min[1], room.max[0], room.max[1]}) <
+                     cfg_.agent_radius;
     for (size_t i = rooms_seen_.size(); i < cur_.bodies.size() && !seen_here; ++i)
       seen_here = seen(cur_.bodies[i].body_id) && is_in_room_3d(cur_.bodies[i].box, room);
     if (seen_here) rooms_seen_[r] = 1, grew = true;
@@ -411,7 +413,7 @@ int Env3D::choose_rule(const Scene3D& sc, const std::vector<int>& pixels, float 
     if (b.kind != AssetKind::kObject || b.category_id != sc.goal.target_category) continue;
     if (pixels[static_cast<size_t>(b.id)] < thr) continue;
     const Box3& box = w.body(b.id).aabb;
-    const float d = rect_distance(x, y, box.min[0], box.min[1], box.max[0], box.max[1]);
+    const float d = rect_distance(x, y, Rect2{box.min[0], box.min[1], box.max[0], box.max[1]});
     if (d <= cfg_.choose_radius && d < best_d) {  // strict: the lower id wins a tie
       best = b.id;
       best_d = d;

@@ -44,10 +44,6 @@ Rect2 grown(const Rect2& r, float d) { return {r.x0 - d, r.y0 - d, r.x1 + d, r.y
 bool inside(const Rect2& a, const Rect2& outer) {
   return a.x0 >= outer.x0 && a.y0 >= outer.y0 && a.x1 <= outer.x1 && a.y1 <= outer.y1;
 }
-float rect_distance(float x, float y, const Rect2& r) {
-  const float dx = std::max({r.x0 - x, 0.f, x - r.x1}), dy = std::max({r.y0 - y, 0.f, y - r.y1});
-  return std::sqrt(dx * dx + dy * dy);
-}
 
 // The relations a piece's slots offer, in slot order, each once.
 std::vector<EdgeType> offered(const std::vector<Slot>& slots, int piece) {

@@ -143,6 +143,10 @@ TEST(TaskConfig, BadRoomRangesAndStepLimitsAreOneLineErrorsNamingTheKey) {
   EXPECT_THROW(c.validate(), std::invalid_argument);
   set(&c, "distractors", "61");  // more than a home takes
   EXPECT_THROW(c.validate(), std::invalid_argument);
+  set(&c, "distractors", "8");
+  c.validate();
+  set(&c, "furniture", "shelf");  // a home furnishes each room by its type
+  EXPECT_THROW(c.validate(), std::invalid_argument);
 }
 
 TEST(TaskConfig, UnknownKeysAreNamedWithTheKnownOnes) {

@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <cstring>
 #include <set>
@@ -126,8 +127,11 @@ TEST(EnvExplore, TheOracleFindsTheTargetFromAnotherRoomAndTheGraphGrowsRoomByRoo
     // in it (through a doorway, too), and not before.
     std::vector<int> visited(static_cast<size_t>(rooms), 0);
     auto check_rooms = [&](const SceneGraph& g) {
+      // Stood in: the agent's disc reaches into the room (a doorway: both).
       const Vec3f& p = env.agent().position;
-      if (const int r = env.home().room_at(p[0], p[1]); r >= 0) visited[static_cast<size_t>(r)] = 1;
+      for (int r = 0; r < rooms; ++r)
+        if (rect_distance(p[0], p[1], env.home().rooms[static_cast<size_t>(r)].interior) < env.config().agent_radius)
+          visited[static_cast<size_t>(r)] = 1;
       int expected = 0;
       for (int r = 0; r < rooms; ++r) {
         bool known = visited[static_cast<size_t>(r)] != 0;
@@ -160,6 +164,25 @@ TEST(EnvExplore, TheOracleFindsTheTargetFromAnotherRoomAndTheGraphGrowsRoomByRoo
   }
   std::printf("explore oracle: SR %.2f, SPL %.3f over %d episodes\n", double(successes) / episodes, spl_sum / episodes,
               episodes);
+}
+
+// A curriculum start lies on the home's floor, in a room or a doorway, and
+// the graph holds the room it stands in: the choose region can reach through
+// an outer wall, but only the floor the standard start leads to counts.
+TEST(EnvExplore, CurriculumStartsStayInsideTheHome) {
+  Env3DConfig c = explore_config();
+  c.home.layout.min_rooms = c.home.layout.max_rooms = 9;
+  c.curriculum_start_prob = 1.f;
+  Env3D env(c);
+  for (uint64_t seed = 0; seed < 40; ++seed) {
+    const Observation& o = env.reset(seed);
+    const Vec3f& p = env.agent().position;
+    bool on_floor = false;
+    for (const RoomPlan& r : env.home().rooms) on_floor |= rect_distance(p[0], p[1], r.interior) < c.agent_radius;
+    EXPECT_TRUE(on_floor) << "seed " << seed << ": a start at (" << p[0] << ", " << p[1] << ") outside the home";
+    EXPECT_GE(o.graph.num_nodes(), 1) << "seed " << seed;
+    EXPECT_TRUE(std::isfinite(env.goal_distance())) << "seed " << seed;
+  }
 }
 
 // The pre-mapped graph holds every room, piece and object from the first step
