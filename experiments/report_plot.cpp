@@ -1,5 +1,7 @@
 #include <sys/wait.h>
 
+#include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <fstream>
 #include <stdexcept>
@@ -26,6 +28,53 @@ std::string plot_data(const SettingPlot& plot) {
   return data;
 }
 
+// gnuplot's x tics: ours (step_axis_ticks) up to the curves' last step, or
+// its own written as %g.
+std::string x_tics(const SettingPlot& plot) {
+  if (!plot.step_ticks) return "set format x '%g'\n";
+  double last = 0;
+  for (const auto& [model, c] : plot.curves)
+    for (double s : c.steps) last = std::max(last, s);
+  std::string tics;
+  for (const auto& [value, label] : step_axis_ticks(last))
+    tics += (tics.empty() ? "" : ", ") + ("'" + label + "' ") + number_text("%.17g", value);
+  return "set xrange [0:*]\nset xtics (" + tics + ")\n";
+}
+
+}  // namespace
+
+std::vector<std::pair<double, std::string>> step_axis_ticks(double max_value) {
+  if (!(max_value > 0) || !std::isfinite(max_value)) return {{0.0, "0"}};
+  // The smallest step of 1, 2, 2.5 or 5 x 10^k that gives at most 10 tics.
+  const double decade = std::pow(10.0, std::floor(std::log10(max_value / 10)));
+  double step = 10 * decade;
+  for (double m : {1.0, 2.0, 2.5, 5.0})
+    if (max_value / (m * decade) <= 10) {
+      step = m * decade;
+      break;
+    }
+  const double last = std::floor(max_value / step + 1e-9) * step;
+  const double unit = last >= 1e6 ? 1e6 : last >= 1e3 ? 1e3 : 1;
+  const char* suffix = unit == 1e6 ? "M" : unit == 1e3 ? "k" : "";
+  // Decimals enough for the step in the unit: 0.25k needs 2, 500 none.
+  int decimals = 0;
+  while (decimals < 6 && std::fabs(std::round(step / unit * std::pow(10, decimals)) - step / unit * std::pow(10, decimals)) > 1e-6)
+    ++decimals;
+  std::vector<std::pair<double, std::string>> tics;
+  for (int k = 0; k * step <= last * (1 + 1e-12); ++k) {
+    const double v = k * step;
+    std::string text = number_text(("%." + std::to_string(decimals) + "f").c_str(), v / unit);
+    if (text.find('.') != std::string::npos) {
+      while (text.back() == '0') text.pop_back();
+      if (text.back() == '.') text.pop_back();
+    }
+    tics.emplace_back(v, v == 0 ? "0" : text + suffix);
+  }
+  return tics;
+}
+
+namespace {
+
 // The script drawing `dat` into `png`: each model's mean line over its band.
 std::string plot_script(const SettingPlot& plot, const fs::path& dat, const fs::path& png) {
   std::string script = "set terminal pngcairo size 900,540 font 'DejaVu Sans,11' noenhanced\n";
@@ -33,7 +82,7 @@ std::string plot_script(const SettingPlot& plot, const fs::path& dat, const fs::
   script += "set title \"" + plot.title + "\"\n";
   script += "set xlabel '" + std::string(plot.xlabel) + "'\nset ylabel '" + std::string(plot.metric->axis) +
             "'\n"
-            "set yrange [0:1.02]\nset grid\nset key bottom right\nset format x '" + plot.xformat + "'\n";
+            "set yrange [0:1.02]\nset grid\nset key bottom right\n" + x_tics(plot);
   std::string line = "plot ";
   for (size_t i = 0; i < plot.curves.size(); ++i) {
     const std::string lc = " lc " + std::to_string(i + 1);

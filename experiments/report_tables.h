@@ -33,7 +33,9 @@ struct SettingPlot {
   std::string png, dat;  // file names
   std::string title;     // gnuplot's title (its "\n" breaks the line)
   const char* xlabel = "environment steps";
-  const char* xformat = "%.0s%c";  // gnuplot's format of the x tics
+  // x tics at a step chosen from the range, labelled 500, 1.5k, 2M
+  // (step_axis_ticks); false: gnuplot's own tics, written as %g.
+  bool step_ticks = true;
   std::vector<std::pair<std::string, BandCurve>> curves;  // model title, curve
   // "SR vs environment steps, <setting>": the picture's alt text.
   std::string alt;

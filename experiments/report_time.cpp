@@ -106,7 +106,7 @@ std::optional<SettingTable> time_to_sr_table(const std::vector<RunRecord>& runs,
   plot.title = t.title + "\\neval SR vs training wall time (mean, band ±1 std over seeds)";
   plot.alt = "eval SR vs training wall time";
   plot.xlabel = "training wall time (s)";
-  plot.xformat = "%g";
+  plot.step_ticks = false;
   for (const std::string& s : settings)
     for (const std::string& m : models) {
       const std::vector<const RunRecord*> seeds = timed_runs(runs, s, m);

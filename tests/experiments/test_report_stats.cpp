@@ -1,11 +1,14 @@
-// The report's statistics (experiments/report_stats.h), in process.
+// The report's statistics (experiments/report_stats.h) and its plots' axis
+// tics (report_writers.h), in process.
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <set>
 #include <string>
 #include <vector>
 
 #include "experiments/report_stats.h"
+#include "experiments/report_writers.h"
 
 namespace relnav::experiments {
 namespace {
@@ -143,6 +146,39 @@ TEST(ReportStats, ModelStatsGroupsOneModelsTrainedRunsOfOneSetting) {
   EXPECT_FALSE(nav.reference);
   const SettingColumns other = setting_columns(runs, "other");
   EXPECT_FALSE(other.spl || other.speed || other.spl_curve);
+}
+
+}  // namespace
+}  // namespace relnav::experiments
+
+namespace relnav::experiments {
+namespace {
+
+// Every axis from a few steps to billions: 4 to 10 tics from 0, evenly
+// spaced, none beyond the range, and no two with the same label.
+TEST(StepAxisTicks, DistinctReadableLabelsAtEveryScale) {
+  for (double max : {7.0, 64.0, 150.0, 999.0, 1000.0, 2000.0, 3500.0, 4096.0, 7300.0, 10000.0, 12345.0, 200000.0,
+                     300032.0, 600032.0, 1e6, 2.5e6, 1.23e9}) {
+    const auto tics = step_axis_ticks(max);
+    ASSERT_GE(tics.size(), 4u) << max;
+    EXPECT_LE(tics.size(), 11u) << max;  // 0 and 10 steps
+    EXPECT_EQ(tics.front().first, 0.0);
+    EXPECT_EQ(tics.front().second, "0");
+    std::set<std::string> labels;
+    for (size_t i = 0; i < tics.size(); ++i) {
+      EXPECT_LE(tics[i].first, max * (1 + 1e-9)) << max;
+      if (i > 1) {
+        EXPECT_NEAR(tics[i].first - tics[i - 1].first, tics[1].first, 1e-9 * max) << max;
+      }
+      EXPECT_TRUE(labels.insert(tics[i].second).second) << max << ": '" << tics[i].second << "' twice";
+      EXPECT_LE(tics[i].second.size(), 6u) << tics[i].second;
+    }
+  }
+  EXPECT_EQ(step_axis_ticks(3500)[3].second, "1.5k");
+  EXPECT_EQ(step_axis_ticks(300032).back().second, "300k");
+  EXPECT_EQ(step_axis_ticks(2.5e6)[1].second, "0.25M");
+  EXPECT_EQ(step_axis_ticks(64)[1].second, "10");
+  EXPECT_EQ(step_axis_ticks(0).size(), 1u);
 }
 
 }  // namespace
