@@ -211,7 +211,8 @@ class TopDown {
     for (const Rect2& wall : home_.layout->walls) cv::rectangle(img_, rect(wall), cv::Scalar(60, 60, 60), cv::FILLED);
   }
 
-  // Room names at each room's top-left corner, over everything else.
+  // Room names on a white card at each room's centre (furniture stands by
+  // the walls), under the markers.
   void draw_room_names() {
     if (!home_.layout) return;
     const std::vector<RoomPlan>& rooms = home_.layout->rooms;
@@ -221,7 +222,13 @@ class TopDown {
       if (static_cast<int>(i) == home_.start_room) name += " (start)";
       if (static_cast<int>(i) == home_.target_room) name += " (target)";
       const cv::Rect r = rect(rooms[i].interior);
-      label(name, cv::Point(r.x + 4, r.y + 14), cv::Scalar(70, 70, 70));
+      int base = 0;
+      const cv::Size text = cv::getTextSize(name, kFont, 0.4, 1, &base);
+      const cv::Point at(r.x + (r.width - text.width) / 2, r.y + (r.height + text.height) / 2);
+      const cv::Rect card(at.x - 3, at.y - text.height - 3, text.width + 6, text.height + base + 5);
+      cv::rectangle(img_, card, cv::Scalar(255, 255, 255), cv::FILLED);
+      cv::rectangle(img_, card, cv::Scalar(150, 150, 150), 1);
+      label(name, at, cv::Scalar(50, 50, 50));
     }
   }
 
@@ -356,10 +363,10 @@ ImageU8 render_topdown_3d(const Scene3D& sc, int size, const std::vector<Vec3f>&
   map.draw_room();
   map.draw_furniture();
   map.draw_objects();
+  map.draw_room_names();
   map.draw_target_and_twin();
   map.draw_path(path);
   map.draw_agent();
-  map.draw_room_names();
   map.draw_legend(!path.empty());
   return map.rgb();
 }
