@@ -69,12 +69,17 @@ def test_only_finished_envs_restart():
     assert list(truncated) == [False, True] and not terminated.any()
 
 
-def test_identical_across_thread_counts_and_runs():
+@pytest.mark.parametrize("task,config,actions", [
+    ("2d", dict(distractors="0:20"), lambda t: np.arange(6) % 2),
+    # homes: turns and moves, never choose (3)
+    ("explore", dict(distractors=8, rooms="3:5", curriculum_start_prob=0.5), lambda t: (np.arange(6) + t) % 3),
+])
+def test_identical_across_thread_counts_and_runs(task, config, actions):
     def run(threads):
-        envs = relnav.make_vec("2d", num_envs=6, num_threads=threads, distractors="0:20", width=64, height=64)
+        envs = relnav.make_vec(task, num_envs=6, num_threads=threads, width=64, height=64, **config)
         seen = [envs.reset(seed=[5, 9, 2, 2, 40, 41])[0]]
         for t in range(5):
-            seen.append(envs.step(np.arange(6) % 2)[0])
+            seen.append(envs.step(actions(t))[0])
         return seen
     one, two, again = run(1), run(2), run(2)
     for a, b, c in zip(one, two, again):
@@ -117,6 +122,7 @@ def test_returned_arrays_belong_to_the_caller():
 @pytest.mark.parametrize("task,config", [
     ("2d", dict(distractors="0:8", width=64, height=64)),
     ("3d", dict(distractors=4, width=64, height=64)),
+    ("explore", dict(distractors=4, rooms=4, width=64, height=64)),
 ])
 def test_copy_false_gives_the_same_observations_in_read_only_arrays_reused(task, config):
     """copy=False: the same arrays every call, read-only, rewritten in place,
