@@ -14,6 +14,8 @@
 #include "cli/commands.h"
 #include "cli/number_flags.h"
 #include "experiments/report.h"
+#include "experiments/report_tables.h"
+#include "experiments/slurm_script.h"
 #include "experiments/sweep.h"
 #include "sim/base/env_var.h"
 #include "sim/base/local_port.h"
@@ -112,6 +114,23 @@ struct ReportArgs {
   double sr_mark = 0.9;
 };
 
+// The report's own command line, for its page: the flags given, paths quoted
+// for a shell where they need it.
+std::string report_command_text(const ReportArgs& a) {
+  auto q = [](const std::string& s) {
+    const bool plain = !s.empty() && s.find_first_not_of("abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ"
+                                                         "0123456789_-./=:+,") == std::string::npos;
+    return plain ? s : shell_quoted(s);
+  };
+  std::string cmd = "relnav report " + q(a.dir);
+  if (!a.out.empty()) cmd += " --out " + q(a.out);
+  if (a.name != ReportArgs().name) cmd += " --name " + q(a.name);
+  if (!a.reference.empty()) cmd += " --reference " + q(a.reference);
+  if (a.no_plots) cmd += " --no-plots";
+  if (a.sr_mark != ReportArgs().sr_mark) cmd += " --sr-mark " + number_text("%g", a.sr_mark);
+  return cmd;
+}
+
 // The `jobs` biggest unfinished runs at once, against the memory left here.
 void check_sweep_fits_memory(const SweepSpec& spec) {
   std::vector<double> need;
@@ -169,6 +188,8 @@ void run_report_command(const ReportArgs& a) {
   opts.videos_from = a.dir;
   if (!(a.sr_mark > 0 && a.sr_mark <= 1)) throw std::invalid_argument("--sr-mark must be in (0, 1]");
   opts.sr_mark = a.sr_mark;
+  opts.runs_dir = a.dir;
+  opts.command = report_command_text(a);
   const ReportFiles f = write_report(runs, opts);
   std::printf("%zu runs -> %s, %s, %s", runs.size(), f.markdown.c_str(), f.html.c_str(), f.csv.c_str());
   for (const auto& p : f.plots) std::printf(", %s", p.c_str());

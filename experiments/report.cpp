@@ -2,12 +2,14 @@
 
 #include <algorithm>
 #include <cctype>
+#include <cstdio>
 #include <stdexcept>
 
 #include <nlohmann/json.hpp>
 
 #include "experiments/report_writers.h"
 #include "sim/base/file_io.h"
+#include "sim/base/provenance.h"
 #include "sim/task/config_values.h"
 
 namespace relnav::experiments {
@@ -18,6 +20,34 @@ namespace {
 
 // The 3D learning-speed goal's budget: eval SR after 5 minutes of training.
 constexpr double kTimeToSrWithinS = 300;
+
+// "12 trained (3.4 h of training wall time), 2 scripted evaluations".
+std::string runs_text(const std::vector<RunRecord>& runs) {
+  int trained = 0, scripted = 0;
+  double wall = 0;
+  for (const RunRecord& r : runs) {
+    if (r.scripted) {
+      ++scripted;
+      continue;
+    }
+    ++trained;
+    wall += r.wall_s;
+  }
+  char text[160];
+  std::snprintf(text, sizeof text, "%d trained (%.2f h of training wall time in all), %d scripted evaluation%s", trained,
+                wall / 3600, scripted, scripted == 1 ? "" : "s");
+  return text;
+}
+
+std::vector<std::pair<std::string, std::string>> made_by(const std::vector<RunRecord>& runs, const ReportOptions& o) {
+  std::vector<std::pair<std::string, std::string>> lines;
+  if (!o.command.empty()) lines.emplace_back("command", o.command);
+  lines.emplace_back("relnav", std::string("commit ") + relnav_commit());
+  lines.emplace_back("machine", machine_summary());
+  lines.emplace_back("written", utc_now_text());
+  lines.emplace_back("runs", runs_text(runs));
+  return lines;
+}
 
 // write_report's body: every file into `stage`, named in `staged`, in the
 // order summary.csv, each setting's plots, <name>.html, <name>.md.
@@ -33,7 +63,8 @@ ReportFiles write_staged_report(const std::vector<RunRecord>& runs, const Report
   write_file_atomic(in_stage("summary.csv"), csv_text(runs, opts.sr_mark), Sync::kByCaller);
 
   const std::vector<std::string> settings = report_settings(runs, ref), models = report_models(runs, ref);
-  ReportTables tables = report_head(ref);
+  ReportTables tables = report_head(ref, fs::absolute(opts.runs_dir).lexically_normal().filename().string(), settings);
+  tables.made_by = made_by(runs, opts);
   auto add_table = [&](SettingTable t) {
     if (!opts.plots) t.plots.clear();  // the pages show the plots drawn
     for (const SettingPlot& p : t.plots) {

@@ -20,6 +20,10 @@ struct ReportOptions {
   bool plots = true;
   std::filesystem::path videos_from;  // where to look for .mp4 and attention pictures; empty = out
   double sr_mark = 0.9;               // the "env steps to training SR" column's level
+  // For the page's "made by" lines: the runs' folder and the command that
+  // made the report (empty: left out).
+  std::filesystem::path runs_dir;
+  std::string command;
 };
 
 struct ReportFiles {

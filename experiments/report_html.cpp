@@ -50,7 +50,16 @@ std::string html_head(const ReportTables& tables) {
   std::string html = "<!doctype html>\n<html><head><meta charset=\"utf-8\"><title>" + html_escape(tables.title) +
                      "</title>\n<style>body{font-family:sans-serif;max-width:1000px;margin:2em auto}"
                      "table{border-collapse:collapse}td,th{border:1px solid #bbb;padding:4px 10px}"
-                     "img,video{max-width:100%}</style></head><body>\n<h1>" + html_escape(tables.title) + "</h1>\n";
+                     "img,video{max-width:100%}.made-by{color:#444;font-size:90%}"
+                     ".made-by td{border:none;padding:1px 10px 1px 0}</style></head><body>\n<h1>" +
+                     html_escape(tables.title) + "</h1>\n";
+  if (!tables.made_by.empty()) {
+    html += "<table class=\"made-by\">\n";
+    for (const auto& [what, value] : tables.made_by)
+      html += "<tr><td>" + html_escape(what) + "</td><td>" +
+              (what == "command" ? "<code>" + html_escape(value) + "</code>" : html_escape(value)) + "</td></tr>\n";
+    html += "</table>\n";
+  }
   if (tables.note) html += "<p>" + html_escape(*tables.note) + "</p>\n";
   return html;
 }
@@ -66,6 +75,10 @@ std::string html_setting(const SettingTable& t, const fs::path& plot_dir) {
   html += html_row(t.head, "th");
   for (const auto& row : t.rows) html += html_row(row, "td");
   html += "</table>\n";
+  if (!t.measured.empty()) html += "<p>" + html_escape(t.measured) + "</p>\n";
+  if (!t.config.empty())
+    html += "<details><summary>Settings of this table's runs (the first run's keys)</summary><pre>" +
+            html_escape(t.config) + "</pre></details>\n";
   for (const SettingPlot& p : t.plots)
     html += "<p><img alt=\"" + html_escape(p.alt) + "\" src=\"data:image/png;base64," +
             base64(read_file(plot_dir / p.png)) + "\"></p>\n";

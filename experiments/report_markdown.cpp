@@ -17,6 +17,10 @@ std::string markdown_setting(const SettingTable& t) {
   for (size_t c = 0; c < t.head.size(); ++c) md += " --- |";
   md += "\n";
   for (const auto& row : t.rows) md += markdown_row(row);
+  if (!t.measured.empty()) md += "\n" + t.measured + "\n";
+  if (!t.config.empty())
+    md += "\n<details><summary>Settings of this table's runs (the first run's keys)</summary>\n\n```json\n" + t.config +
+          (t.config.back() == '\n' ? "" : "\n") + "```\n</details>\n";
   for (const SettingPlot& p : t.plots) md += "\n![" + p.alt + "](" + p.png + ")\n";
   if (t.note) md += "\n" + *t.note + "\n";
   return md;
@@ -26,6 +30,9 @@ std::string markdown_setting(const SettingTable& t) {
 
 std::string markdown_text(const ReportTables& tables) {
   std::string md = "# " + tables.title + "\n\n";
+  for (const auto& [what, value] : tables.made_by)
+    md += "- " + what + ": " + (what == "command" ? "`" + value + "`" : value) + "\n";
+  if (!tables.made_by.empty()) md += "\n";
   if (tables.note) md += *tables.note + "\n\n";
   md +=
       "SR: greedy success rate on held-out evaluation episodes, mean ± sample std over seeds (each seed's "

@@ -4,6 +4,7 @@
 
 #include <cstdint>
 #include <filesystem>
+#include <optional>
 #include <string>
 #include <utility>
 #include <vector>
@@ -33,6 +34,7 @@ struct RunRecord {
   bool evaluated = false;
   double eval_sr = 0, eval_se = 0;
   int64_t eval_episodes = 0;
+  std::optional<uint64_t> eval_seed;  // eval.json's "seed", where it has one
   bool has_spl = false;  // the evaluation gave SPL and episode length (3D)
   double eval_spl = 0, eval_length = 0;
   int64_t env_steps = 0;  // trained, from the last metrics row

@@ -2,6 +2,10 @@
 
 #include <algorithm>
 #include <cstdio>
+#include <set>
+
+#include "sim/base/file_io.h"
+#include "sim/base/json_strict.h"
 
 namespace relnav::experiments {
 
@@ -117,6 +121,52 @@ std::vector<SettingPlot> setting_plots(const std::string& setting, const std::st
   return plots;
 }
 
+// "1,000": a count with thousands separators.
+std::string count_text(int64_t n) {
+  std::string digits = std::to_string(n), out;
+  for (size_t i = 0; i < digits.size(); ++i) {
+    if (i > 0 && (digits.size() - i) % 3 == 0) out += ',';
+    out += digits[i];
+  }
+  return out;
+}
+
+// The sentence under a setting's table: what its SR is, over which episodes
+// and seeds.
+std::string measured_text(const std::vector<RunRecord>& runs, const std::string& setting) {
+  std::set<int64_t> episodes;
+  std::set<uint64_t> eval_seeds, seeds;
+  for (const RunRecord& r : runs) {
+    if (r.setting != setting || !r.evaluated) continue;
+    episodes.insert(r.eval_episodes);
+    if (r.eval_seed) eval_seeds.insert(*r.eval_seed);
+    if (!r.scripted) seeds.insert(r.seed);
+  }
+  if (episodes.empty()) return "No run of this setting has been evaluated yet: SR is the training window's.";
+  std::string n = count_text(*episodes.begin());
+  if (episodes.size() > 1) n += "-" + count_text(*episodes.rbegin());
+  std::string text = "Eval SR: greedy success rate on " + n + " held-out episodes";
+  if (eval_seeds.size() == 1) text += " (eval seed " + std::to_string(*eval_seeds.begin()) + ")";
+  text += ", never seen in training, each from the task's standard start; mean ± sample std over " +
+          std::to_string(seeds.size()) + (seeds.size() == 1 ? " seed." : " seeds.");
+  return text;
+}
+
+// The setting's first trained run's settings as it was given them: its
+// run.json (a sweep's keys), else its config.json (every key).
+std::string first_run_config(const std::vector<RunRecord>& runs, const std::string& setting) {
+  for (const RunRecord& r : runs) {
+    if (r.setting != setting || r.scripted) continue;
+    for (const char* file : {"run.json", "config.json"}) {
+      try {
+        return read_file_capped(r.dir / file, kMaxJsonFileBytes);
+      } catch (const std::runtime_error&) {
+      }
+    }
+  }
+  return "";
+}
+
 }  // namespace
 
 std::string number_text(const char* format, double v) {
@@ -125,9 +175,11 @@ std::string number_text(const char* format, double v) {
   return buf;
 }
 
-ReportTables report_head(const ordered& ref) {
+ReportTables report_head(const ordered& ref, const std::string& runs_name, const std::vector<std::string>& settings) {
   ReportTables t;
-  t.title = ref.value("title", std::string("Sweep report"));
+  std::string listed;
+  for (const std::string& s : settings) listed += (listed.empty() ? "" : ", ") + s;
+  t.title = ref.value("title", "Runs of " + runs_name + ": " + listed);
   if (ref.contains("note")) t.note = ref.at("note").get<std::string>();
   return t;
 }
@@ -183,6 +235,8 @@ SettingTable setting_table(const std::vector<RunRecord>& runs, const ordered& re
   for (const RunRecord& r : runs)
     if (r.setting == setting && r.scripted) t.rows.push_back(scripted_cells(r, model_title(ref, r.model + " policy"), c));
   if (rs.contains("note")) t.note = rs.at("note").get<std::string>();
+  t.measured = measured_text(runs, setting);
+  t.config = first_run_config(runs, setting);
   return t;
 }
 

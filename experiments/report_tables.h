@@ -43,6 +43,10 @@ struct SettingPlot {
 
 struct SettingTable {
   std::string setting, title;
+  // What the table measures, in a sentence: "Greedy eval SR on 1,000 held-out
+  // episodes (eval seed 0) from the standard start; mean ± std over 3 seeds."
+  std::string measured;
+  std::string config;  // the setting's first run's run.json (else config.json), as written
   std::vector<std::string> head;
   std::vector<std::vector<std::string>> rows;  // trained models, then scripted policies
   std::vector<SettingPlot> plots;
@@ -52,11 +56,16 @@ struct SettingTable {
 struct ReportTables {
   std::string title;
   std::optional<std::string> note;
+  // What made the page, in order: the command, the relnav commit, the
+  // machine, the time written, the runs and their training time.
+  std::vector<std::pair<std::string, std::string>> made_by;
   std::vector<SettingTable> settings;
 };
 
-// The report's title and note from the reference (`ref`, may be empty).
-ReportTables report_head(const nlohmann::ordered_json& ref);
+// The report's title and note from the reference (`ref`, may be empty); its
+// title without one names the runs' folder and settings.
+ReportTables report_head(const nlohmann::ordered_json& ref, const std::string& runs_name,
+                         const std::vector<std::string>& settings);
 
 // Settings and models in first-seen order of the reference ("settings",
 // "model_titles"), then the rest in the runs' order.

@@ -332,6 +332,20 @@ TEST_F(SweepCli, ReportAggregatesRunsIntoCsvMarkdownAndPlots) {
   EXPECT_NE(md.find("## Easy table"), std::string::npos) << md;
   // Seeds 1 and 3 reach training SR 0.9 at 300 steps; seed 2 never does.
   EXPECT_NE(md.find("| sg | 0.900 ± 0.100 | 3/3 | 0.950 | 300 (2/3 seeds) | 300 | 3 s |"), std::string::npos) << md;
+  // What made the page, and what each table measures.
+  for (const std::string& line : {"- command: `relnav report " + (dir_ / "sw").string() + " --out ",
+                                 std::string("- relnav: commit "), std::string("- machine: "), std::string("- written: 20"),
+                                 std::string("- runs: 3 trained (0.00 h of training wall time in all), 0 scripted"),
+                                 std::string("Eval SR: greedy success rate on 1,000 held-out episodes, never seen in "
+                                             "training, each from the task's standard start; mean ± sample std over 3 seeds."),
+                                 std::string("<details><summary>Settings of this table's runs")})
+    EXPECT_NE(md.find(line), std::string::npos) << line << "\n" << md;
+  const std::string html = read_file(dir_ / "rep" / "tables.html");
+  EXPECT_NE(html.find("<table class=\"made-by\">"), std::string::npos);
+  EXPECT_NE(html.find("Eval SR: greedy success rate on 1,000"), std::string::npos);
+  // Without a reference the title names the runs' folder and its settings.
+  ASSERT_EQ(run("report " + (dir_ / "sw").string() + " --out " + (dir_ / "plain").string() + " --no-plots").code, 0);
+  EXPECT_EQ(read_file(dir_ / "plain" / "summary.md").rfind("# Runs of sw: easy\n", 0), 0u);
   const std::string csv = read_file(dir_ / "rep" / "summary.csv");
   EXPECT_EQ(std::count(csv.begin(), csv.end(), '\n'), 4) << csv;
   EXPECT_NE(csv.find("easy,sg,2,300,3.0,0.8000,0.8000,0.0100,1000,"), std::string::npos) << csv;
