@@ -8,6 +8,6 @@ add_library(relnav_experiments
   video.cpp attention.cpp record.cpp play_3d.cpp scripted_eval.cpp)
 target_include_directories(relnav_experiments PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(relnav_experiments
-  PUBLIC relnav_policy opencv_core opencv_imgcodecs opencv_videoio
+  PUBLIC relnav_policy relnav_io opencv_core opencv_imgcodecs opencv_videoio
   PRIVATE opencv_imgproc relnav_warnings)
 target_precompile_headers(relnav_experiments PRIVATE ${PROJECT_SOURCE_DIR}/policy/pch.h)

@@ -29,6 +29,7 @@ namespace fs = std::filesystem;
 constexpr int kView = 256, kGraphW = 480, kGraphH = 256, kPad = 8, kTop = 30, kBottom = 44;
 constexpr int kFrameW = kPad + kView + kPad + kGraphW + kPad;  // 760: even, as H.264's 4:2:0 needs
 constexpr int kFrameH = kTop + kView + kBottom;                // 330
+constexpr int kGraphShown = 12;  // nodes a 2D graph panel draws at most
 
 // 3D frame layout: RGB over depth on the left, then the top-down map (its
 // legend below it: 96 px) and the graph, all kCol3 high, two status lines.
@@ -123,7 +124,19 @@ void record_2d(RecordPlan& p) {
       d.action = static_cast<int>(derive_seed(static_cast<uint64_t>(a.seed), static_cast<uint64_t>(k)) % 2);
     }
     cv::resize(to_bgr(obs.rgb), view, {kView, kView}, 0, 0, cv::INTER_NEAREST);
-    graph = graph_panel(obs.graph, spec.vocabulary, d.node_weights, kGraphW, kGraphH);
+    // Up to 75 distractors: the goal's shapes and those the policy attends to
+    // drawn large, the rest counted.
+    const FocusedGraph shown = focus_graph(obs.graph, obs.goal, d.node_weights, kGraphShown);
+    graph = graph_panel(shown.graph, spec.vocabulary, shown.weights, kGraphW, kGraphH);
+    if (shown.left_out > 0) {
+      char more[120];
+      if (shown.weights.empty())
+        std::snprintf(more, sizeof more, "+ %d distractors, not drawn", shown.left_out);
+      else
+        std::snprintf(more, sizeof more, "+ %d distractors, not drawn: %.0f%% of the attention", shown.left_out,
+                      100.0 * shown.left_out_weight);
+      text(graph, more, {8, kGraphH - 10}, 0.45, {90, 90, 90});
+    }
     title = "goal: " + obs.goal.text + "    policy: " + who;
     char status[160];
     std::snprintf(status, sizeof status, "episode %d/%d  step 0  P(left) %.2f  P(right) %.2f", k + 1, a.episodes,

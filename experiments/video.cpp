@@ -49,6 +49,51 @@ cv::Mat fit(const cv::Mat& img, int w, int h, cv::Scalar bg) {
 }
 
 // The graph picture, scaled to fit its panel and centred on white.
+FocusedGraph focus_graph(const SceneGraph& g, const Goal& goal, const std::vector<float>& weights, int max_nodes) {
+  FocusedGraph f;
+  const int n = g.num_nodes();
+  const bool weighted = static_cast<int>(weights.size()) == n;
+  if (n <= max_nodes) {  // it reads whole
+    f.graph = g;
+    if (weighted) f.weights = weights;
+    return f;
+  }
+  const auto weight = [&](int i) { return weighted ? weights[static_cast<size_t>(i)] : 0.f; };
+  // The goal's nodes and the rooms always; then the others with any
+  // attention, most first, while there is room.
+  std::vector<char> keep(static_cast<size_t>(n), 0);
+  std::vector<int> others;
+  int kept = 0;
+  for (int i = 0; i < n; ++i) {
+    const Node& node = g.nodes[static_cast<size_t>(i)];
+    if (node.category == goal.target_category || node.category == goal.reference_category ||
+        node.type == NodeType::kRoom) {
+      keep[static_cast<size_t>(i)] = 1;
+      ++kept;
+    } else if (weight(i) > 0) {
+      others.push_back(i);
+    }
+  }
+  std::stable_sort(others.begin(), others.end(), [&](int a, int b) { return weight(a) > weight(b); });
+  for (int i : others)
+    if (kept < max_nodes) keep[static_cast<size_t>(i)] = 1, ++kept;
+  std::vector<int> index(static_cast<size_t>(n), -1);
+  double total = 0, kept_weight = 0;
+  for (int i = 0; i < n; ++i) {
+    total += weight(i);
+    if (!keep[static_cast<size_t>(i)]) continue;
+    index[static_cast<size_t>(i)] = f.graph.add_node(g.nodes[static_cast<size_t>(i)]);
+    if (weighted) f.weights.push_back(weight(i));
+    kept_weight += weight(i);
+  }
+  for (const Edge& e : g.edges)
+    if (index[static_cast<size_t>(e.src)] >= 0 && index[static_cast<size_t>(e.dst)] >= 0)
+      f.graph.add_edge(index[static_cast<size_t>(e.src)], index[static_cast<size_t>(e.dst)], e.type);
+  f.left_out = n - kept;
+  f.left_out_weight = total > 0 ? static_cast<float>((total - kept_weight) / total) : 0.f;
+  return f;
+}
+
 cv::Mat graph_panel(const SceneGraph& g, const Vocabulary& vocab, const std::vector<float>& weights, int w, int h,
                     double dpi) {
   GraphPictureOptions opt;

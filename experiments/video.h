@@ -14,6 +14,7 @@
 #include <opencv2/videoio.hpp>
 
 #include "graph/scene_graph.h"
+#include "sim/env/env.h"
 #include "sim/env/image.h"
 #include "sim/base/file_io.h"
 #include "sim/base/folder_lock.h"
@@ -31,6 +32,19 @@ void caption(cv::Mat& panel, const std::string& s);
 // `img` scaled to fit w x h, centred on `bg`: nearest neighbour when
 // enlarging (the pixels the agent saw stay visible), area when shrinking.
 cv::Mat fit(const cv::Mat& img, int w, int h, cv::Scalar bg);
+
+// A graph small enough to read in a panel: the whole graph when it has at
+// most `max_nodes` nodes; else the goal's nodes (its target's and
+// reference's categories) and the rooms, then the others that hold any
+// attention, most first, up to `max_nodes` in all; the edges among them and
+// their weights. What was left out is counted.
+struct FocusedGraph {
+  SceneGraph graph;
+  std::vector<float> weights;  // of the kept nodes; empty when none were given
+  int left_out = 0;
+  float left_out_weight = 0;   // their share of the weights' sum, 0..1
+};
+FocusedGraph focus_graph(const SceneGraph& g, const Goal& goal, const std::vector<float>& weights, int max_nodes);
 
 // The graph picture, scaled to fit its panel and centred on white.
 cv::Mat graph_panel(const SceneGraph& g, const Vocabulary& vocab, const std::vector<float>& weights, int w, int h,

@@ -101,7 +101,8 @@ endif()
 add_executable(relnav_experiments_tests
   experiments/test_sweep_file.cpp
   experiments/test_slurm_script.cpp
-  experiments/test_report_stats.cpp)
+  experiments/test_report_stats.cpp
+  experiments/test_video.cpp)
 target_include_directories(relnav_experiments_tests PRIVATE ${PROJECT_SOURCE_DIR})
 target_compile_definitions(relnav_experiments_tests PRIVATE RELNAV_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 target_link_libraries(relnav_experiments_tests PRIVATE relnav_experiments GTest::gtest_main relnav_exe_defaults
