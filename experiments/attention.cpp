@@ -63,6 +63,10 @@ void write_attention_figure(const AttentionOptions& a) {
   if (cks.empty())
     throw std::invalid_argument("run " + a.run + " has no checkpoint.pt and no snapshots/step_*.pt");
   // Evenly spaced picks, always the first and the last.
+  // A task-driven model's weights are a mask of the goal's categories, the
+  // same at every step: shown once, from the last checkpoint.
+  const bool fixed_mask = load_checkpoint(cks.back().second).model->spec().pooling == GraphPooling::kTaskDriven;
+  if (fixed_mask) cks.erase(cks.begin(), cks.end() - 1);
   std::vector<std::pair<int64_t, fs::path>> picked;
   const int n = std::min<int>(a.panels, static_cast<int>(cks.size()));
   for (int k = 0; k < n; ++k) {
@@ -121,10 +125,16 @@ void write_attention_figure(const AttentionOptions& a) {
   }
 
   const int pw = panels[0].image.cols, ph = panels[0].image.rows, caption = 58, header = 46, gap = 8;
-  cv::Mat fig(header + ph + caption, static_cast<int>(panels.size()) * (pw + gap) + gap, CV_8UC3,
-              cv::Scalar(255, 255, 255));
-  put_text(fig, "goal: " + goal_text + "   (" + a.run + ", episode " + std::to_string(a.episode) + ")", 18, 0.5);
-  put_text(fig, "node attention: dark blue = lowest, dark red = highest within each picture", 38, 0.45);
+  const std::string head1 = "goal: " + goal_text + "   (" + a.run + ", episode " + std::to_string(a.episode) + ")";
+  const std::string head2 =
+      fixed_mask ? "task-driven attention: a fixed mask on the goal's categories, not learned (red = kept)"
+                 : "learned attention over training: blue lowest .. red highest, per picture";
+  int width = static_cast<int>(panels.size()) * (pw + gap) + gap;
+  for (const auto& [line, size] : {std::pair<const std::string&, double>{head1, 0.5}, {head2, 0.45}})
+    width = std::max(width, cv::getTextSize(line, cv::FONT_HERSHEY_SIMPLEX, size, 1, nullptr).width + 12);
+  cv::Mat fig(header + ph + caption, width, CV_8UC3, cv::Scalar(255, 255, 255));
+  put_text(fig, head1, 18, 0.5);
+  put_text(fig, head2, 38, 0.45);
   for (size_t k = 0; k < panels.size(); ++k) {
     const int x = gap + static_cast<int>(k) * (pw + gap);
     panels[k].image.copyTo(fig(cv::Rect(x, header, pw, ph)));

@@ -150,12 +150,13 @@ std::string html_text(const ReportTables& tables, const fs::path& plot_dir, cons
                       const fs::path& videos_from) {
   std::string html = html_head(tables);
   for (const SettingTable& t : tables.settings) html += html_setting(t, plot_dir);
+  // The episodes first: what a reader most wants to see after the numbers.
   const Media media = find_media(out, videos_from);
-  for (const fs::path& p : media.pictures)
-    html += "<h2>Learned attention over training</h2>\n<p><img src=\"data:image/png;base64," + base64(read_file(p)) +
-            "\"></p>\n";
-  html += html_scenes(media.scenes, videos_from.empty() ? out : videos_from);
   html += html_videos(media.videos);
+  html += html_scenes(media.scenes, videos_from.empty() ? out : videos_from);
+  for (const fs::path& p : media.pictures)
+    html += "<h2>Node attention over training</h2>\n<p><img src=\"data:image/png;base64," + base64(read_file(p)) +
+            "\"></p>\n";
   html += "</body></html>\n";
   return html;
 }

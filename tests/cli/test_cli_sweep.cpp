@@ -534,7 +534,19 @@ TEST_F(SweepCli, AttentionFigureHasOnePanelPerCheckpoint) {
   EXPECT_NE(a.out.find("attention over 3 checkpoints (steps 32..96)"), std::string::npos) << a.out;
   const cv::Mat img = cv::imread((dir_ / "att.png").string());
   ASSERT_FALSE(img.empty());
-  EXPECT_EQ(img.cols, 8 + 3 * (256 + 8));  // three 128 px scenes at scale 2, 8 px apart
+  // Three 128 px scenes at scale 2, 8 px apart, or the header's width where that is wider.
+  EXPECT_GE(img.cols, 8 + 3 * (256 + 8));
+  EXPECT_LE(img.cols, 8 + 4 * (256 + 8));
+
+  // A task-driven model's weights are a fixed mask: one panel, the last checkpoint's.
+  const fs::path tdp = dir_ / "td";
+  ASSERT_EQ(run("train --model sg_td --distractors 0:10 --steps 96 --seed 1 --out " + tdp.string() +
+                " num_envs=8 threads=1 snapshot_every=32")
+                .code,
+            0);
+  const Result td = run("attention --run " + tdp.string() + " --out " + (dir_ / "td.png").string() + " --panels 3");
+  ASSERT_EQ(td.code, 0) << td.err;
+  EXPECT_NE(td.out.find("attention over 1 checkpoints (steps 96..96)"), std::string::npos) << td.out;
 
   const fs::path plain = dir_ / "plain";
   ASSERT_EQ(run("train --model sg --steps 32 --out " + plain.string() + " num_envs=8 threads=1").code, 0);
