@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""A random agent on relnav's 2D or 3D task, through the Gymnasium-style API.
+"""A random agent on relnav's 2D, 3D or exploratory task, through the Gymnasium-style API.
 
     PYTHONPATH=build/python python3 examples/random_agent.py --task 3d --episodes 10
 """
@@ -13,13 +13,14 @@ import relnav
 
 def main():
     p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    p.add_argument("--task", choices=["2d", "3d"], default="2d")
+    p.add_argument("--task", choices=["2d", "3d", "explore"], default="2d")
     p.add_argument("--episodes", type=int, default=100)
     p.add_argument("--seed", type=int, default=0)
     args = p.parse_args()
     if args.episodes < 1:
         p.error("--episodes must be at least 1")
-    config = {"distractors": 4, "width": 64, "height": 64} if args.task == "3d" else {"distractors": "0:10"}
+    config = {"2d": {"distractors": "0:10"}, "3d": {"distractors": 4, "width": 64, "height": 64},
+              "explore": {"distractors": 8, "width": 64, "height": 64}}[args.task]
     env = relnav.make(args.task, **config)
     env.action_space.seed(args.seed)
     successes, lengths = [], []
