@@ -180,18 +180,19 @@ void LocalSweep::plan() {
     const SweepRun& r = spec_.runs[i];
     states_[i].run = &r;
     total_steps_ += r.steps;
-    const std::string want = r.config.dump(2) + "\n", have = recorded_config(r);
+    const std::string have = recorded_config(r);
+    const bool same = records_run(r, have);
     if (finished_with(r, have)) {
       states_[i].phase = Phase::kSkipped;
       ++outcome_.skipped;
       skipped_steps_ += r.steps;
-    } else if (have == want && fs::exists(r.dir / "eval.json")) {
+    } else if (same && fs::exists(r.dir / "eval.json")) {
       states_[i].evals_only = true;
       std::fprintf(stderr, "[sweep] %s: trained and evaluated; evaluating its snapshots\n", r.id.c_str());
     } else if (!have.empty()) {
-      states_[i].resume = have == want && fs::exists(r.dir / "checkpoint.pt");
+      states_[i].resume = same && fs::exists(r.dir / "checkpoint.pt");
       std::fprintf(stderr, "[sweep] %s: %s\n", r.id.c_str(),
-                   have != want ? "config changed, starting it again"
+                   !same ? "config changed, starting it again"
                                 : states_[i].resume ? "unfinished, resuming from its checkpoint"
                                                     : "unfinished, starting it again");
     }

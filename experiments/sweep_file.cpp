@@ -275,8 +275,18 @@ std::string recorded_config(const SweepRun& r) {
   }
 }
 
+bool records_run(const SweepRun& r, const std::string& recorded) {
+  if (recorded.empty()) return false;
+  if (recorded == r.config.dump(2) + "\n") return true;
+  try {
+    return config_to_json(config_from_json(json::parse(recorded))) == config_to_json(config_from_json(r.config));
+  } catch (const std::exception&) {  // not JSON, or a key relnav no longer has
+    return false;
+  }
+}
+
 bool finished_with(const SweepRun& r, const std::string& recorded) {
-  return recorded == r.config.dump(2) + "\n" && fs::exists(r.dir / "eval.json") && unevaluated_snapshots(r).empty();
+  return records_run(r, recorded) && fs::exists(r.dir / "eval.json") && unevaluated_snapshots(r).empty();
 }
 
 std::vector<fs::path> unevaluated_snapshots(const SweepRun& r) {

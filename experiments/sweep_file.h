@@ -72,6 +72,10 @@ int64_t last_logged_steps(const std::filesystem::path& dir);
 // The run.json the run's folder holds, or "" when it has none.
 std::string recorded_config(const SweepRun& run);
 
+// Whether `recorded` (a run.json's text, "" when none) describes what `run`
+// trains: the same config once each side's absent keys take their defaults,
+// so that a key relnav gained since, at its default, leaves a run current.
+bool records_run(const SweepRun& run, const std::string& recorded);
 // run_finished, given the run.json read before (recorded_config).
 bool finished_with(const SweepRun& run, const std::string& recorded);
 

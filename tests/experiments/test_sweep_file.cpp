@@ -264,6 +264,23 @@ TEST_F(SweepFile, ARunIsFinishedWithItsEvalAndTheSameConfig) {
   changed["lr"] = 0.5;
   write_file_atomic(r.dir / "run.json", changed.dump(2) + "\n");
   EXPECT_FALSE(run_finished(r));  // another config: not this run's result
+
+  // A run.json from before relnav had a key (here premap, rooms) is this run's
+  // while the key is at its default, and not once it is not.
+  json older = r.config;
+  older.erase("premap");
+  older.erase("rooms");
+  EXPECT_TRUE(records_run(r, older.dump(2) + "\n"));
+  write_file_atomic(r.dir / "run.json", older.dump() + "\n");
+  EXPECT_TRUE(run_finished(r));
+  SweepRun premapped = r;
+  premapped.config["premap"] = true;
+  EXPECT_FALSE(records_run(premapped, older.dump(2) + "\n"));
+  json unknown = r.config;
+  unknown["frobnicate"] = 1;  // a key relnav no longer knows
+  EXPECT_FALSE(records_run(r, unknown.dump()));
+  EXPECT_FALSE(records_run(r, "not json"));
+  EXPECT_FALSE(records_run(r, ""));
 }
 
 }  // namespace
