@@ -108,7 +108,7 @@ RecordPlan plan_3d(const RecordArgs& a, const TaskConfig& requested) {
                                             : scene.num_distractors;
   const std::string furniture = a.has_furniture ? a.furniture : scene.furniture;
   const int width = a.has_width ? a.width : scene.width, height = a.has_height ? a.height : scene.height;
-  check_scene3d_flags(furniture, distractors, width, height, env_cfg.explore ? kMaxDistractorsHome : kMaxDistractors3D);
+  check_scene3d_flags(furniture, distractors, width, height, env_cfg.explore);
   if (a.has_rooms) set_rooms_flag(&cfg.task, a.rooms);
   // The network was built for its training image size.
   if (!a.checkpoint.empty() && (width != scene.width || height != scene.height))

@@ -13,8 +13,10 @@
 
 namespace relnav::cli {
 
+// `explore`: the distractors spread over a home, with its own bound.
 inline void check_scene3d_flags(const std::string& furniture, int distractors, int width, int height,
-                                int max_distractors = kMaxDistractors3D) {
+                                bool explore = false) {
+  const int max_distractors = explore ? kMaxDistractorsHome : kMaxDistractors3D;
   if (furniture != "random" && furniture != "shelf" && furniture != "cabinet" && furniture != "table")
     throw std::invalid_argument("--furniture: unknown furniture '" + furniture + "' (shelf, cabinet, table or random)");
   if (distractors < 0 || distractors > max_distractors)
@@ -46,7 +48,7 @@ inline TaskConfig scene_task(const std::string& task_flag, const std::string& fu
   const bool explore = task.kind == TaskKind::kExplore;
   const int distractors = distractors_flag.value_or(explore ? HomeSceneConfig().num_distractors
                                                              : Scene3DConfig().num_distractors);
-  check_scene3d_flags(furniture, distractors, width, height, explore ? kMaxDistractorsHome : kMaxDistractors3D);
+  check_scene3d_flags(furniture, distractors, width, height, explore);
   if (!rooms.empty()) {
     if (!explore) throw std::invalid_argument("--rooms applies to --task explore only");
     set_rooms_flag(&task, rooms);
