@@ -1,6 +1,6 @@
-// relnav attention: one fixed episode drawn with each shape coloured by the
-// policy's node attention, once per checkpoint kept over a training run (the
-// seed report's Figure 8).
+// relnav attention: pictures of a run's node attention (experiments/attention.h):
+// over training on one 2D episode (the seed report's Figure 8), or over one
+// 3D episode as its scene graph grows.
 #include <memory>
 #include <stdexcept>
 #include <string>
@@ -37,12 +37,12 @@ void run_attention(const AttentionArgs& a) {
 
 void add_attention_command(CLI::App& app) {
   auto a = std::make_shared<AttentionArgs>();
-  CLI::App* c = app.add_subcommand("attention", "Draw how a run's node attention on one episode changed over training");
+  CLI::App* c = app.add_subcommand("attention", "Draw a run's node attention: over training on one 2D episode, or over one 3D episode as its graph grows");
   c->add_option("--run", a->run, "Training run folder (checkpoint.pt, snapshots/)")->required();
   c->add_option("--out", a->out, "PNG file to write")->required();
   add_number_option(c, "--seed", &a->seed, "Evaluation seed of the episode");
   add_number_option(c, "--episode", &a->episode, 0LL, (1LL << 32) - 1, "Episode index within that seed");
-  add_number_option(c, "--panels", &a->panels, "Checkpoints to show, evenly spaced (first and last always)");
+  add_number_option(c, "--panels", &a->panels, "Checkpoints (2D) or episode steps (3D) to show, evenly spaced (first and last always)");
   add_number_option(c, "--scale", &a->scale, "Pixel scale of each picture");
   c->callback([a] { run_attention(*a); });
 }

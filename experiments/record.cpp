@@ -10,6 +10,7 @@
 
 #include <opencv2/imgproc.hpp>
 
+#include "experiments/decision.h"
 #include "experiments/video.h"
 #include "sim/env/evaluation.h"
 #include "sim/task2d/env_2d.h"
@@ -37,32 +38,6 @@ constexpr int kView3 = 256, kTopdown3 = 424, kGraph3W = 480, kBottom3 = 52;
 constexpr int kCol3 = 2 * kView3 + kPad;  // 520 = kTopdown3 + its 96 px legend
 constexpr int kFrame3W = kPad + kView3 + kPad + kTopdown3 + kPad + kGraph3W + kPad;  // 1192
 constexpr int kFrame3H = kTop + kCol3 + kBottom3;                                    // 602
-
-struct Decision {
-  int action = 0;
-  std::vector<float> probs;         // per action
-  std::vector<float> node_weights;  // empty when the policy has none
-};
-
-// The policy's choice on one observation: greedy (as `eval`), with its
-// softmax probabilities and node weights. With memory, *memory is the state
-// before the step, and becomes the one after it when `advance`.
-Decision model_decision(PolicyModel& model, const Observation& obs, torch::Tensor* memory, bool advance = true) {
-  torch::NoGradGuard ng;
-  PolicyInput in = model->make_input({&obs});
-  in.memory = *memory;
-  const PolicyOutput po = model->forward(in);
-  if (advance) *memory = po.memory;
-  const torch::Tensor p = torch::softmax(po.logits, -1)[0].contiguous();
-  Decision d;
-  d.probs.assign(p.data_ptr<float>(), p.data_ptr<float>() + p.numel());
-  d.action = static_cast<int>(po.logits.argmax(-1).item<int64_t>());
-  if (po.node_weights.defined()) {
-    const torch::Tensor w = po.node_weights.contiguous();
-    d.node_weights.assign(w.data_ptr<float>(), w.data_ptr<float>() + w.numel());
-  }
-  return d;
-}
 
 std::string who_of(const LoadedCheckpoint& ck, const std::string& policy) {
   if (!ck.model) return policy;

@@ -4,6 +4,13 @@ namespace relnav::experiments {
 
 namespace {
 
+// The outcome counts, each followed by a comma; empty cells where not counted.
+std::string outcome_cells(const RunRecord& r) {
+  std::string cells;
+  for (int64_t n : r.outcomes) cells += (r.has_outcomes ? std::to_string(n) : "") + ",";
+  return cells;
+}
+
 std::string csv_row(const RunRecord& r, double sr_mark) {
   const int64_t reach = steps_to_sr(r, sr_mark);
   return r.setting + "," + r.model + "," + (r.scripted ? "" : std::to_string(r.seed)) + "," +
@@ -14,7 +21,7 @@ std::string csv_row(const RunRecord& r, double sr_mark) {
                       : ",,") +
          "," + (r.has_spl ? number_text("%.4f", r.eval_spl) + "," + number_text("%.2f", r.eval_length) : ",") + "," +
          (r.steps_per_s > 0 ? number_text("%.1f", r.steps_per_s) : "") + "," +
-         (reach >= 0 ? std::to_string(reach) : "") + "," + r.dir.string() + "\n";
+         (reach >= 0 ? std::to_string(reach) : "") + "," + outcome_cells(r) + r.dir.string() + "\n";
 }
 
 }  // namespace
@@ -22,7 +29,8 @@ std::string csv_row(const RunRecord& r, double sr_mark) {
 std::string csv_text(const std::vector<RunRecord>& runs, double sr_mark) {
   std::string csv =
       "setting,model,seed,env_steps,wall_s,final_window_sr,eval_sr,eval_std_error,eval_episodes,eval_spl,"
-      "eval_episode_length,steps_per_s,steps_to_sr_mark,dir\n";
+      "eval_episode_length,steps_per_s,steps_to_sr_mark,outcome_target,outcome_twin,outcome_nothing_in_reach,"
+      "outcome_step_limit,dir\n";
   for (const RunRecord& r : runs) csv += csv_row(r, sr_mark);
   return csv;
 }

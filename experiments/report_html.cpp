@@ -105,7 +105,11 @@ Media find_media(const fs::path& out, const fs::path& videos_from) {
       if (!e.is_regular_file()) continue;
       const fs::path p = fs::weakly_canonical(e.path());
       if (p.extension() == ".mp4") m.videos.insert(p);
-      if (p.filename() == "attention_evolution.png") m.pictures.insert(p);
+      // `relnav attention` figures: attention_evolution.png over training (2D),
+      // attention_episode_*.png over one 3D episode.
+      const std::string name = p.filename().string();
+      if (p.extension() == ".png" && (name == "attention_evolution.png" || name.rfind("attention_episode_", 0) == 0))
+        m.pictures.insert(p);
       // A scene folder as `env2d` and `scene3d` write them.
       if (p.filename() == "graph.png" && fs::exists(p.parent_path() / "rgb.png")) m.scenes.insert(p.parent_path());
     }
@@ -154,9 +158,13 @@ std::string html_text(const ReportTables& tables, const fs::path& plot_dir, cons
   const Media media = find_media(out, videos_from);
   html += html_videos(media.videos);
   html += html_scenes(media.scenes, videos_from.empty() ? out : videos_from);
-  for (const fs::path& p : media.pictures)
-    html += "<h2>Node attention over training</h2>\n<p><img src=\"data:image/png;base64," + base64(read_file(p)) +
-            "\"></p>\n";
+  for (const fs::path& p : media.pictures) {
+    const bool over_training = p.filename() == "attention_evolution.png";
+    html += over_training ? "<h2>Node attention over training</h2>\n"
+                          : "<h2>Node attention over one episode: " + html_escape(p.stem().string()) + "</h2>\n";
+    html += "<p><img style=\"max-width:100%\" alt=\"" + html_escape(p.filename().string()) +
+            "\" src=\"data:image/png;base64," + base64(read_file(p)) + "\"></p>\n";
+  }
   html += "</body></html>\n";
   return html;
 }

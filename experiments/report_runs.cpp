@@ -8,6 +8,7 @@
 
 #include "sim/base/file_io.h"
 #include "sim/base/json_strict.h"
+#include "sim/env/evaluation.h"
 
 namespace relnav::experiments {
 
@@ -146,6 +147,14 @@ void read_eval(const fs::path& p, RunRecord* r) {
     }
   } catch (const json::exception&) {
     throw std::runtime_error(p.string() + ": no success_rate/std_error/episodes");
+  }
+  if (!ev.contains("outcomes")) return;
+  try {
+    for (int o = 0; o < kNumOutcomes; ++o)
+      r->outcomes[static_cast<size_t>(o)] = ev.at("outcomes").at(outcome_name(static_cast<Outcome>(o))).get<int64_t>();
+    r->has_outcomes = true;
+  } catch (const json::exception&) {
+    throw std::runtime_error(p.string() + ": outcomes needs the counts target, twin, nothing_in_reach and step_limit");
   }
 }
 

@@ -2,6 +2,7 @@
 // eval.json, and the scripted policies' evaluations.
 #pragma once
 
+#include <array>
 #include <cstdint>
 #include <filesystem>
 #include <optional>
@@ -10,6 +11,8 @@
 #include <vector>
 
 #include <nlohmann/json.hpp>
+
+#include "sim/env/env.h"
 
 namespace relnav::experiments {
 
@@ -37,6 +40,10 @@ struct RunRecord {
   std::optional<uint64_t> eval_seed;  // eval.json's "seed", where it has one
   bool has_spl = false;  // the evaluation gave SPL and episode length (3D)
   double eval_spl = 0, eval_length = 0;
+  // How the evaluation's episodes ended (index: Outcome: target, twin,
+  // nothing in reach, step limit), where eval.json counts them.
+  bool has_outcomes = false;
+  std::array<int64_t, kNumOutcomes> outcomes{};
   int64_t env_steps = 0;  // trained, from the last metrics row
   double wall_s = 0;
   double steps_per_s = 0;  // the last metrics row's; 0 where metrics.csv has no such column
@@ -66,8 +73,9 @@ void read_metrics(const std::filesystem::path& csv, RunRecord* run);
 // read_eval first. Throws std::runtime_error naming a malformed file.
 void read_snapshot_evals(const std::filesystem::path& run_dir, RunRecord* run);
 
-// An eval.json's success_rate, std_error and episodes (and spl and
-// episode_length, where given) into `run`. Throws std::runtime_error.
+// An eval.json's success_rate, std_error and episodes (and spl,
+// episode_length and outcomes, where given) into `run`. Throws
+// std::runtime_error naming the file.
 void read_eval(const std::filesystem::path& eval_json, RunRecord* run);
 
 // The JSON in a file; std::runtime_error naming it when it is not JSON.

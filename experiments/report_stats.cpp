@@ -63,8 +63,11 @@ SettingColumns setting_columns(const std::vector<RunRecord>& runs, const std::st
     c.spl |= r.has_spl;
     c.speed |= r.steps_per_s > 0;
     c.spl_curve |= !r.spl_curve.empty();
+    c.outcomes |= r.has_outcomes;
   }
   c.spl_curve &= c.spl;
+  // A one-step choice (2D) cannot end out of reach or at a step limit.
+  c.outcomes &= c.spl;
   return c;
 }
 
@@ -72,6 +75,7 @@ ModelStats model_stats(const std::vector<RunRecord>& runs, const std::string& se
                        double sr_mark) {
   ModelStats m;
   std::vector<double> srs, spls, lengths, steps, walls, speeds, reach;
+  std::array<std::vector<double>, kNumOutcomes> outcomes;
   for (const RunRecord& r : runs) {
     if (r.setting != setting || r.model != model || r.scripted) continue;
     m.runs.push_back(&r);
@@ -80,6 +84,8 @@ ModelStats model_stats(const std::vector<RunRecord>& runs, const std::string& se
       spls.push_back(r.eval_spl);
       lengths.push_back(r.eval_length);
     }
+    if (r.evaluated && r.has_outcomes)
+      for (size_t o = 0; o < outcomes.size(); ++o) outcomes[o].push_back(static_cast<double>(r.outcomes[o]));
     steps.push_back(static_cast<double>(r.env_steps));
     walls.push_back(r.wall_s);
     if (r.steps_per_s > 0) speeds.push_back(r.steps_per_s);
@@ -92,6 +98,7 @@ ModelStats model_stats(const std::vector<RunRecord>& runs, const std::string& se
   m.wall = stats_of(walls);
   m.speed = stats_of(speeds);
   m.reach = stats_of(reach);
+  for (size_t o = 0; o < outcomes.size(); ++o) m.outcomes[o] = stats_of(outcomes[o]);
   return m;
 }
 

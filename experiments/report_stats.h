@@ -3,6 +3,7 @@
 // runs of one model in one setting amount to.
 #pragma once
 
+#include <array>
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -34,6 +35,7 @@ int64_t steps_to_sr(const RunRecord& run, double mark);
 struct SettingColumns {
   bool reference = false;  // published numbers (set from the reference, not the runs)
   bool spl = false;        // SPL and episode length: an evaluation gave them (3D)
+  bool outcomes = false;   // how episodes ended: an evaluation of a navigation setting counted them
   bool speed = false;      // env steps/s: a metrics.csv logged steps_per_s
   bool sr_curve = true;    // the SR plot: always
   bool spl_curve = false;  // the SPL plot: logged SPL where evaluations give SPL (2D logs an SPL that is its SR)
@@ -45,6 +47,7 @@ struct ModelStats {
   std::vector<const RunRecord*> runs;
   Stats sr;                 // evaluated runs' SR
   Stats spl, length;        // evaluated runs' SPL and episode length, where given
+  std::array<Stats, kNumOutcomes> outcomes;  // evaluated runs' outcome counts (index: Outcome), where given
   Stats steps, wall;        // env steps trained, wall time
   Stats speed;              // env steps/s, where logged
   Stats reach;              // env steps to training SR `sr_mark`, of the runs that reached it

@@ -1,6 +1,7 @@
 #include "experiments/report_tables.h"
 
 #include <algorithm>
+#include <array>
 #include <cstdio>
 #include <set>
 
@@ -30,6 +31,15 @@ const EvalColumn kSplColumns[] = {
     {"episode length", &ModelStats::length, &RunRecord::eval_length, "%.1f"},
 };
 
+// How the evaluation episodes ended, as counts per run in Outcome's order.
+const char* const kOutcomesHead = "episodes ending at target / twin / nothing in reach / step limit";
+
+std::string outcomes_text(const std::array<double, kNumOutcomes>& counts) {
+  std::string text;
+  for (double n : counts) text += (text.empty() ? "" : " / ") + number_text("%.0f", n);
+  return text;
+}
+
 std::string steps_text(double s) {
   if (s >= 1e6) return number_text("%.2fM", s / 1e6);
   if (s >= 1e3) return number_text("%.1fk", s / 1e3);
@@ -51,6 +61,7 @@ std::vector<std::string> head_cells(const SettingColumns& c, double sr_mark) {
   if (c.reference) head.push_back("SR (report)");
   if (c.spl)
     for (const EvalColumn& e : kSplColumns) head.push_back(e.head);
+  if (c.outcomes) head.push_back(kOutcomesHead);
   head.insert(head.end(), {"env steps to training SR " + number_text("%g", sr_mark), "env steps per run",
                            "train time per run"});
   if (c.speed) head.push_back("env steps/s");
@@ -74,6 +85,11 @@ std::vector<std::string> model_cells(const ModelStats& m, const std::string& tit
       const Stats& st = m.*e.stats;
       cells.push_back(st.n == 0 ? "—" : mean_std(st, e.format));
     }
+  if (c.outcomes) {
+    std::array<double, kNumOutcomes> means{};
+    for (size_t o = 0; o < means.size(); ++o) means[o] = m.outcomes[o].mean;
+    cells.push_back(m.outcomes[0].n == 0 ? "—" : outcomes_text(means));
+  }
   cells.push_back(reach_cell(m));
   cells.push_back(steps_text(m.steps.mean));
   cells.push_back(number_text("%.0f s", m.wall.mean));
@@ -88,6 +104,11 @@ std::vector<std::string> scripted_cells(const RunRecord& r, const std::string& t
   if (c.reference) cells.push_back("—");
   if (c.spl)
     for (const EvalColumn& e : kSplColumns) cells.push_back(r.has_spl ? number_text(e.format, r.*e.value) : "—");
+  if (c.outcomes) {
+    std::array<double, kNumOutcomes> counts{};
+    for (size_t o = 0; o < counts.size(); ++o) counts[o] = static_cast<double>(r.outcomes[o]);
+    cells.push_back(r.has_outcomes ? outcomes_text(counts) : "—");
+  }
   cells.insert(cells.end(), {"no training", "—", "—"});
   if (c.speed) cells.push_back("—");
   return cells;

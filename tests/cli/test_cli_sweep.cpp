@@ -9,6 +9,7 @@
 #include <thread>
 
 #include <algorithm>
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <string>
@@ -378,8 +379,8 @@ TEST_F(SweepCli, ReportAggregatesRunsIntoCsvMarkdownAndPlots) {
   }
 }
 
-// A 3D setting: SPL and episode length from eval.json, training speed and
-// SPL curves from metrics.csv, and a scripted policy's row.
+// A 3D setting: SPL, episode length and outcome counts from eval.json,
+// training speed and SPL curves from metrics.csv, and a scripted policy's row.
 TEST_F(SweepCli, ReportShowsSplSpeedAndScriptedPolicies) {
   for (int s = 1; s <= 2; ++s) {
     const fs::path d = dir_ / "sw" / "nav" / "rgbd" / ("seed" + std::to_string(s));
@@ -390,12 +391,17 @@ TEST_F(SweepCli, ReportShowsSplSpeedAndScriptedPolicies) {
                       "1,100,10,0.5,0.2,90,1.0\n2,200,20," + std::string(s == 1 ? "0.95" : "0.85") + ",0.6," +
                           std::to_string(100 + 20 * s) + ",2.0\n");
     write_file_atomic(d / "eval.json", json{{"success_rate", 0.5 + 0.1 * s}, {"std_error", 0.01}, {"episodes", 100},
-                                            {"spl", 0.3 + 0.1 * s}, {"episode_length", 10.0 + 2 * s}}.dump());
+                                            {"spl", 0.3 + 0.1 * s}, {"episode_length", 10.0 + 2 * s},
+                                            {"outcomes", {{"target", 50 + 10 * s}, {"twin", 20 - 10 * s},
+                                                          {"nothing_in_reach", 25}, {"step_limit", 5 + s}}}}
+                                           .dump());
   }
   fs::create_directories(dir_ / "sw" / "nav" / "oracle");
   write_file_atomic(dir_ / "sw" / "nav" / "oracle" / "eval.json",
                     json{{"policy", "oracle"}, {"success_rate", 1.0}, {"std_error", 0.0}, {"episodes", 100},
-                         {"spl", 0.79}, {"episode_length", 9.75}}.dump());
+                         {"spl", 0.79}, {"episode_length", 9.75},
+                         {"outcomes", {{"target", 100}, {"twin", 0}, {"nothing_in_reach", 0}, {"step_limit", 0}}}}
+                        .dump());
   fs::create_directories(dir_ / "sw" / "nav" / "other");  // an eval.json of no scripted policy: not a row
   write_file_atomic(dir_ / "sw" / "nav" / "other" / "eval.json", json{{"success_rate", 1.0}}.dump());
   fs::create_directories(dir_ / "sw" / "scene3d" / "0");  // a scene folder as scene3d writes it
@@ -409,25 +415,37 @@ TEST_F(SweepCli, ReportShowsSplSpeedAndScriptedPolicies) {
   EXPECT_NE(html.find("<h3>scene3d/0</h3>", scenes), std::string::npos);
   EXPECT_NE(html.find("alt=\"graph.png\" src=\"data:image/png;base64,", scenes), std::string::npos);
   const std::string md = read_file(dir_ / "rep" / "t.md");
-  EXPECT_NE(md.find("| model | SR (ours) | seeds | SPL | episode length | env steps to training SR 0.9 |"
-                    " env steps per run | train time per run | env steps/s |"),
+  EXPECT_NE(md.find("| model | SR (ours) | seeds | SPL | episode length |"
+                    " episodes ending at target / twin / nothing in reach / step limit |"
+                    " env steps to training SR 0.9 | env steps per run | train time per run | env steps/s |"),
             std::string::npos)
       << md;
-  EXPECT_NE(md.find("| rgbd | 0.650 ± 0.071 | 2/2 | 0.450 ± 0.071 | 13.0 ± 1.4 | 200 (1/2 seeds) | 200 | 2 s | 130 |"),
+  // Outcome counts are the seeds' means: target (60 + 70) / 2, twin (10 + 0) / 2.
+  EXPECT_NE(md.find("| rgbd | 0.650 ± 0.071 | 2/2 | 0.450 ± 0.071 | 13.0 ± 1.4 | 65 / 5 / 25 / 6 |"
+                    " 200 (1/2 seeds) | 200 | 2 s | 130 |"),
             std::string::npos)
       << md;
-  EXPECT_NE(md.find("| oracle policy | 1.000 (s.e. 0.000) | — | 0.790 | 9.8 | no training | — | — | — |"),
+  EXPECT_NE(md.find("| oracle policy | 1.000 (s.e. 0.000) | — | 0.790 | 9.8 | 100 / 0 / 0 / 0 | no training | — | — | — |"),
             std::string::npos)
       << md;
   EXPECT_EQ(md.find("other"), std::string::npos) << md;
   const std::string dat = read_file(dir_ / "rep" / "spl_nav.dat");
   EXPECT_NE(dat.find("200 0.60000 0.60000 0.60000"), std::string::npos) << dat;
   const std::string csv = read_file(dir_ / "rep" / "summary.csv");
-  EXPECT_NE(csv.find("nav,oracle,,,,,1.0000,0.0000,100,0.7900,9.75,,,"), std::string::npos) << csv;
-  EXPECT_NE(csv.find("nav,rgbd,1,200,2.0,0.9500,0.6000,0.0100,100,0.4000,12.00,120.0,200,"), std::string::npos) << csv;
+  EXPECT_NE(csv.find("nav,oracle,,,,,1.0000,0.0000,100,0.7900,9.75,,,100,0,0,0,"), std::string::npos) << csv;
+  EXPECT_NE(csv.find("nav,rgbd,1,200,2.0,0.9500,0.6000,0.0100,100,0.4000,12.00,120.0,200,60,10,25,6,"),
+            std::string::npos)
+      << csv;
   expect_one_line_error(run("report " + (dir_ / "sw").string() + " --out " + (dir_ / "rep").string() +
                             " --sr-mark 1.5"),
                         "--sr-mark");
+  // An outcomes object short of a count is named in one line.
+  write_file_atomic(dir_ / "sw" / "nav" / "oracle" / "eval.json",
+                    json{{"policy", "oracle"}, {"success_rate", 1.0}, {"std_error", 0.0}, {"episodes", 100},
+                         {"outcomes", {{"target", 100}}}}
+                        .dump());
+  expect_one_line_error(run("report " + (dir_ / "sw").string() + " --out " + (dir_ / "rep").string()),
+                        "outcomes needs the counts target, twin, nothing_in_reach and step_limit");
 }
 
 // Runs that evaluated their snapshots (eval.snapshots): eval SR against
@@ -553,6 +571,34 @@ TEST_F(SweepCli, AttentionFigureHasOnePanelPerCheckpoint) {
   expect_one_line_error(run("attention --run " + plain.string() + " --out " + (dir_ / "x.png").string()),
                         "has no node attention");
   EXPECT_FALSE(fs::exists(dir_ / "x.png"));
+}
+
+// A 3D run's figure follows one episode of its last checkpoint: the view over
+// the growing graph at evenly spaced steps, the first and the last among them.
+TEST_F(SweepCli, AttentionFigureOfA3DRunFollowsOneEpisode) {
+  const fs::path runp = dir_ / "ln3d";
+  const Result t = run("train --task 3d --model sg_ln --steps 32 --seed 1 --out " + runp.string() +
+                       " num_envs=2 num_steps=16 threads=1 width=32 height=32 max_episode_steps=9"
+                       " curriculum_start_prob=0");
+  ASSERT_EQ(t.code, 0) << t.err;
+  const Result a = run("attention --run " + runp.string() + " --out " + (dir_ / "att3d.png").string() +
+                       " --panels 3 --scale 1");
+  ASSERT_EQ(a.code, 0) << a.err;
+  const size_t at = a.out.find("attention over ");
+  ASSERT_NE(at, std::string::npos) << a.out;
+  int panels = 0, first = -1, last = -1;
+  ASSERT_EQ(std::sscanf(a.out.c_str() + at, "attention over %d steps of episode 0 (steps %d..%d)", &panels, &first,
+                        &last),
+            3)
+      << a.out;
+  EXPECT_EQ(first, 0);
+  EXPECT_LE(last, 8);  // a step limit of 9: steps 0..8
+  EXPECT_EQ(panels, std::min(3, last + 1));
+  const cv::Mat img = cv::imread((dir_ / "att3d.png").string());
+  ASSERT_FALSE(img.empty());
+  // Each panel: the 128 px view over the 128 px graph; a header and captions.
+  EXPECT_EQ(img.rows, 46 + 2 * 128 + 58);
+  EXPECT_GE(img.cols, 8 + panels * (128 + 8));
 }
 
 }  // namespace

@@ -1,0 +1,23 @@
+// A trained policy's greedy decision on one observation, as evaluation takes
+// it, with what the pictures show of it: the action probabilities and the
+// node attention.
+#pragma once
+
+#include <vector>
+
+#include "policy/model.h"
+#include "sim/env/env.h"
+
+namespace relnav::experiments {
+
+struct Decision {
+  int action = 0;
+  std::vector<float> probs;         // per action
+  std::vector<float> node_weights;  // per node of the observation's graph; empty when the policy has none
+};
+
+// With memory, *memory is the state before the step, and becomes the one
+// after it when `advance`.
+Decision model_decision(PolicyModel& model, const Observation& obs, torch::Tensor* memory, bool advance = true);
+
+}  // namespace relnav::experiments
