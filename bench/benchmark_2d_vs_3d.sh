@@ -22,10 +22,6 @@
 # runs finished so far without training anything.
 set -euo pipefail
 cd "$(dirname "${BASH_SOURCE[0]}")/.."
-if [ -z "${RELNAV_BIN:-}" ]; then
-  scripts/setup.sh build
-  RELNAV_BIN=build/relnav
-fi
 # shellcheck source=bench/benchmark_lib.sh
 source bench/benchmark_lib.sh
 start_section calls

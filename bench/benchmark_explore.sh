@@ -12,18 +12,17 @@
 # Resumable: a rerun skips finished runs and resumes unfinished ones from their
 # checkpoints, and SIGINT stops it cleanly; its calls' wall time (calls_explore/)
 # is the section's machine time, on the page. Set RELNAV_BIN to use another
-# binary; REPORT_ONLY=1 writes the page without training.
+# binary; REPORT_ONLY=1 writes the page without training; ONLY=RUN trains
+# that run of the sweep alone.
 set -euo pipefail
 cd "$(dirname "${BASH_SOURCE[0]}")/.."
-if [ -z "${RELNAV_BIN:-}" ]; then
-  scripts/setup.sh build
-  RELNAV_BIN=build/relnav
-fi
 # shellcheck source=bench/benchmark_lib.sh
 source bench/benchmark_lib.sh
 start_section calls_explore
 if [ -z "${REPORT_ONLY:-}" ]; then
-  "$RELNAV_BIN" sweep bench/benchmark_explore_sweep.json
+  # ONLY=explore/MODEL/seedK trains that run alone (a pilot, or a call that
+  # must fit a time slot).
+  "$RELNAV_BIN" sweep bench/benchmark_explore_sweep.json ${ONLY:+--only "$ONLY"}
   record_video explore rgbd_sg_td
   # The sweep's task settings: the exploratory task's training defaults.
   for policy in random oracle; do

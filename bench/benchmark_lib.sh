@@ -3,7 +3,12 @@
 # RELNAV_BIN set. Every section trains into one runs folder (not in git) and
 # keeps each finished run's record in the committed bank, so that a call on a
 # fresh clone resumes from git; each section logs its calls' wall time in a
-# folder of its own (calls/, calls_explore/), its machine-time budget.
+# folder of its own (calls/, calls_explore/), its machine-time budget. Without
+# RELNAV_BIN, it builds relnav first (scripts/setup.sh).
+if [ -z "${RELNAV_BIN:-}" ]; then
+  scripts/setup.sh build
+  RELNAV_BIN=build/relnav
+fi
 runs=bench/results/benchmark_2d_vs_3d_runs
 out=bench/results/benchmark_2d_vs_3d
 bank=$out/runs
