@@ -81,11 +81,13 @@ scripted_row() {
 write_page() {
   "$RELNAV_BIN" report "$runs" --out "$out" --name benchmark_2d_vs_3d --reference bench/benchmark_2d_vs_3d_reference.json
   [ -n "${REPORT_ONLY:-}" ] || echo "$start $(date +%s)" >"$runs/$section_calls/$start"
-  local calls what script machine
+  local calls what script machine logged
   for calls in "${calls_dirs[@]}"; do
+    logged=("$runs/$calls"/[0-9]*)
+    [ -e "${logged[0]}" ] || continue  # a section not run yet
     what="the 2D and 3D sections" script=bench/benchmark_2d_vs_3d.sh
     [ "$calls" = calls_explore ] && what="the exploratory section" script=bench/benchmark_explore.sh
-    machine=$(cat "$runs/$calls"/[0-9]* 2>/dev/null | awk -v what="$what" -v cores="$(nproc)" -v script="$script" '
+    machine=$(cat "${logged[@]}" | awk -v what="$what" -v cores="$(nproc)" -v script="$script" '
       { s += $2 - $1; n++ }
       END { if (n) printf "Machine time of %s: %.2f h of wall time on %d cores, over %d call(s) of %s (training, evaluation, videos and this page).", what, s / 3600, cores, n, script }')
     [ -n "$machine" ] || continue
