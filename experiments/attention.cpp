@@ -112,6 +112,14 @@ double goal_share(const SceneGraph& g, const Goal& goal, const std::vector<float
   return total > 0 ? on_goal / total : 0;
 }
 
+// One step of a 3D episode: what the agent saw, knew and attended to.
+struct EpisodeStep {
+  ImageU8 rgb;
+  SceneGraph graph;
+  std::vector<float> weights;
+  int action = 0;
+};
+
 // A navigation run: its last checkpoint plays one held-out episode greedily;
 // the panels, at evenly spaced steps, show the RGB view over the partial
 // scene graph coloured by the node attention at that step.
@@ -122,27 +130,15 @@ void write_episode_figure(const AttentionOptions& a, int64_t trained, LoadedChec
   const EnvSpec& spec = env.spec();
   ck.model->eval();
   torch::Tensor memory = ck.model->initial_memory(1);
-  const int side = 128 * a.scale;
-  std::vector<Panel> steps;  // one per step: what the agent saw and attended to
-  std::string goal_text, ending;
+  std::vector<EpisodeStep> steps;
+  Goal goal;
+  std::string ending;
   EpisodeHooks hooks;
   hooks.act = [&](const std::vector<int>&, std::vector<int>* actions) {
     const Observation& obs = env.observation();
-    goal_text = obs.goal.text;
+    goal = obs.goal;
     const Decision d = model_decision(ck.model, obs, &memory);
-    Panel p;
-    p.step = static_cast<int64_t>(steps.size());
-    cv::Mat view = fit(to_bgr(obs.rgb), side, side, {0, 0, 0}), both;
-    cv::vconcat(view, graph_panel(obs.graph, spec.vocabulary, d.node_weights, side, side, 108), both);
-    p.image = both;
-    char line[96];
-    std::snprintf(line, sizeof line, "step %lld: %s", static_cast<long long>(p.step),
-                  spec.action_names[static_cast<size_t>(d.action)].c_str());
-    p.line1 = line;
-    std::snprintf(line, sizeof line, "%d nodes, goal's %.0f%% of attention", obs.graph.num_nodes(),
-                  100 * goal_share(obs.graph, obs.goal, d.node_weights));
-    p.line2 = line;
-    steps.push_back(std::move(p));
+    steps.push_back({obs.rgb, obs.graph, d.node_weights, d.action});
     (*actions)[0] = d.action;
   };
   hooks.on_step = [&](int, int64_t, int, const StepOutput& so) {
@@ -152,10 +148,25 @@ void write_episode_figure(const AttentionOptions& a, int64_t trained, LoadedChec
   };
   const uint64_t seed = eval_episode_seed(static_cast<uint64_t>(a.seed), a.episode);
   play_episodes(envs, 1, [seed](int64_t) { return seed; }, hooks);
+
+  const int side = 128 * a.scale;
   std::vector<Panel> panels;
-  for (size_t i : evenly_spaced(steps.size(), a.panels)) panels.push_back(std::move(steps[i]));
+  for (size_t i : evenly_spaced(steps.size(), a.panels)) {
+    const EpisodeStep& st = steps[i];
+    Panel p;
+    p.step = static_cast<int64_t>(i);
+    cv::vconcat(fit(to_bgr(st.rgb), side, side, {0, 0, 0}),
+                graph_panel(st.graph, spec.vocabulary, st.weights, side, side, 108), p.image);
+    char line[96];
+    std::snprintf(line, sizeof line, "step %zu: %s", i, spec.action_names[static_cast<size_t>(st.action)].c_str());
+    p.line1 = line;
+    std::snprintf(line, sizeof line, "%d nodes, goal's %.0f%% of attention", st.graph.num_nodes(),
+                  100 * goal_share(st.graph, goal, st.weights));
+    p.line2 = line;
+    panels.push_back(std::move(p));
+  }
   const bool fixed_mask = ck.model->spec().pooling == GraphPooling::kTaskDriven;
-  const std::string head1 = "goal: " + goal_text + "   (" + a.run + ", " + ck.meta.config.model + " at " +
+  const std::string head1 = "goal: " + goal.text + "   (" + a.run + ", " + ck.meta.config.model + " at " +
                             std::to_string(trained) + " env steps; episode " + std::to_string(a.episode) + ": " +
                             ending + ")";
   const std::string head2 =
