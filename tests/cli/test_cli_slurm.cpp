@@ -266,8 +266,10 @@ int submit_to_local_slurm(const fs::path& dir, const fs::path& sweep, int nodes,
 // checkpoint and the resubmitted run resumes from it.
 TEST_F(SlurmSweep, ARealSingleNodeSlurmRunsTheSweepAndResumesARunStoppedBeforeItsLimit) {
   if (const std::string why = why_no_local_slurm(); !why.empty()) GTEST_SKIP() << why;
+  // 1,000 updates: enough that the SIGTERM (its watcher polls every 0.1 s)
+  // lands before the end on loaded cores too; 200 were once all done first.
   const fs::path f = write_sweep("\"slurm\": {\"time\": \"00:10:00\"},", "[1, 2]",
-                                 "{\"steps\": 1600, \"num_envs\": 4, \"num_steps\": 2}");
+                                 "{\"steps\": 8000, \"num_envs\": 4, \"num_steps\": 2}");
   std::string log;
   const int code = submit_to_local_slurm(dir_, f, 1, &log, (runs() / "seed1" / "metrics.csv").string() + ":6");
   if (code == 77) GTEST_SKIP() << "Slurm did not start here: " << log;
@@ -276,9 +278,9 @@ TEST_F(SlurmSweep, ARealSingleNodeSlurmRunsTheSweepAndResumesARunStoppedBeforeIt
   for (const char* seed : {"seed1", "seed2"}) EXPECT_TRUE(fs::exists(runs() / seed / "eval.json")) << seed << "\n" << log;
   const size_t at = log.find("sent SIGTERM at ");
   ASSERT_NE(at, std::string::npos) << log;
-  EXPECT_LT(std::stoi(log.substr(at + 16)), 201) << log;
+  EXPECT_LT(std::stoi(log.substr(at + 16)), 1001) << log;
   EXPECT_NE(job_logs().find("resuming from its checkpoint"), std::string::npos) << job_logs();
-  EXPECT_EQ(rows_of(runs() / "seed1" / "metrics.csv"), 201u);  // 200 updates, each logged once across the break
+  EXPECT_EQ(rows_of(runs() / "seed1" / "metrics.csv"), 1001u);  // 1,000 updates, each logged once across the break
   const CliResult r = run("sweep " + f.string());
   EXPECT_NE(r.out.find("2 finished before"), std::string::npos) << r.out;
 }
