@@ -12,7 +12,7 @@
 # Resumable: a rerun skips finished runs and resumes unfinished ones from their
 # checkpoints, and SIGINT stops it cleanly. Each call's wall time goes to
 # calls/ in the runs folder (kept up to date every 30 s, so a killed call
-# counts too); the page sums them. About 6 hours on 2 cores.
+# counts too); the page sums them (the last total: bench/results/README.md).
 # Across machines: each finished run's record (run.json, config.json, metrics.csv,
 # eval.json, evals/; no checkpoints) and the calls/ log are kept in
 # bench/results/benchmark_2d_vs_3d/runs/, which is committed, and a call on a
