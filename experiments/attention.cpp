@@ -92,9 +92,12 @@ void write_figure(const std::string& out, const std::string& head1, const std::s
   write_file_atomic(out, png);
 }
 
-bool has_node_attention(const LoadedCheckpoint& ck) {
+// Throws std::invalid_argument naming `path` unless its model attends to nodes.
+void require_node_attention(const LoadedCheckpoint& ck, const fs::path& path) {
   const GraphPooling pooling = ck.model->spec().pooling;
-  return pooling == GraphPooling::kLearned || pooling == GraphPooling::kTaskDriven;
+  if (pooling != GraphPooling::kLearned && pooling != GraphPooling::kTaskDriven)
+    throw std::invalid_argument(path.string() + ": model '" + ck.meta.config.model +
+                                "' has no node attention (use a _td or _ln model)");
 }
 
 // The share of `weights` (one per node of `g`) on the goal's nodes: the
@@ -186,9 +189,7 @@ void write_attention_figure(const AttentionOptions& a) {
   if (cks.empty())
     throw std::invalid_argument("run " + a.run + " has no checkpoint.pt and no snapshots/step_*.pt");
   LoadedCheckpoint last = load_checkpoint(cks.back().second);
-  if (!has_node_attention(last))
-    throw std::invalid_argument(cks.back().second.string() + ": model '" + last.meta.config.model +
-                                "' has no node attention (use a _td or _ln model)");
+  require_node_attention(last, cks.back().second);
   if (last.meta.config.task.has_navigation()) return write_episode_figure(a, cks.back().first, std::move(last));
   // A task-driven model's weights are a mask of the goal's categories, the
   // same at every step: shown once, from the last checkpoint.
@@ -200,9 +201,7 @@ void write_attention_figure(const AttentionOptions& a) {
   for (size_t pick : evenly_spaced(cks.size(), a.panels)) {
     const auto& [step, path] = cks[pick];
     LoadedCheckpoint ck = load_checkpoint(path);
-    if (!has_node_attention(ck))
-      throw std::invalid_argument(path.string() + ": model '" + ck.meta.config.model +
-                                  "' has no node attention (use a _td or _ln model)");
+    require_node_attention(ck, path);
     const TaskConfig task = ck.meta.config.task.for_evaluation();
     BatchedEnv envs(1, [&task](int) { return task.make_env(); }, 0, 1, kManualReset);
     envs.reset({0}, {eval_episode_seed(static_cast<uint64_t>(a.seed), a.episode)});

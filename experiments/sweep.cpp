@@ -192,9 +192,9 @@ void LocalSweep::plan() {
     } else if (!have.empty()) {
       states_[i].resume = same && fs::exists(r.dir / "checkpoint.pt");
       std::fprintf(stderr, "[sweep] %s: %s\n", r.id.c_str(),
-                   !same ? "config changed, starting it again"
-                                : states_[i].resume ? "unfinished, resuming from its checkpoint"
-                                                    : "unfinished, starting it again");
+                   !same               ? "config changed, starting it again"
+                   : states_[i].resume ? "unfinished, resuming from its checkpoint"
+                                       : "unfinished, starting it again");
     }
   }
   std::fprintf(stderr, "[sweep] %s: %zu runs (%d finished before), %d at a time, into %s\n", spec_.name.c_str(),
