@@ -37,22 +37,24 @@ copy_records() {
 }
 bank_runs() { copy_records "$runs" "$bank" all; }
 
+# This call's wall time so far, "<start> <now>", into $runs/<section's calls>/<start>.
+stamp_call() {
+  local dir="$runs/$section_calls"
+  echo "$start $(date +%s)" >"$dir/.$start.tmp" && mv "$dir/.$start.tmp" "$dir/$start"
+}
+
 # The bank's runs into the runs folder, then this call's clock: its wall
 # time in $runs/CALLS/<start>, rewritten every 30 s so that a killed call
 # counts too, and banked with the runs on exit.
 start_section() {
-  local calls=$1
-  section_calls=$calls
+  section_calls=$1
   start=$(date +%s)
   mkdir -p "$runs" "$out" "$bank"
   copy_records "$bank" "$runs" new
   [ -n "${REPORT_ONLY:-}" ] && return 0
-  (while :; do
-    echo "$start $(date +%s)" >"$runs/$calls/.$start.tmp" && mv "$runs/$calls/.$start.tmp" "$runs/$calls/$start"
-    sleep 30
-  done) &
+  (while :; do stamp_call; sleep 30; done) &
   clock=$!
-  trap 'kill $clock 2>/dev/null; echo "$start $(date +%s)" >"$runs/'"$calls"'/$start"; bank_runs' EXIT
+  trap 'kill $clock 2>/dev/null; stamp_call; bank_runs' EXIT
 }
 
 # An episode video of TASK's MODEL, seed 1, right after its sweep: the
@@ -80,7 +82,7 @@ scripted_row() {
 # time: its calls' wall times, summed.
 write_page() {
   "$RELNAV_BIN" report "$runs" --out "$out" --name benchmark_2d_vs_3d --reference bench/benchmark_2d_vs_3d_reference.json
-  [ -n "${REPORT_ONLY:-}" ] || echo "$start $(date +%s)" >"$runs/$section_calls/$start"
+  [ -n "${REPORT_ONLY:-}" ] || stamp_call
   local calls what script machine logged
   for calls in "${calls_dirs[@]}"; do
     logged=("$runs/$calls"/[0-9]*)
