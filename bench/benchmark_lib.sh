@@ -92,7 +92,6 @@ write_page() {
     machine=$(cat "${logged[@]}" | awk -v what="$what" -v cores="$(nproc)" -v script="$script" '
       { s += $2 - $1; n++ }
       END { if (n) printf "Machine time of %s: %.2f h of wall time on %d cores, over %d call(s) of %s (training, evaluation, videos and this page).", what, s / 3600, cores, n, script }')
-    [ -n "$machine" ] || continue
     printf '\n%s\n' "$machine" >>"$out/benchmark_2d_vs_3d.md"
     sed -i "s|</body>|<p>$machine</p></body>|" "$out/benchmark_2d_vs_3d.html"
   done
