@@ -85,12 +85,13 @@ void Env3DConfig::validate() const {
                          {"failure_penalty", failure_penalty},
                          {"timeout_penalty", timeout_penalty},
                          {"time_penalty", time_penalty},
-                         {"shaping_scale", shaping_scale}})
+                         {"shaping_scale", shaping_scale},
+                         {"room_reward", room_reward}})
     need(std::isfinite(v) && v >= 0 && v <= 1e6, std::string(name) + " must be in [0, 1e6], got " + num(v));
   need(curriculum_start_prob >= 0 && curriculum_start_prob <= 1,
        "curriculum_start_prob must be in [0, 1], got " + num(curriculum_start_prob));
-  need(curriculum_start_distance >= 0 && curriculum_start_distance <= 10,
-       "curriculum_start_distance must be in [0, 10] metres, got " + num(curriculum_start_distance));
+  need(curriculum_start_distance >= 0 && curriculum_start_distance <= 50,
+       "curriculum_start_distance must be in [0, 50] metres, got " + num(curriculum_start_distance));
   need(episodes_per_scene >= 1 && episodes_per_scene <= 1024,
        "episodes_per_scene must be in [1, 1024], got " + std::to_string(episodes_per_scene));
   need(nav_cell > 0 && nav_cell <= 0.5f, "nav_cell must be in (0, 0.5] metres, got " + num(nav_cell));
@@ -274,6 +275,8 @@ const Observation& Env3D::reset(uint64_t seed) {
   chosen_id_ = 0;
   seen_.assign(static_cast<size_t>(w.num_bodies()) + 1, 0);
   rooms_seen_.assign(w.spec().rooms.size(), cfg_.premap ? 1 : 0);
+  rooms_entered_.assign(w.spec().rooms.size(), 0);
+  enter_rooms();  // the start's room earns nothing
   if (cfg_.premap)
     for (const BodyInfo& b : w.infos())
       if (b.kind != AssetKind::kStructure && b.id != cur_.scene.target_id && b.id != cur_.scene.twin_id)
@@ -384,15 +387,25 @@ void Env3D::collect_seen_bodies() {
   }
 }
 
+bool Env3D::stands_in_room(size_t r) const {
+  const Box3& room = cur_.bodies[r].box;
+  const Vec3f& at = agent().position;
+  return rect_distance(at[0], at[1], Rect2{room.min[0], room.min[1], room.max[0], room.max[1]}) < cfg_.agent_radius;
+}
+
+int Env3D::enter_rooms() {
+  int entered = 0;
+  for (size_t r = 0; r < rooms_entered_.size(); ++r)
+    if (!rooms_entered_[r] && stands_in_room(r)) rooms_entered_[r] = 1, ++entered;
+  return entered;
+}
+
 bool Env3D::see_rooms() {
   bool grew = false;
-  const Vec3f& at = agent().position;
   for (size_t r = 0; r < rooms_seen_.size(); ++r) {
     if (rooms_seen_[r]) continue;
     const Box3& room = cur_.bodies[r].box;
-    // Standing in it: the agent's disc reaches into it (in a doorway, both rooms').
-    bool seen_here = rect_distance(at[0], at[1], Rect2{room.min[0], room.min[1], room.max[0], room.max[1]}) <
-                     cfg_.agent_radius;
+    bool seen_here = stands_in_room(r);
     for (size_t i = rooms_seen_.size(); i < cur_.bodies.size() && !seen_here; ++i)
       seen_here = seen(cur_.bodies[i].body_id) && is_in_room_3d(cur_.bodies[i].box, room);
     if (seen_here) rooms_seen_[r] = 1, grew = true;
@@ -459,6 +472,8 @@ StepOutput Env3D::step(int action) {
       set_pose(reached, yaw_deg_);
       const float after = goal_distance();
       if (std::isfinite(before) && std::isfinite(after)) reward += cfg_.shaping_scale * (before - after);
+      const int entered = enter_rooms();
+      if (entered > 0 && cfg_.room_reward > 0) reward += cfg_.room_reward * static_cast<float>(entered);
       render_and_observe();
     }
   } else if (action == kActTurnLeft || action == kActTurnRight) {

@@ -49,6 +49,9 @@ struct Env3DConfig {
   // The draw comes from the episode seed. evaluate() always uses 0.
   float curriculum_start_prob = 0.f;
   float curriculum_start_distance = 0.5f;
+  // Added on the step the agent first stands in a room of the home it has not
+  // stood in this episode (the start's excluded): a reward for exploring.
+  float room_reward = 0.f;
   // Episode seeds s with the same s / episodes_per_scene share one generated
   // scene (its witness included); each draws its own start as above, so an
   // episode stays a function of its seed. BatchedEnv hands such seeds out in
@@ -180,6 +183,10 @@ class Env3D final : public Env {
   void generate(uint64_t scene_seed);
   void set_pose(const Vec3f& position, double yaw_deg);
   void start_near_target(Rng* rng, const Vec3f& target_centre);
+  // Whether the agent's disc reaches into room `r` (in a doorway, both rooms).
+  bool stands_in_room(size_t r) const;
+  // Marks the rooms the agent stands in; how many of them are new.
+  int enter_rooms();
   void render_and_observe();
   int choose_target() const;
   // Builds the grid, field and obstacles of `sc` and finds its witness: "" or
@@ -201,6 +208,7 @@ class Env3D final : public Env {
   std::vector<int> pixels_;
   std::vector<uint8_t> seen_;       // index = body id
   std::vector<uint8_t> rooms_seen_; // index = room (the first graph bodies)
+  std::vector<uint8_t> rooms_entered_;  // index = room; the agent has stood in it
   std::vector<Body3> seen_bodies_;  // the room and the seen ones, in graph_bodies order
   double yaw_deg_ = 0;
   uint64_t episode_seed_ = 0;

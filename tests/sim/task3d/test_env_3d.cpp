@@ -95,6 +95,9 @@ TEST(Env3D, BadConfigNamesTheField) {
   expect_bad([](Env3DConfig& c) { c.failure_penalty = NAN; }, "failure_penalty");
   expect_bad([](Env3DConfig& c) { c.scene.num_distractors = 99; }, "num_distractors");
   expect_bad([](Env3DConfig& c) { c.curriculum_start_prob = 1.5f; }, "curriculum_start_prob");
+  expect_bad([](Env3DConfig& c) { c.curriculum_start_distance = 51; }, "curriculum_start_distance");
+  expect_bad([](Env3DConfig& c) { c.room_reward = -1; }, "room_reward");
+  expect_bad([](Env3DConfig& c) { c.room_reward = INFINITY; }, "room_reward");
   expect_bad([](Env3DConfig& c) { c.curriculum_start_distance = -1; }, "curriculum_start_distance");
 }
 

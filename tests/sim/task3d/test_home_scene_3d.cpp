@@ -185,6 +185,42 @@ TEST(EnvExplore, CurriculumStartsStayInsideTheHome) {
   }
 }
 
+// room_reward is paid on the step the agent first stands in a room, once per
+// room, never for the start's: the oracle's walk with and without it differs
+// by exactly that on every step.
+TEST(EnvExplore, TheRoomRewardIsPaidOncePerNewRoomEntered) {
+  Env3DConfig paid = explore_config();
+  paid.room_reward = 0.5f;
+  Env3D with(paid), without(explore_config());
+  Oracle3D oracle;
+  for (uint64_t seed : {0, 3, 7}) {
+    with.reset(seed);
+    without.reset(seed);
+    const size_t rooms = with.home().rooms.size();
+    std::vector<int> stood(rooms, 0);
+    auto newly_entered = [&] {
+      int n = 0;
+      const Vec3f& p = with.agent().position;
+      for (size_t r = 0; r < rooms; ++r)
+        if (!stood[r] && rect_distance(p[0], p[1], with.home().rooms[r].interior) < paid.agent_radius) stood[r] = 1, ++n;
+      return n;
+    };
+    newly_entered();  // the start's rooms
+    int paid_rooms = 0;
+    StepOutput a, b;
+    do {
+      const int act = oracle.act(with);
+      a = with.step(act);
+      b = without.step(act);
+      const int entered = newly_entered();
+      paid_rooms += entered;
+      ASSERT_FLOAT_EQ(a.reward - b.reward, 0.5f * static_cast<float>(entered)) << "seed " << seed;
+    } while (!a.done);
+    EXPECT_TRUE(a.info.success) << "seed " << seed;
+    EXPECT_GE(paid_rooms, 1) << "seed " << seed << ": the target's room is another than the start's";
+  }
+}
+
 // The pre-mapped graph holds every room, piece and object from the first step
 // but the target and the twin, which join it when seen; the episode itself
 // (poses, rewards, the oracle's walk) is the same as without it.
