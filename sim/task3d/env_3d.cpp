@@ -330,18 +330,25 @@ void Env3D::generate(uint64_t scene_seed) {
 }
 
 void Env3D::start_near_target(Rng* rng, const Vec3f& target_centre) {
+  const float reach = cfg_.curriculum_start_distance * (cfg_.curriculum_spread ? static_cast<float>(rng->uniform()) : 1.f);
   std::vector<Vec3f> starts;
   for (int cy = 0; cy < cur_.grid->height(); ++cy)
     for (int cx = 0; cx < cur_.grid->width(); ++cx) {
       const auto [x, y] = cur_.grid->cell_centre(cx, cy);
       const Vec3f p{x, y, 0.f};
-      if (cur_.grid->free_cell(cx, cy) && cur_.grid->distance_at(cur_.field, x, y) <= cfg_.curriculum_start_distance &&
+      if (cur_.grid->free_cell(cx, cy) && cur_.grid->distance_at(cur_.field, x, y) <= reach &&
           collision_free(p))
         starts.push_back(p);
     }
   if (starts.empty()) return;  // keep the standard start
   const Vec3f p = starts[static_cast<size_t>(rng->uniform_int(0, static_cast<int64_t>(starts.size()) - 1))];
-  set_pose(p, lattice_heading(heading_to(p, target_centre), cfg_.turn_deg));
+  if (!cfg_.curriculum_spread) {
+    set_pose(p, lattice_heading(heading_to(p, target_centre), cfg_.turn_deg));
+    return;
+  }
+  // Facing the target from afar would show the way through walls: any heading.
+  const int headings = static_cast<int>(std::lround(360.0 / cfg_.turn_deg));
+  set_pose(p, yaw_deg_ + cfg_.turn_deg * static_cast<double>(rng->uniform_int(0, headings - 1)));
 }
 
 void Env3D::set_pose(const Vec3f& position, double yaw_deg) {

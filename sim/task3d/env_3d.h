@@ -49,6 +49,10 @@ struct Env3DConfig {
   // The draw comes from the episode seed. evaluate() always uses 0.
   float curriculum_start_prob = 0.f;
   float curriculum_start_distance = 0.5f;
+  // Draws the episode's own distance uniformly in [0, curriculum_start_distance]
+  // first, so near starts stay common while far ones reach across a home,
+  // and a random heading: facing the target from afar would show the way.
+  bool curriculum_spread = false;
   // Added on the step the agent first stands in a room of the home it has not
   // stood in this episode (the start's excluded): a reward for exploring.
   float room_reward = 0.f;
