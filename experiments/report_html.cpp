@@ -91,29 +91,32 @@ struct Media {
   std::set<fs::path> videos, pictures, scenes;
 };
 
-// Pictures and episode videos found in the sweep folder, so the page stands alone.
+void add_media(const fs::path& p, Media* m) {
+  if (p.extension() == ".mp4") m->videos.insert(p);
+  // `relnav attention` figures: attention_evolution.png over training (2D),
+  // attention_episode_*.png over one 3D episode.
+  const std::string name = p.filename().string();
+  if (p.extension() == ".png" && (name == "attention_evolution.png" || name.rfind("attention_episode_", 0) == 0))
+    m->pictures.insert(p);
+  // A scene folder as `env2d` and `scene3d` write them.
+  if (p.filename() == "graph.png" && fs::exists(p.parent_path() / "rgb.png")) m->scenes.insert(p.parent_path());
+}
+
+// Pictures and episode videos of the sweep folder (all of it) and beside the
+// page (its own folder, not the folders below it, which may hold other
+// pages' media, as bench/results does), so the page stands alone.
 Media find_media(const fs::path& out, const fs::path& videos_from) {
   Media m;
-  for (const fs::path& root : {out, videos_from}) {
-    if (root.empty()) continue;
+  auto scan = [&m](const fs::path& root, bool recursive) {
+    if (!fs::is_directory(root)) return;
     for (auto it = fs::recursive_directory_iterator(root); it != fs::recursive_directory_iterator(); ++it) {
-      const fs::directory_entry& e = *it;
-      if (e.path().filename().string()[0] == '.') {  // temporaries, this report's staging folder
-        if (e.is_directory()) it.disable_recursion_pending();
-        continue;
-      }
-      if (!e.is_regular_file()) continue;
-      const fs::path p = fs::weakly_canonical(e.path());
-      if (p.extension() == ".mp4") m.videos.insert(p);
-      // `relnav attention` figures: attention_evolution.png over training (2D),
-      // attention_episode_*.png over one 3D episode.
-      const std::string name = p.filename().string();
-      if (p.extension() == ".png" && (name == "attention_evolution.png" || name.rfind("attention_episode_", 0) == 0))
-        m.pictures.insert(p);
-      // A scene folder as `env2d` and `scene3d` write them.
-      if (p.filename() == "graph.png" && fs::exists(p.parent_path() / "rgb.png")) m.scenes.insert(p.parent_path());
+      const bool hidden = it->path().filename().string()[0] == '.';  // temporaries, this report's staging folder
+      if (it->is_directory() && (hidden || !recursive)) it.disable_recursion_pending();
+      if (!hidden && it->is_regular_file()) add_media(fs::weakly_canonical(it->path()), &m);
     }
-  }
+  };
+  scan(videos_from.empty() ? out : videos_from, true);
+  if (!videos_from.empty()) scan(out, false);
   return m;
 }
 

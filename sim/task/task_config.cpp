@@ -149,6 +149,7 @@ TaskConfig TaskConfig::standard_setting() const {
 TaskConfig TaskConfig::for_evaluation() const {
   TaskConfig c = *this;
   c.nav3d.curriculum_start_prob = 0;
+  c.nav3d.curriculum_far_prob = 0;
   c.nav3d.episodes_per_scene = 1;
   return c;
 }
@@ -194,7 +195,8 @@ const std::vector<ConfigKey<TaskConfig>>& task_config_keys() {
       scalar_key<TaskConfig>("shaping_scale", RELNAV_MEMBER(nav3d.shaping_scale)),
       scalar_key<TaskConfig>("curriculum_start_prob", RELNAV_MEMBER(nav3d.curriculum_start_prob)),
       scalar_key<TaskConfig>("curriculum_start_distance", RELNAV_MEMBER(nav3d.curriculum_start_distance)),
-      scalar_key<TaskConfig>("curriculum_spread", RELNAV_MEMBER(nav3d.curriculum_spread)),
+      scalar_key<TaskConfig>("curriculum_far_prob", RELNAV_MEMBER(nav3d.curriculum_far_prob)),
+      scalar_key<TaskConfig>("curriculum_far_distance", RELNAV_MEMBER(nav3d.curriculum_far_distance)),
       scalar_key<TaskConfig>("room_reward", RELNAV_MEMBER(nav3d.room_reward)),
       scalar_key<TaskConfig>("episodes_per_scene", RELNAV_MEMBER(nav3d.episodes_per_scene)),
       scalar_key<TaskConfig>("premap", RELNAV_MEMBER(nav3d.premap)),

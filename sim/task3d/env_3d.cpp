@@ -90,8 +90,12 @@ void Env3DConfig::validate() const {
     need(std::isfinite(v) && v >= 0 && v <= 1e6, std::string(name) + " must be in [0, 1e6], got " + num(v));
   need(curriculum_start_prob >= 0 && curriculum_start_prob <= 1,
        "curriculum_start_prob must be in [0, 1], got " + num(curriculum_start_prob));
-  need(curriculum_start_distance >= 0 && curriculum_start_distance <= 50,
-       "curriculum_start_distance must be in [0, 50] metres, got " + num(curriculum_start_distance));
+  need(curriculum_start_distance >= 0 && curriculum_start_distance <= 10,
+       "curriculum_start_distance must be in [0, 10] metres, got " + num(curriculum_start_distance));
+  need(curriculum_far_prob >= 0 && curriculum_far_prob <= 1 - curriculum_start_prob,
+       "curriculum_far_prob must be in [0, 1 - curriculum_start_prob], got " + num(curriculum_far_prob));
+  need(curriculum_far_distance >= 0 && curriculum_far_distance <= 50,
+       "curriculum_far_distance must be in [0, 50] metres, got " + num(curriculum_far_distance));
   need(episodes_per_scene >= 1 && episodes_per_scene <= 1024,
        "episodes_per_scene must be in [1, 1024], got " + std::to_string(episodes_per_scene));
   need(nav_cell > 0 && nav_cell <= 0.5f, "nav_cell must be in (0, 0.5] metres, got " + num(nav_cell));
@@ -265,9 +269,15 @@ const Observation& Env3D::reset(uint64_t seed) {
   const Vec3f tc = w.body(cur_.scene.target_id).aabb.centre();
   set_pose({cur_.standard_start.position[0], cur_.standard_start.position[1], 0.f},
            double(cur_.standard_start.yaw) * 180.0 / kPi);
-  if (cfg_.curriculum_start_prob > 0) {
+  if (cfg_.curriculum_start_prob > 0 || cfg_.curriculum_far_prob > 0) {
     Rng rng(derive_seed(seed, kCurriculumStream));
-    if (rng.uniform() < cfg_.curriculum_start_prob) start_near_target(&rng, tc);
+    const double u = rng.uniform();
+    if (u < cfg_.curriculum_start_prob) {
+      start_near_target(&rng, tc, cfg_.curriculum_start_distance, true);
+    } else if (u < double(cfg_.curriculum_start_prob) + cfg_.curriculum_far_prob) {
+      const float reach = cfg_.curriculum_far_distance * static_cast<float>(rng.uniform());
+      start_near_target(&rng, tc, reach, false);
+    }
   }
   shortest_path_ = goal_distance();
   path_length_ = 0;
@@ -329,24 +339,21 @@ void Env3D::generate(uint64_t scene_seed) {
   cur_.contacts = cur_.scene.world->contacts();
 }
 
-void Env3D::start_near_target(Rng* rng, const Vec3f& target_centre) {
-  const float reach = cfg_.curriculum_start_distance * (cfg_.curriculum_spread ? static_cast<float>(rng->uniform()) : 1.f);
+void Env3D::start_near_target(Rng* rng, const Vec3f& target_centre, float reach, bool face_target) {
   std::vector<Vec3f> starts;
   for (int cy = 0; cy < cur_.grid->height(); ++cy)
     for (int cx = 0; cx < cur_.grid->width(); ++cx) {
       const auto [x, y] = cur_.grid->cell_centre(cx, cy);
       const Vec3f p{x, y, 0.f};
-      if (cur_.grid->free_cell(cx, cy) && cur_.grid->distance_at(cur_.field, x, y) <= reach &&
-          collision_free(p))
+      if (cur_.grid->free_cell(cx, cy) && cur_.grid->distance_at(cur_.field, x, y) <= reach && collision_free(p))
         starts.push_back(p);
     }
   if (starts.empty()) return;  // keep the standard start
   const Vec3f p = starts[static_cast<size_t>(rng->uniform_int(0, static_cast<int64_t>(starts.size()) - 1))];
-  if (!cfg_.curriculum_spread) {
+  if (face_target) {
     set_pose(p, lattice_heading(heading_to(p, target_centre), cfg_.turn_deg));
     return;
   }
-  // Facing the target from afar would show the way through walls: any heading.
   const int headings = static_cast<int>(std::lround(360.0 / cfg_.turn_deg));
   set_pose(p, yaw_deg_ + cfg_.turn_deg * static_cast<double>(rng->uniform_int(0, headings - 1)));
 }

@@ -49,10 +49,14 @@ struct Env3DConfig {
   // The draw comes from the episode seed. evaluate() always uses 0.
   float curriculum_start_prob = 0.f;
   float curriculum_start_distance = 0.5f;
-  // Draws the episode's own distance uniformly in [0, curriculum_start_distance]
-  // first, so near starts stay common while far ones reach across a home,
-  // and a random heading: facing the target from afar would show the way.
-  bool curriculum_spread = false;
+  // A far curriculum start besides (the exploratory task's long walks): with
+  // this probability (drawn from the same number as the near one's, so the
+  // two add up to at most 1) an episode starts at a random free cell within
+  // its own distance, drawn uniformly in [0, curriculum_far_distance] so that
+  // near starts stay common, facing a random heading (facing the target
+  // from afar would show the way through walls). evaluate() uses 0.
+  float curriculum_far_prob = 0.f;
+  float curriculum_far_distance = 20.f;
   // Added on the step the agent first stands in a room of the home it has not
   // stood in this episode (the start's excluded): a reward for exploring.
   float room_reward = 0.f;
@@ -186,7 +190,9 @@ class Env3D final : public Env {
   // fixed in it (grid, field, witness, bodies, contacts).
   void generate(uint64_t scene_seed);
   void set_pose(const Vec3f& position, double yaw_deg);
-  void start_near_target(Rng* rng, const Vec3f& target_centre);
+  // A curriculum start: a random free cell within `reach` of the choose
+  // region, facing the target or a random heading.
+  void start_near_target(Rng* rng, const Vec3f& target_centre, float reach, bool face_target);
   // Whether the agent's disc reaches into room `r` (in a doorway, both rooms).
   bool stands_in_room(size_t r) const;
   // Marks the rooms the agent stands in; how many of them are new.

@@ -407,9 +407,18 @@ TEST_F(SweepCli, ReportShowsSplSpeedAndScriptedPolicies) {
   fs::create_directories(dir_ / "sw" / "scene3d" / "0");  // a scene folder as scene3d writes it
   for (const char* f : {"rgb.png", "graph.png"})
     cv::imwrite((dir_ / "sw" / "scene3d" / "0" / f).string(), cv::Mat(4, 4, CV_8UC3, cv::Scalar(0, 0, 255)));
+  // Videos in the sweep and beside the page are embedded; another page's, in
+  // a folder below this page's, are not (bench/results holds several pages).
+  fs::create_directories(dir_ / "rep" / "other_page");
+  write_file_atomic(dir_ / "sw" / "nav" / "in_sweep.mp4", "v1");
+  write_file_atomic(dir_ / "rep" / "beside.mp4", "v2");
+  write_file_atomic(dir_ / "rep" / "other_page" / "other.mp4", "v3");
   const Result r = run("report " + (dir_ / "sw").string() + " --out " + (dir_ / "rep").string() + " --name t");
   ASSERT_EQ(r.code, 0) << r.err;
   const std::string html = read_file(dir_ / "rep" / "t.html");
+  EXPECT_NE(html.find("<h3>in_sweep.mp4</h3>"), std::string::npos);
+  EXPECT_NE(html.find("<h3>beside.mp4</h3>"), std::string::npos);
+  EXPECT_EQ(html.find("other.mp4"), std::string::npos);
   const size_t scenes = html.find("Scenes and their scene graphs");
   ASSERT_NE(scenes, std::string::npos);
   EXPECT_NE(html.find("<h3>scene3d/0</h3>", scenes), std::string::npos);

@@ -125,7 +125,7 @@ TEST(TrainConfig, ThreeDKeysReachTheEnvAndRoundTrip) {
   for (const char* kv : {"task=3d", "model=rgbd_sg_ln", "distractors=3", "furniture=table", "width=64", "height=48",
                          "hfov=90", "max_episode_steps=40", "success_reward=5", "time_penalty=0.02",
                          "timeout_penalty=3", "curriculum_start_prob=0.25", "curriculum_start_distance=0.75",
-                         "room_reward=0.5"})
+                         "curriculum_far_prob=0.25", "curriculum_far_distance=12", "room_reward=0.5"})
     apply_override(&c, kv);
   c.validate();
   EXPECT_EQ(c.task.env_3d().scene.num_distractors, 3);
@@ -139,6 +139,9 @@ TEST(TrainConfig, ThreeDKeysReachTheEnvAndRoundTrip) {
   EXPECT_FLOAT_EQ(c.task.env_3d().curriculum_start_prob, 0.25f);
   EXPECT_FLOAT_EQ(c.task.env_3d().curriculum_start_distance, 0.75f);
   EXPECT_FLOAT_EQ(c.task.env_3d().room_reward, 0.5f);
+  EXPECT_FLOAT_EQ(c.task.env_3d().curriculum_far_prob, 0.25f);
+  EXPECT_FLOAT_EQ(c.task.env_3d().curriculum_far_distance, 12.f);
+  EXPECT_EQ(c.task.for_evaluation().env_3d().curriculum_far_prob, 0.f);
   const EnvSpec spec = c.task.spec();
   EXPECT_EQ(spec.task, "3d");
   EXPECT_TRUE(spec.has_depth);

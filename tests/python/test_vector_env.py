@@ -73,13 +73,17 @@ def test_only_finished_envs_restart():
     ("2d", dict(distractors="0:20"), lambda t: np.arange(6) % 2),
     # homes: turns and moves, never choose (3)
     ("explore", dict(distractors=8, rooms="3:5", curriculum_start_prob=0.5), lambda t: (np.arange(6) + t) % 3),
+    # the far curriculum start and the room reward too
+    ("explore", dict(distractors=8, rooms="3:5", curriculum_start_prob=0.25, curriculum_far_prob=0.5,
+                     room_reward=0.5), lambda t: (np.arange(6) + t) % 3),
 ])
 def test_identical_across_thread_counts_and_runs(task, config, actions):
     def run(threads):
         envs = relnav.make_vec(task, num_envs=6, num_threads=threads, width=64, height=64, **config)
         seen = [envs.reset(seed=[5, 9, 2, 2, 40, 41])[0]]
         for t in range(5):
-            seen.append(envs.step(actions(t))[0])
+            obs, reward = envs.step(actions(t))[:2]
+            seen.append({**obs, "reward": reward})
         return seen
     one, two, again = run(1), run(2), run(2)
     for a, b, c in zip(one, two, again):

@@ -95,7 +95,11 @@ TEST(Env3D, BadConfigNamesTheField) {
   expect_bad([](Env3DConfig& c) { c.failure_penalty = NAN; }, "failure_penalty");
   expect_bad([](Env3DConfig& c) { c.scene.num_distractors = 99; }, "num_distractors");
   expect_bad([](Env3DConfig& c) { c.curriculum_start_prob = 1.5f; }, "curriculum_start_prob");
-  expect_bad([](Env3DConfig& c) { c.curriculum_start_distance = 51; }, "curriculum_start_distance");
+  expect_bad([](Env3DConfig& c) { c.curriculum_start_distance = 11; }, "curriculum_start_distance");
+  expect_bad([](Env3DConfig& c) { c.curriculum_far_distance = 51; }, "curriculum_far_distance");
+  expect_bad([](Env3DConfig& c) { c.curriculum_far_prob = -0.1f; }, "curriculum_far_prob");
+  expect_bad([](Env3DConfig& c) { c.curriculum_start_prob = 0.6f, c.curriculum_far_prob = 0.5f; },
+             "curriculum_far_prob");
   expect_bad([](Env3DConfig& c) { c.room_reward = -1; }, "room_reward");
   expect_bad([](Env3DConfig& c) { c.room_reward = INFINITY; }, "room_reward");
   expect_bad([](Env3DConfig& c) { c.curriculum_start_distance = -1; }, "curriculum_start_distance");

@@ -185,40 +185,48 @@ TEST(EnvExplore, CurriculumStartsStayInsideTheHome) {
   }
 }
 
-// With curriculum_spread each episode draws its own distance up to
-// curriculum_start_distance, so starts near the target stay common when the
+// A far curriculum start draws its own distance up to
+// curriculum_far_distance, so starts near the target stay common when the
 // reach spans the home; drawn by cell over the same reach, near ones are
-// rare. Its heading is drawn too. Either way the start lies in the home and
-// the same seed gives the same start.
-TEST(EnvExplore, ASpreadCurriculumKeepsNearStartsCommonAcrossTheHome) {
+// rare. Its heading is drawn too. The start lies in the home, the same seed
+// gives the same start, and evaluation never uses it.
+TEST(EnvExplore, AFarCurriculumStartKeepsNearStartsCommonAcrossTheHome) {
   Env3DConfig by_cell = explore_config();
   by_cell.curriculum_start_prob = 1.f;
-  by_cell.curriculum_start_distance = 20.f;
-  Env3DConfig spread_cfg = by_cell;
-  spread_cfg.curriculum_spread = true;
-  Env3D cells(by_cell), spread(spread_cfg), again(spread_cfg);
-  int near_cells = 0, near_spread = 0, far_spread = 0, facing = 0;
+  by_cell.curriculum_start_distance = 10.f;  // the near start's largest reach
+  Env3DConfig far_cfg = explore_config();
+  far_cfg.curriculum_far_prob = 1.f;
+  far_cfg.curriculum_far_distance = 20.f;
+  Env3D cells(by_cell), far(far_cfg), again(far_cfg);
+  int near_cells = 0, near_far = 0, far_far = 0, facing = 0;
   const int n = 60;
   for (uint64_t seed = 0; seed < static_cast<uint64_t>(n); ++seed) {
     cells.reset(seed);
-    spread.reset(seed);
+    far.reset(seed);
     again.reset(seed);
-    ASSERT_EQ(spread.agent().position, again.agent().position) << "seed " << seed;
-    const Vec3f& p = spread.agent().position;
+    ASSERT_EQ(far.agent().position, again.agent().position) << "seed " << seed;
+    const Vec3f& p = far.agent().position;
     bool on_floor = false;
-    for (const RoomPlan& r : spread.home().rooms) on_floor |= rect_distance(p[0], p[1], r.interior) < by_cell.agent_radius;
+    for (const RoomPlan& r : far.home().rooms) on_floor |= rect_distance(p[0], p[1], r.interior) < by_cell.agent_radius;
     EXPECT_TRUE(on_floor) << "seed " << seed;
-    const Vec3f target = spread.world().body(spread.scene().target_id).aabb.centre();
-    facing += spread.yaw_deg() == lattice_heading(heading_to(p, target), by_cell.turn_deg);
+    const Vec3f target = far.world().body(far.scene().target_id).aabb.centre();
+    facing += far.yaw_deg() == lattice_heading(heading_to(p, target), by_cell.turn_deg);
     near_cells += cells.goal_distance() < 1.f;
-    near_spread += spread.goal_distance() < 1.f;
-    far_spread += spread.goal_distance() >= 4.f;
+    near_far += far.goal_distance() < 1.f;
+    far_far += far.goal_distance() >= 4.f;
   }
-  std::printf("of %d starts: %d within 1 m drawn by cell, %d drawn spread (%d at 4 m or more)\n", n, near_cells,
-              near_spread, far_spread);
-  EXPECT_GE(near_spread, near_cells + n / 10);
-  EXPECT_GE(far_spread, n / 6);
-  EXPECT_LT(facing, n / 4) << "a spread start's heading is drawn, not turned to the target";
+  std::printf("of %d starts: %d within 1 m drawn by cell within 10 m, %d drawn far within 20 m (%d at 4 m or more)\n",
+              n, near_cells, near_far, far_far);
+  EXPECT_GE(near_far, near_cells + n / 12);
+  EXPECT_GE(far_far, n / 6);
+  EXPECT_LT(facing, n / 4) << "a far start's heading is drawn, not turned to the target";
+  // Evaluation's settings drop it: the standard start.
+  Env3DConfig eval_cfg = far_cfg;
+  eval_cfg.curriculum_far_prob = 0;
+  Env3D standard(eval_cfg), plain(explore_config());
+  standard.reset(3);
+  plain.reset(3);
+  EXPECT_EQ(standard.agent().position, plain.agent().position);
 }
 
 // room_reward is paid on the step the agent first stands in a room, once per
