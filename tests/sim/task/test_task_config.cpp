@@ -32,8 +32,13 @@ TEST(TaskConfig, EvaluationCopyTurnsTrainingAidsOffAndNothingElse) {
   set(&c, "curriculum_start_prob", "0.5");
   set(&c, "episodes_per_scene", "4");
   set(&c, "shaping_scale", "2");
+  set(&c, "curriculum_far_prob", "0.25");
+  set(&c, "room_reward", "0.5");
   const TaskConfig e = c.for_evaluation();
   EXPECT_EQ(e.nav3d.curriculum_start_prob, 0.f);
+  EXPECT_EQ(e.nav3d.curriculum_far_prob, 0.f);
+  EXPECT_EQ(c.nav3d.curriculum_far_prob, 0.25f);
+  EXPECT_EQ(e.nav3d.room_reward, 0.5f);  // a reward, not a start: rewards change no SR or SPL
   EXPECT_EQ(c.nav3d.curriculum_start_prob, 0.5f);
   EXPECT_EQ(e.nav3d.episodes_per_scene, 1);
   EXPECT_EQ(c.env_3d().episodes_per_scene, 4);
