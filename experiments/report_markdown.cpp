@@ -35,8 +35,8 @@ std::string markdown_text(const ReportTables& tables) {
   if (!tables.made_by.empty()) md += "\n";
   if (tables.note) md += *tables.note + "\n\n";
   md +=
-      "SR: greedy success rate on held-out evaluation episodes, mean ± sample std over seeds (each seed's "
-      "standard error in `summary.csv`). Written by `relnav report`.\n";
+      "SR: success rate on held-out evaluation episodes (greedy or sampled actions, as each section says), "
+      "mean ± sample std over seeds (each seed's standard error in `summary.csv`). Written by `relnav report`.\n";
   for (const SettingTable& t : tables.settings) md += markdown_setting(t);
   return md;
 }

@@ -139,6 +139,7 @@ void read_eval(const fs::path& p, RunRecord* r) {
     r->eval_se = ev.at("std_error").get<double>();
     r->eval_episodes = ev.at("episodes").get<int64_t>();
     if (ev.contains("seed") && ev.at("seed").is_number_unsigned()) r->eval_seed = ev.at("seed").get<uint64_t>();
+    r->eval_sampled = ev.value("policy", std::string()) == "sample";
     r->evaluated = true;
     if (ev.contains("spl") && ev.contains("episode_length")) {
       r->eval_spl = ev.at("spl").get<double>();

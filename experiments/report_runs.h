@@ -38,6 +38,7 @@ struct RunRecord {
   double eval_sr = 0, eval_se = 0;
   int64_t eval_episodes = 0;
   std::optional<uint64_t> eval_seed;  // eval.json's "seed", where it has one
+  bool eval_sampled = false;          // eval.json's "policy" is "sample" (`relnav eval --sample`)
   bool has_spl = false;  // the evaluation gave SPL and episode length (3D)
   double eval_spl = 0, eval_length = 0;
   // How the evaluation's episodes ended (index: Outcome: target, twin,

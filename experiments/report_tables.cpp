@@ -157,16 +157,20 @@ std::string count_text(int64_t n) {
 std::string measured_text(const std::vector<RunRecord>& runs, const std::string& setting) {
   std::set<int64_t> episodes;
   std::set<uint64_t> eval_seeds, seeds;
+  std::set<bool> sampled;
   for (const RunRecord& r : runs) {
     if (r.setting != setting || !r.evaluated) continue;
     episodes.insert(r.eval_episodes);
     if (r.eval_seed) eval_seeds.insert(*r.eval_seed);
-    if (!r.scripted) seeds.insert(r.seed);
+    if (r.scripted) continue;
+    seeds.insert(r.seed);
+    sampled.insert(r.eval_sampled);
   }
   if (episodes.empty()) return "No run of this setting has been evaluated yet: SR is the training window's.";
   std::string n = count_text(*episodes.begin());
   if (episodes.size() > 1) n += "-" + count_text(*episodes.rbegin());
-  std::string text = "Eval SR: greedy success rate on " + n + " held-out episodes";
+  const char* actions = sampled.size() > 1 ? "greedy or sampled-action" : sampled.count(true) ? "sampled-action" : "greedy";
+  std::string text = std::string("Eval SR: ") + actions + " success rate on " + n + " held-out episodes";
   if (eval_seeds.size() == 1) text += " (eval seed " + std::to_string(*eval_seeds.begin()) + ")";
   text += ", never seen in training, each from the task's standard start; mean ± sample std over " +
           std::to_string(seeds.size()) + (seeds.size() == 1 ? " seed." : " seeds.");

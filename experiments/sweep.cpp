@@ -292,10 +292,11 @@ void LocalSweep::start_eval(RunState& s) {
     fs::create_directories(r.dir / "evals");
     out = r.dir / "evals" / (s.evaluating + ".json.tmp");
   }
-  s.pid = spawn({exe_.string(), "eval", "--checkpoint", checkpoint.string(), "--episodes",
-                 std::to_string(spec_.eval_episodes), "--seed", std::to_string(spec_.eval_seed), "--threads",
-                 std::to_string(spec_.threads_per_run)},
-                r.dir / "log.txt", out);
+  std::vector<std::string> args{exe_.string(), "eval", "--checkpoint", checkpoint.string(), "--episodes",
+                                 std::to_string(spec_.eval_episodes), "--seed", std::to_string(spec_.eval_seed),
+                                 "--threads", std::to_string(spec_.threads_per_run)};
+  if (spec_.eval_sample) args.push_back("--sample");
+  s.pid = spawn(args, r.dir / "log.txt", out);
   s.phase = Phase::kEval;
 }
 

@@ -134,10 +134,17 @@ void read_slurm(const fs::path& file, const json& sl, SweepSpec* spec) {
 }
 
 void read_eval(const fs::path& file, const json& e, SweepSpec* spec) {
-  if (!e.is_object()) bad(file, "eval must be an object {\"episodes\": N, \"seed\": S, \"snapshots\": false}");
+  if (!e.is_object())
+    bad(file, "eval must be an object {\"episodes\": N, \"seed\": S, \"snapshots\": false, \"policy\": \"greedy\"}");
   for (auto it = e.begin(); it != e.end(); ++it)
-    if (it.key() != "episodes" && it.key() != "seed" && it.key() != "snapshots")
-      bad(file, "unknown field 'eval." + printable(it.key()) + "' (episodes, seed, snapshots)");
+    if (it.key() != "episodes" && it.key() != "seed" && it.key() != "snapshots" && it.key() != "policy")
+      bad(file, "unknown field 'eval." + printable(it.key()) + "' (episodes, seed, snapshots, policy)");
+  if (e.contains("policy")) {
+    const json& p = e.at("policy");
+    if (!p.is_string() || (p != "greedy" && p != "sample"))
+      bad(file, "eval.policy must be \"greedy\" or \"sample\", got " + printable(p.dump()));
+    spec->eval_sample = p == "sample";
+  }
   if (e.contains("snapshots")) {
     if (!e.at("snapshots").is_boolean()) bad(file, "eval.snapshots must be true or false");
     spec->eval_snapshots = e.at("snapshots").get<bool>();

@@ -39,6 +39,7 @@ struct SweepSpec {
   SlurmSpec slurm;
   int64_t eval_episodes = 1000;
   int64_t eval_seed = 0;
+  bool eval_sample = false;  // eval.policy "sample": `relnav eval --sample`
   // Also evaluate each snapshot (snapshots/step_N.pt) into evals/step_N.json:
   // eval SR against training time.
   bool eval_snapshots = false;

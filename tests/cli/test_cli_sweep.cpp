@@ -288,9 +288,10 @@ TEST_F(SweepCli, BadSweepFilesAreOneLineErrorsAndStartNothing) {
   expect_one_line_error(run("sweep " + (dir_ / "none.json").string()), "none.json");
 }
 
+// Also: eval.policy "sample" evaluates with sampled actions and the report says so.
 TEST_F(SweepCli, AVariantTrainsItsModelWithItsOwnKeysInItsOwnFolder) {
   const fs::path f = dir_ / "variants.json";
-  write_file_atomic(f, R"({"out": "runs", "eval": {"episodes": 5},
+  write_file_atomic(f, R"({"out": "runs", "eval": {"episodes": 5, "policy": "sample"},
       "common": {"steps": 32, "num_envs": 4, "num_minibatches": 2},
       "models": ["sg", "sg_gru"], "seeds": [1],
       "per_model": {"sg_gru": {"model": "sg", "memory": "gru"}}})");
@@ -302,13 +303,15 @@ TEST_F(SweepCli, AVariantTrainsItsModelWithItsOwnKeysInItsOwnFolder) {
   EXPECT_EQ(plain["memory"], "none");
   EXPECT_EQ(variant["model"], "sg");
   EXPECT_EQ(variant["memory"], "gru");
-  EXPECT_TRUE(fs::exists(dir_ / "runs/default/sg_gru/seed1/eval.json"));
+  const json ev = json::parse(read_file(dir_ / "runs/default/sg_gru/seed1/eval.json"));
+  EXPECT_EQ(ev["policy"], "sample");
   // The report keeps the variant apart from its model.
   const Result rep = run("report " + (dir_ / "runs").string() + " --no-plots");
   ASSERT_EQ(rep.code, 0) << rep.err;
   const std::string md = read_file(dir_ / "runs" / "summary.md");
   EXPECT_NE(md.find("| sg | "), std::string::npos) << md;
   EXPECT_NE(md.find("| sg_gru | "), std::string::npos) << md;
+  EXPECT_NE(md.find("Eval SR: sampled-action success rate on 5 held-out episodes"), std::string::npos) << md;
 }
 
 // Three hand-written runs of one model: SR 0.9, 0.8, 1.0 -> 0.900 +- 0.100.

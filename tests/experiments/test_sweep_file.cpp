@@ -76,7 +76,7 @@ TEST_F(SweepFile, TheBenchmarksSweepsDoNotDependOnTheTasksTrainingDefaults) {
 
 TEST_F(SweepFile, AValidFileGivesEveryRunSeedBySeed) {
   const fs::path f = write(R"({"name": "tiny", "out": "runs", "jobs": 3, "threads_per_run": 2,
-      "eval": {"episodes": 20, "seed": 5},
+      "eval": {"episodes": 20, "seed": 5, "policy": "sample"},
       "common": {"steps": 64, "num_envs": 8},
       "settings": {"b": {}, "a": {"lr": 0.01}},
       "models": ["sg", "rgb"], "seeds": [2, 1]})");
@@ -88,6 +88,7 @@ TEST_F(SweepFile, AValidFileGivesEveryRunSeedBySeed) {
   EXPECT_EQ(spec.workers_per_run, 1);
   EXPECT_EQ(spec.eval_episodes, 20);
   EXPECT_EQ(spec.eval_seed, 5);
+  EXPECT_TRUE(spec.eval_sample);
   // The settings in the JSON object's (sorted) order, the seeds in the file's,
   // seed by seed.
   const std::vector<std::string> want = {"a/sg/seed2", "a/rgb/seed2", "b/sg/seed2", "b/rgb/seed2",
@@ -117,6 +118,7 @@ TEST_F(SweepFile, DefaultsNameFromTheFileAndOutOverrideReplacesOut) {
   EXPECT_EQ(spec.threads_per_run, 1);
   EXPECT_EQ(spec.eval_episodes, 1000);
   EXPECT_EQ(spec.eval_seed, 0);
+  EXPECT_FALSE(spec.eval_sample);  // greedy
   EXPECT_EQ(ids(spec), std::vector<std::string>{"default/sg/seed4"});
   EXPECT_EQ(spec.runs[0].dir, dir_ / "elsewhere" / "default" / "sg" / "seed4");
   const SlurmSpec& sl = spec.slurm;
@@ -206,6 +208,8 @@ TEST_F(SweepFile, BadFieldsAreInvalidArgumentsNamingTheFileAndTheField) {
       {"{" + ok + R"(, "eval": {"episodes": 0}})", "eval.episodes must be an integer in 1..10000000"},
       {"{" + ok + R"(, "eval": {"seed": 1e12}})", "eval.seed must be an integer"},
       {"{" + ok + R"(, "eval": 5})", "eval must be an object"},
+      {"{" + ok + R"(, "eval": {"policy": "argmax"}})", "eval.policy must be \"greedy\" or \"sample\", got \"argmax\""},
+      {"{" + ok + R"(, "eval": {"policy": true}})", "eval.policy must be \"greedy\" or \"sample\", got true"},
       {R"({"out": "runs", "models": ["x/y"], "seeds": [1], "per_model": {"x/y": {"model": "sg"}}})", "model name 'x/y'"},
       {R"({"out": "runs", "models": ["v"], "seeds": [1], "per_model": {"v": {"model": 3}}})",
        "per_model.v.model must be a model name"},
