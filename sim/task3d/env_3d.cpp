@@ -464,6 +464,7 @@ void Env3D::set_agent_pose(const AgentPose3& pose) {
     throw std::invalid_argument("Env3D::set_agent_pose: (" + std::to_string(p[0]) + ", " + std::to_string(p[1]) +
                                 ") collides with furniture or a wall");
   set_pose(p, double(pose.yaw) * 180.0 / kPi);
+  enter_rooms();  // a teleport pays no room reward, now or on the next move
   render_and_observe();
 }
 

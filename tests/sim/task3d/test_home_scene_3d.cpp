@@ -262,6 +262,20 @@ TEST(EnvExplore, TheRoomRewardIsPaidOncePerNewRoomEntered) {
     } while (!a.done);
     EXPECT_TRUE(a.info.success) << "seed " << seed;
     EXPECT_GE(paid_rooms, 1) << "seed " << seed << ": the target's room is another than the start's";
+    // A teleport pays nothing, now or on the next move: the rooms it lands in count as entered.
+    with.reset(seed);
+    without.reset(seed);
+    std::fill(stood.begin(), stood.end(), 0);
+    const Witness3D& w = with.witness();
+    const AgentPose3 there{w.position, static_cast<float>(w.yaw_deg * 3.14159265358979323846 / 180.0)};
+    with.set_agent_pose(there);
+    without.set_agent_pose(there);
+    newly_entered();
+    for (int act : {kActTurnLeft, kActTurnLeft, kActForward, kActForward}) {
+      a = with.step(act);
+      b = without.step(act);
+      ASSERT_FLOAT_EQ(a.reward - b.reward, 0.5f * static_cast<float>(newly_entered())) << "seed " << seed;
+    }
   }
 }
 
