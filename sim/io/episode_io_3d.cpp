@@ -4,6 +4,8 @@
 #include <opencv2/imgproc.hpp>
 
 #include <algorithm>
+#include <array>
+#include <cstdint>
 #include <cmath>
 #include <map>
 #include <stdexcept>
@@ -215,30 +217,33 @@ class TopDown {
   // the walls), under the markers.
   void draw_room_names() {
     if (!home_.layout) return;
-    const std::vector<RoomPlan>& rooms = home_.layout->rooms;
-    for (size_t i = 0; i < rooms.size(); ++i) {
-      std::string name = room_type_name(rooms[i].type);
-      std::replace(name.begin(), name.end(), '_', ' ');
-      if (static_cast<int>(i) == home_.start_room) name += " (start)";
-      if (static_cast<int>(i) == home_.target_room) name += " (target)";
-      const cv::Rect r = rect(rooms[i].interior);
-      int base = 0;
-      const cv::Size text = cv::getTextSize(name, kFont, 0.4, 1, &base);
-      const cv::Point at(r.x + (r.width - text.width) / 2, r.y + (r.height + text.height) / 2);
-      const cv::Rect card(at.x - 3, at.y - text.height - 3, text.width + 6, text.height + base + 5);
-      cv::rectangle(img_, card, cv::Scalar(255, 255, 255), cv::FILLED);
-      cv::rectangle(img_, card, cv::Scalar(150, 150, 150), 1);
-      label(name, at, cv::Scalar(50, 50, 50));
+    for (size_t i = 0; i < home_.layout->rooms.size(); ++i) {
+      const RoomCard c = room_card(i);
+      cv::rectangle(img_, c.card, cv::Scalar(255, 255, 255), cv::FILLED);
+      cv::rectangle(img_, c.card, cv::Scalar(150, 150, 150), 1);
+      label(c.name, c.at, cv::Scalar(50, 50, 50));
     }
   }
 
+  // Furniture names beside their pieces, each where it covers no room card,
+  // no other name and no other piece, if such a place is found.
   void draw_furniture() {
+    std::vector<cv::Rect> cards, pieces, names;
+    if (home_.layout)
+      for (size_t i = 0; i < home_.layout->rooms.size(); ++i) cards.push_back(room_card(i).card);
+    std::vector<const BodyInfo*> furniture;
     for (const BodyInfo& b : w_.infos()) {
       if (b.kind != AssetKind::kFurniture) continue;
-      const cv::Rect r = rect(w_.body(b.id).aabb);
-      cv::rectangle(img_, r, asset_bgr(w_.catalog().at(b.category)), cv::FILLED);
-      cv::rectangle(img_, r, cv::Scalar(40, 40, 40), 1);
-      label(b.name, cv::Point(r.x, r.y - 4));
+      furniture.push_back(&b);
+      pieces.push_back(rect(w_.body(b.id).aabb));
+    }
+    for (size_t k = 0; k < furniture.size(); ++k) {
+      cv::rectangle(img_, pieces[k], asset_bgr(w_.catalog().at(furniture[k]->category)), cv::FILLED);
+      cv::rectangle(img_, pieces[k], cv::Scalar(40, 40, 40), 1);
+    }
+    for (size_t k = 0; k < furniture.size(); ++k) {
+      const cv::Point at = name_place(furniture[k]->name, k, pieces, cards, names);
+      label(furniture[k]->name, at);
     }
   }
 
@@ -345,6 +350,61 @@ class TopDown {
 
  private:
   static constexpr auto kFont = cv::FONT_HERSHEY_SIMPLEX;
+
+  struct RoomCard {
+    std::string name;
+    cv::Point at;  // the text's origin
+    cv::Rect card;
+  };
+  RoomCard room_card(size_t i) const {
+    const RoomPlan& room = home_.layout->rooms[i];
+    RoomCard c{room_type_name(room.type), {}, {}};
+    std::replace(c.name.begin(), c.name.end(), '_', ' ');
+    if (static_cast<int>(i) == home_.start_room) c.name += " (start)";
+    if (static_cast<int>(i) == home_.target_room) c.name += " (target)";
+    const cv::Rect r = rect(room.interior);
+    int base = 0;
+    const cv::Size text = cv::getTextSize(c.name, kFont, 0.4, 1, &base);
+    c.at = cv::Point(r.x + (r.width - text.width) / 2, r.y + (r.height + text.height) / 2);
+    c.card = cv::Rect(c.at.x - 3, c.at.y - text.height - 3, text.width + 6, text.height + base + 5);
+    return c;
+  }
+
+  // The first free place for piece k's name among: above it, below it, each
+  // left- then right-aligned, then inside its top edge; free means on the map
+  // and clear of the cards, the names placed (`names` gains this one) and the
+  // other pieces; else the first place clear of cards and names; else above.
+  cv::Point name_place(const std::string& name, size_t k, const std::vector<cv::Rect>& pieces,
+                       const std::vector<cv::Rect>& cards, std::vector<cv::Rect>& names) const {
+    int base = 0;
+    const cv::Size t = cv::getTextSize(name, kFont, 0.4, 1, &base);
+    const cv::Rect& r = pieces[k];
+    const std::array<cv::Point, 5> at = {cv::Point(r.x, r.y - 4), cv::Point(r.x, r.br().y + t.height + 3),
+                                         cv::Point(r.br().x - t.width, r.y - 4),
+                                         cv::Point(r.br().x - t.width, r.br().y + t.height + 3),
+                                         cv::Point(r.x + 2, r.y + t.height + 2)};
+    const cv::Rect map(0, 0, size_, size_);
+    auto box = [&](cv::Point p) { return cv::Rect(p.x, p.y - t.height, t.width, t.height + base); };
+    auto clear_of = [](const cv::Rect& b, const std::vector<cv::Rect>& rs, size_t skip) {
+      for (size_t i = 0; i < rs.size(); ++i)
+        if (i != skip && (b & rs[i]).area() > 0) return false;
+      return true;
+    };
+    auto fits = [&](cv::Point p, bool of_pieces) {
+      const cv::Rect b = box(p);
+      return (b & map) == b && clear_of(b, cards, SIZE_MAX) && clear_of(b, names, SIZE_MAX) &&
+             (!of_pieces || clear_of(b, pieces, k));
+    };
+    cv::Point chosen = at[0];
+    if (auto it = std::find_if(at.begin(), at.end(), [&](cv::Point p) { return fits(p, true); }); it != at.end())
+      chosen = *it;
+    else if (auto it2 = std::find_if(at.begin(), at.end(), [&](cv::Point p) { return fits(p, false); });
+             it2 != at.end())
+      chosen = *it2;
+    names.push_back(box(chosen));
+    return chosen;
+  }
+
   const Scene3D& sc_;
   const HomeView home_;
   const World3D& w_;
