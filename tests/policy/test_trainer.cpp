@@ -371,6 +371,12 @@ TEST_F(TrainerTest, ThreeDTaskTrainsChecksAndEvaluates) {
   const EvalResult again = evaluate(ck.model, ck.meta.config, 3, 0);
   EXPECT_EQ(again.episode_length, e.episode_length);
   EXPECT_EQ(again.success_rate, e.success_rate);
+  // Sampled actions are seeded: the same seed plays the same episodes again.
+  const EvalResult sampled = evaluate(ck.model, ck.meta.config, 8, 0, /*sample=*/true);
+  const EvalResult sampled_again = evaluate(ck.model, ck.meta.config, 8, 0, /*sample=*/true);
+  EXPECT_EQ(sampled.episode_length, sampled_again.episode_length);
+  EXPECT_EQ(sampled.outcomes, sampled_again.outcomes);
+  EXPECT_EQ(sampled.spl, sampled_again.spl);
   // The curriculum start is for training only: evaluation starts at the origin.
   TrainConfig with_curriculum = ck.meta.config;
   with_curriculum.task.nav3d.curriculum_start_prob = 1;
