@@ -228,10 +228,10 @@ class TopDown {
   // Furniture names beside their pieces, each where it covers no room card,
   // no other name and no other piece, if such a place is found.
   void draw_furniture() {
-    std::vector<cv::Rect> cards, pieces, names;
     if (home_.layout)
-      for (size_t i = 0; i < home_.layout->rooms.size(); ++i) cards.push_back(room_card(i).card);
+      for (size_t i = 0; i < home_.layout->rooms.size(); ++i) taken_.push_back(room_card(i).card);
     std::vector<const BodyInfo*> furniture;
+    std::vector<cv::Rect> pieces;
     for (const BodyInfo& b : w_.infos()) {
       if (b.kind != AssetKind::kFurniture) continue;
       furniture.push_back(&b);
@@ -242,8 +242,16 @@ class TopDown {
       cv::rectangle(img_, pieces[k], cv::Scalar(40, 40, 40), 1);
     }
     for (size_t k = 0; k < furniture.size(); ++k) {
-      const cv::Point at = name_place(furniture[k]->name, k, pieces, cards, names);
-      label(furniture[k]->name, at);
+      const std::string& name = furniture[k]->name;
+      const cv::Size t = text_size(name);
+      const cv::Rect& r = pieces[k];
+      std::vector<cv::Rect> others = pieces;
+      others.erase(others.begin() + static_cast<std::ptrdiff_t>(k));
+      label(name, place(t, {cv::Point(r.x, r.y - 4), cv::Point(r.x, r.br().y + t.height + 3),
+                            cv::Point(r.br().x - t.width, r.y - 4),
+                            cv::Point(r.br().x - t.width, r.br().y + t.height + 3),
+                            cv::Point(r.x + 2, r.y + t.height + 2)},
+                        others));
     }
   }
 
@@ -273,7 +281,13 @@ class TopDown {
       const Vec3f e = b.aabb.size();
       const int radius = int(std::lround(0.5f * std::max(e[0], e[1]) * scale_)) + 6;
       cv::circle(img_, c, radius, ring, 2, cv::LINE_AA);
-      label(k == 0 ? "target" : "twin", cv::Point(int(c.x) - 18, int(c.y) + radius + 12), ring);
+      const char* name = k == 0 ? "target" : "twin";
+      const cv::Size t = text_size(name);
+      const int x = int(c.x), y = int(c.y);
+      label(name,
+            place(t, {cv::Point(x - t.width / 2, y + radius + 12), cv::Point(x - t.width / 2, y - radius - 4),
+                      cv::Point(x + radius + 3, y + t.height / 2), cv::Point(x - radius - 3 - t.width, y + t.height / 2)}),
+            ring);
     }
   }
 
@@ -303,7 +317,12 @@ class TopDown {
     const cv::Point2f head = px(at[0] + float(0.6 * std::cos(yaw)), at[1] + float(0.6 * std::sin(yaw)));
     cv::circle(img_, a, int(std::lround(0.2f * scale_)), cv::Scalar(200, 110, 30), cv::FILLED, cv::LINE_AA);
     cv::arrowedLine(img_, a, head, cv::Scalar(120, 50, 0), 2, cv::LINE_AA, 0, 0.3);
-    label("agent", cv::Point(int(a.x) + 12, int(a.y) + 16), cv::Scalar(120, 50, 0));
+    const cv::Size t = text_size("agent");
+    const int x = int(a.x), y = int(a.y);
+    label("agent",
+          place(t, {cv::Point(x + 12, y + 16), cv::Point(x - 12 - t.width, y + 16), cv::Point(x + 12, y - 10),
+                    cv::Point(x - 12 - t.width, y - 10)}),
+          cv::Scalar(120, 50, 0));
   }
 
   // Legend: goal, markers, then one swatch per object category present.
@@ -370,38 +389,32 @@ class TopDown {
     return c;
   }
 
-  // The first free place for piece k's name among: above it, below it, each
-  // left- then right-aligned, then inside its top edge; free means on the map
-  // and clear of the cards, the names placed (`names` gains this one) and the
-  // other pieces; else the first place clear of cards and names; else above.
-  cv::Point name_place(const std::string& name, size_t k, const std::vector<cv::Rect>& pieces,
-                       const std::vector<cv::Rect>& cards, std::vector<cv::Rect>& names) const {
+  cv::Size text_size(const std::string& text) const {
     int base = 0;
-    const cv::Size t = cv::getTextSize(name, kFont, 0.4, 1, &base);
-    const cv::Rect& r = pieces[k];
-    const std::array<cv::Point, 5> at = {cv::Point(r.x, r.y - 4), cv::Point(r.x, r.br().y + t.height + 3),
-                                         cv::Point(r.br().x - t.width, r.y - 4),
-                                         cv::Point(r.br().x - t.width, r.br().y + t.height + 3),
-                                         cv::Point(r.x + 2, r.y + t.height + 2)};
+    cv::Size t = cv::getTextSize(text, kFont, 0.4, 1, &base);
+    t.height += base;
+    return t;
+  }
+
+  // The first of `at` (text origins) whose text box lies on the map clear of
+  // what is taken (room cards, names placed) and of `avoid`; else the first
+  // clear of what is taken; else the first. Takes the box chosen.
+  cv::Point place(cv::Size t, const std::vector<cv::Point>& at, const std::vector<cv::Rect>& avoid = {}) {
     const cv::Rect map(0, 0, size_, size_);
-    auto box = [&](cv::Point p) { return cv::Rect(p.x, p.y - t.height, t.width, t.height + base); };
-    auto clear_of = [](const cv::Rect& b, const std::vector<cv::Rect>& rs, size_t skip) {
-      for (size_t i = 0; i < rs.size(); ++i)
-        if (i != skip && (b & rs[i]).area() > 0) return false;
-      return true;
+    auto box = [&](cv::Point p) { return cv::Rect(p.x, p.y - t.height, t.width, t.height); };
+    auto clear_of = [](const cv::Rect& b, const std::vector<cv::Rect>& rs) {
+      return std::none_of(rs.begin(), rs.end(), [&b](const cv::Rect& r) { return (b & r).area() > 0; });
     };
-    auto fits = [&](cv::Point p, bool of_pieces) {
-      const cv::Rect b = box(p);
-      return (b & map) == b && clear_of(b, cards, SIZE_MAX) && clear_of(b, names, SIZE_MAX) &&
-             (!of_pieces || clear_of(b, pieces, k));
+    auto first = [&](bool strict) {
+      return std::find_if(at.begin(), at.end(), [&](cv::Point p) {
+        const cv::Rect b = box(p);
+        return (b & map) == b && clear_of(b, taken_) && (!strict || clear_of(b, avoid));
+      });
     };
-    cv::Point chosen = at[0];
-    if (auto it = std::find_if(at.begin(), at.end(), [&](cv::Point p) { return fits(p, true); }); it != at.end())
-      chosen = *it;
-    else if (auto it2 = std::find_if(at.begin(), at.end(), [&](cv::Point p) { return fits(p, false); });
-             it2 != at.end())
-      chosen = *it2;
-    names.push_back(box(chosen));
+    auto it = first(true);
+    if (it == at.end()) it = first(false);
+    const cv::Point chosen = it == at.end() ? at.front() : *it;
+    taken_.push_back(box(chosen));
     return chosen;
   }
 
@@ -413,6 +426,7 @@ class TopDown {
   cv::Mat img_;
   const float scale_;  // pixels per metre
   std::map<std::string, cv::Scalar> legend_;  // object categories present
+  std::vector<cv::Rect> taken_;                // room cards and the names placed
 };
 
 }  // namespace
