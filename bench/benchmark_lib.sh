@@ -57,13 +57,16 @@ start_section() {
   trap 'kill $clock 2>/dev/null; stamp_call; bank_runs' EXIT
 }
 
-# An episode video of TASK's MODEL, seed 1, right after its sweep: the
-# checkpoint lives only on the machine that trained it. A video older than
-# its checkpoint is from an earlier run: recorded again.
+# An episode video of TASK's MODEL, seed 1, right after its sweep, with the
+# record flags that follow: the checkpoint lives only on the machine that
+# trained it. A video older than its checkpoint is from an earlier run:
+# recorded again.
 record_video() {
-  local dir="$runs/$1/$2/seed1" video="$out/episodes_$1_$2.mp4"
+  local task=$1 model=$2
+  local dir="$runs/$task/$model/seed1" video="$out/episodes_${task}_$model.mp4"
+  shift 2
   [ -s "$dir/checkpoint.pt" ] && [ -s "$dir/eval.json" ] && [ ! "$video" -nt "$dir/checkpoint.pt" ] || return 0
-  "$RELNAV_BIN" record --task "$1" --checkpoint "$dir/checkpoint.pt" --episodes 4 --seed 0 --out "$video"
+  "$RELNAV_BIN" record --task "$task" --checkpoint "$dir/checkpoint.pt" --episodes 4 --seed 0 --out "$video" "$@"
 }
 
 # A scripted POLICY on the evaluation episodes (eval seed 0) of SETTING,

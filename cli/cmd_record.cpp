@@ -31,6 +31,7 @@ struct RecordArgs {
   int episodes = 4;
   double fps = 10, hold = 1.0;
   int width = 0, height = 0, max_steps = 0;
+  bool sample = false;
   // Which of the task-specific flags were typed (a default must not count).
   bool has_distractors = false, has_dummy_types = false, has_furniture = false, has_width = false,
        has_height = false, has_max_steps = false, has_rooms = false;
@@ -48,6 +49,7 @@ void check_checkpoint_task(const RecordArgs& a, const TrainConfig& cfg) {
 RecordPlan common_plan(const RecordArgs& a) {
   RecordPlan p;
   p.policy = a.policy;
+  p.sample = a.sample;
   p.seed = static_cast<uint64_t>(a.seed);
   p.episodes = a.episodes;
   p.fps = a.fps;
@@ -149,6 +151,8 @@ void run_record(const RecordArgs& a) {
     throw std::invalid_argument("give exactly one of --checkpoint and --policy");
   if (!a.policy.empty() && a.policy != "random" && a.policy != "oracle")
     throw std::invalid_argument("--policy must be random or oracle, got '" + a.policy + "'");
+  if (a.sample && !a.policy.empty())
+    throw std::invalid_argument("--sample applies to a checkpoint's policy, not --policy");
   if (a.episodes < 1) throw std::invalid_argument("--episodes must be at least 1");
   if (!(a.fps >= 1 && a.fps <= 120)) throw std::invalid_argument("--fps must be in 1..120");
   if (!(a.hold > 0 && a.hold <= 10)) throw std::invalid_argument("--hold must be in (0, 10] seconds");
@@ -180,6 +184,7 @@ void add_record_command(CLI::App& app) {
   add_number_option(c, "--width", &a->width, "3D: image width in pixels (a checkpoint keeps its own)");
   add_number_option(c, "--height", &a->height, "3D: image height in pixels (a checkpoint keeps its own)");
   add_number_option(c, "--max-steps", &a->max_steps, "3D: step limit of an episode");
+  c->add_flag("--sample", a->sample, "Sample a checkpoint's actions instead of taking the most likely (as eval --sample)");
   c->add_option("--frames-dir", a->frames_dir, "Also write every frame as a PNG here");
   c->add_option("--out", a->out, "Video file (.mp4)")->required();
   c->callback([a, c] {

@@ -19,4 +19,15 @@ Decision model_decision(PolicyModel& model, const Observation& obs, torch::Tenso
   return d;
 }
 
+int sampled_action(const std::vector<float>& probs, Rng& rng) {
+  double total = 0;
+  for (float p : probs) total += p;
+  double u = rng.uniform() * total;
+  for (size_t a = 0; a + 1 < probs.size(); ++a) {
+    u -= probs[a];
+    if (u < 0) return static_cast<int>(a);
+  }
+  return static_cast<int>(probs.size()) - 1;
+}
+
 }  // namespace relnav::experiments

@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "policy/model.h"
+#include "sim/base/rng.h"
 #include "sim/env/env.h"
 
 namespace relnav::experiments {
@@ -19,5 +20,9 @@ struct Decision {
 // With memory, *memory is the state before the step, and becomes the one
 // after it when `advance`.
 Decision model_decision(PolicyModel& model, const Observation& obs, torch::Tensor* memory, bool advance = true);
+
+// An action drawn from `probs` (the sampled evaluation's choice, made from
+// the recording's own seeded stream).
+int sampled_action(const std::vector<float>& probs, Rng& rng);
 
 }  // namespace relnav::experiments

@@ -39,9 +39,10 @@ constexpr int kCol3 = 2 * kView3 + kPad;  // 520 = kTopdown3 + its 96 px legend
 constexpr int kFrame3W = kPad + kView3 + kPad + kTopdown3 + kPad + kGraph3W + kPad;  // 1192
 constexpr int kFrame3H = kTop + kCol3 + kBottom3;                                    // 602
 
-std::string who_of(const LoadedCheckpoint& ck, const std::string& policy) {
+std::string who_of(const LoadedCheckpoint& ck, const std::string& policy, bool sample) {
   if (!ck.model) return policy;
-  return ck.meta.config.model + " (" + std::to_string(ck.meta.counters.env_steps) + " steps)";
+  return ck.meta.config.model + " (" + std::to_string(ck.meta.counters.env_steps) + " steps" +
+         (sample ? ", sampled actions)" : ")");
 }
 
 // What ended a 3D episode, for the last frame and the summary line.
@@ -57,7 +58,7 @@ void record_2d(RecordPlan& p) {
   const RecordPlan& a = p;
   LoadedCheckpoint& ck = p.checkpoint;
   const TaskConfig& task = p.task;
-  const std::string who = who_of(ck, a.policy);
+  const std::string who = who_of(ck, a.policy, a.sample);
   BatchedEnv envs(1, [&task](int) { return task.make_env(); }, 0, 1, kManualReset);
   const Env2D& env = static_cast<const Env2D&>(envs.env(0));
   const EnvSpec& spec = env.spec();
@@ -91,6 +92,10 @@ void record_2d(RecordPlan& p) {
     d.probs.assign(static_cast<size_t>(spec.num_actions()), 1.f / spec.num_actions());
     if (ck.model) {
       d = model_decision(ck.model, obs, &memory);
+      if (a.sample) {
+        Rng rng(derive_seed(static_cast<uint64_t>(a.seed), static_cast<uint64_t>(k)));
+        d.action = sampled_action(d.probs, rng);
+      }
     } else if (a.policy == "oracle") {
       d.action = correct;
       std::fill(d.probs.begin(), d.probs.end(), 0.f);
@@ -151,7 +156,7 @@ class Recorder3D {
       : a_(p),
         ck_(p.checkpoint),
         env_cfg_(p.task.env_3d()),
-        who_(who_of(ck_, p.policy)),
+        who_(who_of(ck_, p.policy, p.sample)),
         envs_(1, [&task = p.task](int) { return task.make_env(); }, 0, 1, kManualReset),
         env_(static_cast<const Env3D&>(envs_.env(0))),
         spec_(env_.spec()),
@@ -217,6 +222,7 @@ class Recorder3D {
     d_ = Decision{};
     if (ck_.model) {
       d_ = model_decision(ck_.model, obs, &memory_);
+      if (a_.sample) d_.action = sampled_action(d_.probs, rng_);  // the episode's stream, as the random policy's
     } else if (a_.policy == "oracle") {
       d_.action = oracle_.act(env_);
       d_.probs.assign(static_cast<size_t>(spec_.num_actions()), 0.f);

@@ -20,6 +20,7 @@ struct RecordPlan {
   TaskConfig task;               // validated, as evaluation plays it (TaskConfig::for_evaluation)
   LoadedCheckpoint checkpoint;   // its model plays; without one, `policy` does
   std::string policy;            // "random" or "oracle"
+  bool sample = false;           // the checkpoint's actions drawn from its policy, as `eval --sample`
   uint64_t seed = 0;             // evaluation seed of the episodes
   int episodes = 4;
   double fps = 10, hold = 1.0;   // hold: seconds each state is shown (3D: the first and last)

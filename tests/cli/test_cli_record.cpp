@@ -51,6 +51,18 @@ TEST_F(CliTest, RecordPlaysACheckpointAndShowsItsAttention) {
   ASSERT_EQ(r.code, 0) << r.err;
   EXPECT_NE(r.out.find("recorded 2 episodes"), std::string::npos) << r.out;
   EXPECT_TRUE(fs::exists(dir_ / "td.mp4"));
+  // Sampled actions come from the episode's seed: two recordings are the same frames.
+  for (const char* name : {"s1", "s2"})
+    ASSERT_EQ(run("record --sample --checkpoint " + (runp / "checkpoint.pt").string() + " --episodes 4 --hold 0.1 " +
+                  "--frames-dir " + (dir_ / name).string() + " --out " + (dir_ / name).string() + ".mp4")
+                  .code,
+              0);
+  int frames = 0;
+  for (const auto& e : fs::directory_iterator(dir_ / "s1")) {
+    EXPECT_EQ(read_file(e.path()), read_file(dir_ / "s2" / e.path().filename())) << e.path();
+    frames += e.path().extension() == ".png";
+  }
+  EXPECT_EQ(frames, 8);
   expect_one_line_error(run("record --task 3d --checkpoint " + (runp / "checkpoint.pt").string() + " --out " +
                             (dir_ / "v.mp4").string()),
                         "trained on the 2d task, not --task 3d");
@@ -62,6 +74,7 @@ TEST_F(CliTest, RecordRefusesBadInputInOneLine) {
   expect_one_line_error(run("record" + out), "exactly one of --checkpoint and --policy");
   expect_one_line_error(run("record --policy greedy" + out), "random or oracle");
   expect_one_line_error(run("record --policy random --fps 0" + out), "--fps");
+  expect_one_line_error(run("record --policy oracle --sample" + out), "--sample applies to a checkpoint's policy");
   expect_one_line_error(run("record --policy random --task 5d" + out), "unknown task '5d'");
   expect_one_line_error(run("record --policy random --out " + (dir_ / "v.avi").string()), ".mp4");
   expect_one_line_error(run("record --checkpoint " + (dir_ / "none.pt").string() + out), "no such file");
