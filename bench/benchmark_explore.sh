@@ -23,7 +23,7 @@ if [ -z "${REPORT_ONLY:-}" ]; then
   # ONLY=explore/MODEL/seedK trains that run alone (a pilot, or a call that
   # must fit a time slot).
   "$RELNAV_BIN" sweep bench/benchmark_explore_sweep.json ${ONLY:+--only "$ONLY"}
-  record_video explore rgbd_sg_td
+  record_video explore rgbd_sg_td --sample  # as the section evaluates
   # The sweep's task settings: the exploratory task's training defaults.
   for policy in random oracle; do
     scripted_row explore "$policy" --task explore width=64 height=64 distractors=8
