@@ -7,6 +7,7 @@
 
 #include "sim/base/file_io.h"
 #include "sim/base/json_strict.h"
+#include "sim/task/task_config.h"
 
 namespace relnav::experiments {
 
@@ -177,16 +178,31 @@ std::string measured_text(const std::vector<RunRecord>& runs, const std::string&
   return text;
 }
 
+// config.json's text without the task keys its task does not read (a 2D
+// run's file holds the 3D keys too); the text as it is when it cannot tell.
+std::string keys_of_its_task(const std::string& text) {
+  try {
+    nlohmann::json j = parse_json_strict(text);
+    const TaskKind kind = parse_task_kind(j.at("task").get<std::string>());
+    for (auto it = j.begin(); it != j.end();) it = task_key_applies(kind, it.key()) ? std::next(it) : j.erase(it);
+    return j.dump(2) + "\n";
+  } catch (const std::exception&) {
+    return text;
+  }
+}
+
 // The setting's first trained run's settings as it was given them: its
-// run.json (a sweep's keys), else its config.json (every key).
+// run.json (a sweep's keys), else its config.json (its task's keys).
 std::string first_run_config(const std::vector<RunRecord>& runs, const std::string& setting) {
   for (const RunRecord& r : runs) {
     if (r.setting != setting || r.scripted) continue;
-    for (const char* file : {"run.json", "config.json"}) {
-      try {
-        return read_file_capped(r.dir / file, kMaxJsonFileBytes);
-      } catch (const std::runtime_error&) {
-      }
+    try {
+      return read_file_capped(r.dir / "run.json", kMaxJsonFileBytes);
+    } catch (const std::runtime_error&) {
+    }
+    try {
+      return keys_of_its_task(read_file_capped(r.dir / "config.json", kMaxJsonFileBytes));
+    } catch (const std::runtime_error&) {
     }
   }
   return "";

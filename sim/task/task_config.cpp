@@ -1,5 +1,7 @@
 #include "sim/task/task_config.h"
 
+#include <algorithm>
+#include <set>
 #include <stdexcept>
 
 namespace relnav {
@@ -207,6 +209,16 @@ const std::vector<ConfigKey<TaskConfig>>& task_config_keys() {
        [](const TaskConfig& c) { return json(c.rooms_text()); }},
   };
   return kKeys;
+}
+
+bool task_key_applies(TaskKind kind, const std::string& key) {
+  if (key == "dummy_types") return kind == TaskKind::k2D;
+  if (kind == TaskKind::kExplore) return true;
+  if (kind == TaskKind::k3D) return key != "rooms";
+  static const std::set<std::string> kShared = {"task", "distractors", "width", "height"};
+  if (kShared.count(key)) return true;
+  const auto& keys = task_config_keys();
+  return std::none_of(keys.begin(), keys.end(), [&key](const ConfigKey<TaskConfig>& k) { return key == k.key; });
 }
 
 void set_task_config_value(TaskConfig* cfg, const std::string& key, const std::string& value) {

@@ -320,7 +320,8 @@ TEST_F(SweepCli, ReportAggregatesRunsIntoCsvMarkdownAndPlots) {
   for (int s = 1; s <= 3; ++s) {
     const fs::path d = dir_ / "sw" / "easy" / "sg" / ("seed" + std::to_string(s));
     fs::create_directories(d);
-    write_file_atomic(d / "config.json", json{{"model", "sg"}, {"seed", s}}.dump());
+    write_file_atomic(d / "config.json",
+                      json{{"model", "sg"}, {"seed", s}, {"task", "2d"}, {"width", 96}, {"room_reward", 0.0}}.dump());
     write_file_atomic(d / "metrics.csv",
                       "update,env_steps,episodes,success_rate,wall_s\n1,100,100,0.5,1.0\n2,200,200,0.75,2.0\n"
                       "3,300,300," + std::to_string(srs[s - 1]) + ",3.0\n");
@@ -344,6 +345,9 @@ TEST_F(SweepCli, ReportAggregatesRunsIntoCsvMarkdownAndPlots) {
                                              "training, each from the task's standard start; mean ± sample std over 3 seeds."),
                                  std::string("<details><summary>Settings of this table's runs")})
     EXPECT_NE(md.find(line), std::string::npos) << line << "\n" << md;
+  // The settings block holds the keys the run's task reads: a 2D run's, not the 3D room reward.
+  EXPECT_NE(md.find("\"width\": 96"), std::string::npos) << md;
+  EXPECT_EQ(md.find("room_reward"), std::string::npos) << md;
   const std::string html = read_file(dir_ / "rep" / "tables.html");
   EXPECT_NE(html.find("<table class=\"made-by\">"), std::string::npos);
   EXPECT_NE(html.find("Eval SR: greedy success rate on 1,000"), std::string::npos);

@@ -165,6 +165,19 @@ TEST(TaskConfig, UnknownKeysAreNamedWithTheKnownOnes) {
   }
 }
 
+TEST(TaskConfig, EachTaskReadsItsOwnKeys) {
+  EXPECT_TRUE(task_key_applies(TaskKind::k2D, "width"));
+  EXPECT_TRUE(task_key_applies(TaskKind::k2D, "dummy_types"));
+  EXPECT_FALSE(task_key_applies(TaskKind::k2D, "room_reward"));
+  EXPECT_FALSE(task_key_applies(TaskKind::k2D, "max_episode_steps"));
+  EXPECT_TRUE(task_key_applies(TaskKind::k2D, "lr"));  // not a task key
+  EXPECT_TRUE(task_key_applies(TaskKind::k3D, "room_reward"));
+  EXPECT_FALSE(task_key_applies(TaskKind::k3D, "rooms"));
+  EXPECT_FALSE(task_key_applies(TaskKind::k3D, "dummy_types"));
+  EXPECT_TRUE(task_key_applies(TaskKind::kExplore, "rooms"));
+  EXPECT_FALSE(task_key_applies(TaskKind::kExplore, "dummy_types"));
+}
+
 TEST(TaskConfig, FloatKeysAreWrittenAsTypedAndReadBackToTheSameFloat) {
   const auto& keys = task_config_keys();
   auto key = [&](const std::string& name) -> const ConfigKey<TaskConfig>& {
