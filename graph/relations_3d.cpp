@@ -73,6 +73,12 @@ bool is_in_room_3d(const Box3& node, const Box3& room) {
   return true;
 }
 
+bool doorway_joins_room_3d(const Box3& doorway, const Box3& room) {
+  for (int k = 0; k < 2; ++k)
+    if (doorway.max[k] + kRoomTol < room.min[k] || doorway.min[k] - kRoomTol > room.max[k]) return false;
+  return true;
+}
+
 std::optional<EdgeType> relation_3d(const Box3& object, bool rests_on_furniture,
                                     const Furniture3& furniture) {
   if (is_inside_3d(object, furniture.cavities)) return EdgeType::kInside;
@@ -86,7 +92,7 @@ void build_graph_3d(const std::vector<Body3>& bodies, const std::vector<Contact3
   g->clear();
   std::vector<size_t> order;  // body index per node
   order.reserve(bodies.size());
-  for (BodyKind3 kind : {BodyKind3::kRoom, BodyKind3::kFurniture, BodyKind3::kObject})
+  for (BodyKind3 kind : {BodyKind3::kRoom, BodyKind3::kFurniture, BodyKind3::kObject, BodyKind3::kDoorway})
     for (size_t i = 0; i < bodies.size(); ++i)
       if (bodies[i].kind == kind) order.push_back(i);
 
@@ -98,9 +104,9 @@ void build_graph_3d(const std::vector<Body3>& bodies, const std::vector<Contact3
     const Vec3f e = b.box.size();
     const float dx = w[0] - agent.position[0], dy = w[1] - agent.position[1];
     Node n;
-    n.type = b.kind == BodyKind3::kRoom        ? NodeType::kRoom
-             : b.kind == BodyKind3::kFurniture ? NodeType::kPlane
-                                               : NodeType::kObject;
+    n.type = b.kind == BodyKind3::kRoom || b.kind == BodyKind3::kDoorway ? NodeType::kRoom
+             : b.kind == BodyKind3::kFurniture                            ? NodeType::kPlane
+                                                                          : NodeType::kObject;
     n.category = b.category;
     n.position = {c * dx + s * dy, -s * dx + c * dy, w[2] - agent.position[2]};
     // Extent of the world box along the agent's axes.
@@ -113,7 +119,7 @@ void build_graph_3d(const std::vector<Body3>& bodies, const std::vector<Contact3
   const int num_nodes = g->num_nodes();
   for (int r = 0; r < num_nodes && bodies[order[r]].kind == BodyKind3::kRoom; ++r)
     for (int k = 0; k < num_nodes; ++k)
-      if (bodies[order[k]].kind != BodyKind3::kRoom &&
+      if ((bodies[order[k]].kind == BodyKind3::kFurniture || bodies[order[k]].kind == BodyKind3::kObject) &&
           is_in_room_3d(bodies[order[k]].box, bodies[order[r]].box))
         g->add_edge(r, k, EdgeType::kContains);
 
@@ -135,6 +141,12 @@ void build_graph_3d(const std::vector<Body3>& bodies, const std::vector<Contact3
                                             std::make_pair(obj.body_id, fur.body_id));
       if (const auto rel = relation_3d(obj.box, rests, fur.furniture)) g->add_edge(o, f, *rel);
     }
+  }
+
+  for (int d = 0; d < num_nodes; ++d) {
+    if (bodies[order[d]].kind != BodyKind3::kDoorway) continue;
+    for (int r = 0; r < num_nodes && bodies[order[r]].kind == BodyKind3::kRoom; ++r)
+      if (doorway_joins_room_3d(bodies[order[d]].box, bodies[order[r]].box)) g->add_edge(r, d, EdgeType::kContains);
   }
 }
 

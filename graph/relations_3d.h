@@ -74,6 +74,9 @@ bool is_under_3d(const Box3& object, bool rests_on_furniture,
                  const std::vector<Box3>& under_spaces);
 // Room containment: the node's AABB centre lies in the room box grown by kRoomTol.
 bool is_in_room_3d(const Box3& node, const Box3& room);
+// A doorway joins a room when its footprint, grown by kRoomTol, overlaps the
+// room's (the opening's sides lie on the two rooms' interiors).
+bool doorway_joins_room_3d(const Box3& doorway, const Box3& room);
 
 // The edge from an object to a furniture body, if any. Precedence when
 // several rules hold: inside > on_top > under. Inside is the most specific
@@ -83,7 +86,9 @@ bool is_in_room_3d(const Box3& node, const Box3& room);
 std::optional<EdgeType> relation_3d(const Box3& object, bool rests_on_furniture,
                                     const Furniture3& furniture);
 
-enum class BodyKind3 : int { kRoom = 0, kFurniture = 1, kObject = 2 };
+// kDoorway: an opening between two rooms (the exploratory task's doorway
+// nodes); its box spans the wall's thickness, floor to wall top.
+enum class BodyKind3 : int { kRoom = 0, kFurniture = 1, kObject = 2, kDoorway = 3 };
 
 struct Body3 {
   BodyKind3 kind = BodyKind3::kObject;
@@ -101,11 +106,13 @@ struct AgentPose3 {
 
 // Builds the scene graph of one 3D observation, like build_graph_2d:
 // nodes are the rooms, then the furniture (type plane), then the objects,
-// each group in input order. Node position is the AABB centre in the agent's
-// frame (x forward, y left, z up, metres); size is the AABB's extent along
-// those axes. node.body_id = body_id. Edges: every room -> each non-room node
-// whose centre is in it (`contains`, rooms then nodes in order), then
-// object -> furniture relations (objects, then furniture, in order).
+// then the doorways (type room), each group in input order. Node position is
+// the AABB centre in the agent's frame (x forward, y left, z up, metres);
+// size is the AABB's extent along those axes. node.body_id = body_id. Edges:
+// every room -> each furniture or object node whose centre is in it
+// (`contains`, rooms then nodes in order), then object -> furniture
+// relations (objects, then furniture, in order), then every room -> each
+// doorway that joins it (`contains`, doorways then rooms in order).
 void build_graph_3d(const std::vector<Body3>& bodies, const std::vector<Contact3>& contacts,
                     const AgentPose3& agent, SceneGraph* g);
 

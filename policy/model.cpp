@@ -122,6 +122,8 @@ void ModelConfig::validate() const {
   within(head_hidden, "head_hidden", 1024);
   positive(vocab_size, "vocab_size");
   positive(num_actions, "num_actions");
+  require(doorway_category >= -1 && doorway_category < vocab_size,
+          "ModelConfig: doorway_category must be -1 or a category id below vocab_size");
   require(gnn_hidden % gnn_heads == 0, "ModelConfig: gnn_hidden must be divisible by gnn_heads");
   require(ln_hidden % ln_heads == 0, "ModelConfig: ln_hidden must be divisible by ln_heads");
   require(image_height >= 0 && image_width >= 0, "ModelConfig: negative image size");
@@ -138,6 +140,7 @@ ModelConfig model_config_for(const EnvSpec& spec) {
   c.image_width = spec.width;
   c.has_depth = spec.has_depth;
   c.goal_room = spec.goal_has_room;
+  c.doorway_category = spec.vocabulary.id("doorway");
   return c;
 }
 
@@ -336,7 +339,7 @@ PolicyOutput PolicyModelImpl::forward_sequence(const PolicyInput& in, int64_t st
         feats.push_back(mean_pool(h, gb.batch, b));
         break;
       case GraphPooling::kTaskDriven: {
-        PoolResult r = task_driven_pool(h, gb.category, gb.batch, b, in.goal);
+        PoolResult r = task_driven_pool(h, gb.category, gb.batch, b, in.goal, cfg_.doorway_category);
         feats.push_back(r.pooled);
         out.node_weights = r.weights;
         break;

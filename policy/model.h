@@ -60,6 +60,7 @@ struct ModelConfig {
   int image_height = 0, image_width = 0;  // 0 = accept any size
   bool has_depth = false;
   bool goal_room = false;  // the goal's fourth part, its room (EnvSpec::goal_has_room)
+  int doorway_category = -1;  // task-driven attention keeps these nodes too; -1: the task has none
   int goal_parts() const { return goal_room ? 4 : 3; }
   void validate() const;  // throws std::invalid_argument naming the field
 };

@@ -33,23 +33,24 @@ torch::Tensor mean_pool(const torch::Tensor& x, const torch::Tensor& batch, int6
 }
 
 torch::Tensor task_driven_mask(const torch::Tensor& category, const torch::Tensor& batch,
-                               const torch::Tensor& goal, torch::ScalarType dtype) {
+                               const torch::Tensor& goal, torch::ScalarType dtype, int64_t also_keep) {
   if (category.dim() != 1 || batch.dim() != 1 || category.size(0) != batch.size(0))
     throw std::invalid_argument("task_driven_mask: expected category [N] and batch [N]");
   check_goal(goal, -1, "task_driven_mask");
   const torch::Tensor node_goal = goal.index_select(0, batch);  // [N, 3 or 4]
   torch::Tensor hit = category.eq(node_goal.select(1, 1)) | category.eq(node_goal.select(1, 2));
   if (goal.size(1) == 4) hit = hit | category.eq(node_goal.select(1, 3));  // the goal's room
+  if (also_keep >= 0) hit = hit | category.eq(also_keep);
   return hit.to(dtype);
 }
 
 PoolResult task_driven_pool(const torch::Tensor& x, const torch::Tensor& category,
                             const torch::Tensor& batch, int64_t num_graphs,
-                            const torch::Tensor& goal) {
+                            const torch::Tensor& goal, int64_t also_keep) {
   check_batch(x, batch, num_graphs, "task_driven_pool");
   check_goal(goal, num_graphs, "task_driven_pool");
   PoolResult r;
-  r.weights = task_driven_mask(category, batch, goal, x.scalar_type());
+  r.weights = task_driven_mask(category, batch, goal, x.scalar_type(), also_keep);
   const torch::Tensor total = scatter_sum(r.weights, batch, num_graphs).clamp_min(1);
   // clamp: a graph with no matching node sums to zero and stays zero.
   r.pooled = scatter_sum(x * r.weights.unsqueeze(1), batch, num_graphs) / total.unsqueeze(1);

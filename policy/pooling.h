@@ -20,18 +20,19 @@ struct PoolResult {
 torch::Tensor mean_pool(const torch::Tensor& x, const torch::Tensor& batch, int64_t num_graphs);
 
 // 1 for nodes whose category is the target or the reference category of their
-// graph's goal, or its room's where the goal names one, else 0. goal:
-// [num_graphs, 3] int64 (relation, target, reference), or [num_graphs, 4]
-// with the room. Returned in `dtype`.
+// graph's goal, or its room's where the goal names one, or `also_keep` (the
+// doorways) when that is >= 0, else 0. goal: [num_graphs, 3] int64
+// (relation, target, reference), or [num_graphs, 4] with the room. Returned
+// in `dtype`.
 torch::Tensor task_driven_mask(const torch::Tensor& category, const torch::Tensor& batch,
                                const torch::Tensor& goal,
-                               torch::ScalarType dtype = torch::kFloat32);
+                               torch::ScalarType dtype = torch::kFloat32, int64_t also_keep = -1);
 
 // Mean of the masked nodes of each graph; a graph with no matching node gives
 // a zero vector. weights = the mask.
 PoolResult task_driven_pool(const torch::Tensor& x, const torch::Tensor& category,
                             const torch::Tensor& batch, int64_t num_graphs,
-                            const torch::Tensor& goal);
+                            const torch::Tensor& goal, int64_t also_keep = -1);
 
 // Learned attention: a separate, small HGT scores each node from its input
 // features and the goal embedding; weights are a softmax over the nodes of

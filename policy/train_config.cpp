@@ -238,6 +238,7 @@ ModelConfig TrainConfig::filled_net() const {
   filled.image_width = from_task.image_width;
   filled.has_depth = from_task.has_depth;
   filled.goal_room = from_task.goal_room;
+  filled.doorway_category = from_task.doorway_category;
   return filled;
 }
 

@@ -19,4 +19,13 @@ const Vocabulary& vocabulary_home() {
   return v;
 }
 
+const Vocabulary& vocabulary_home_doorways() {
+  static const Vocabulary v = [] {
+    Vocabulary all = vocabulary_home();
+    all.categories.push_back("doorway");
+    return all;
+  }();
+  return v;
+}
+
 }  // namespace relnav

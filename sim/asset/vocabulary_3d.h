@@ -16,4 +16,9 @@ const Vocabulary& vocabulary_3d();
 // of vocabulary_3d().
 const Vocabulary& vocabulary_home();
 
+// vocabulary_home() and then "doorway", the category of doorway nodes
+// (Env3DConfig::doorway_nodes); without them the homes' vocabulary, and so
+// their models, stay what they were.
+const Vocabulary& vocabulary_home_doorways();
+
 }  // namespace relnav

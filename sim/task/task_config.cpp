@@ -202,6 +202,7 @@ const std::vector<ConfigKey<TaskConfig>>& task_config_keys() {
       scalar_key<TaskConfig>("room_reward", RELNAV_MEMBER(nav3d.room_reward)),
       scalar_key<TaskConfig>("episodes_per_scene", RELNAV_MEMBER(nav3d.episodes_per_scene)),
       scalar_key<TaskConfig>("premap", RELNAV_MEMBER(nav3d.premap)),
+      scalar_key<TaskConfig>("doorway_nodes", RELNAV_MEMBER(nav3d.doorway_nodes)),
       {"rooms",
        [](TaskConfig& c, const std::string&, const std::string& v) {
          parse_room_range(v, &c.nav3d.home.layout.min_rooms, &c.nav3d.home.layout.max_rooms);
@@ -214,7 +215,7 @@ const std::vector<ConfigKey<TaskConfig>>& task_config_keys() {
 bool task_key_applies(TaskKind kind, const std::string& key) {
   if (key == "dummy_types") return kind == TaskKind::k2D;
   if (kind == TaskKind::kExplore) return true;
-  if (kind == TaskKind::k3D) return key != "rooms";
+  if (kind == TaskKind::k3D) return key != "rooms" && key != "doorway_nodes";
   static const std::set<std::string> kShared = {"task", "distractors", "width", "height"};
   if (kShared.count(key)) return true;
   const auto& keys = task_config_keys();

@@ -72,8 +72,8 @@ struct TaskConfig {
 // width, height, then the 3D keys, then the exploratory task's.
 const std::vector<ConfigKey<TaskConfig>>& task_config_keys();
 // False for a task key that a task of `kind` does not read: 2d reads task,
-// distractors, dummy_types, width and height; 3d all but dummy_types and
-// rooms; explore all but dummy_types. True for any other key.
+// distractors, dummy_types, width and height; 3d all but dummy_types, rooms
+// and doorway_nodes; explore all but dummy_types. True for any other key.
 bool task_key_applies(TaskKind kind, const std::string& key);
 // Sets one task key from text; throws std::invalid_argument "unknown config
 // key 'K' (known: ...)" for a key outside task_config_keys(), or what the

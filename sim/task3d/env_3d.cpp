@@ -96,6 +96,7 @@ void Env3DConfig::validate() const {
        "curriculum_far_prob must be in [0, 1 - curriculum_start_prob], got " + num(curriculum_far_prob));
   need(curriculum_far_distance >= 0 && curriculum_far_distance <= 50,
        "curriculum_far_distance must be in [0, 50] metres, got " + num(curriculum_far_distance));
+  need(!doorway_nodes || explore, "doorway_nodes applies to the exploratory task (task=explore) only");
   need(episodes_per_scene >= 1 && episodes_per_scene <= 1024,
        "episodes_per_scene must be in [1, 1024], got " + std::to_string(episodes_per_scene));
   need(nav_cell > 0 && nav_cell <= 0.5f, "nav_cell must be in (0, 0.5] metres, got " + num(nav_cell));
@@ -111,7 +112,7 @@ EnvSpec env_3d_spec(const Env3DConfig& cfg) {
   s.has_depth = true;
   s.has_navigation = true;
   s.action_names = {"move_forward", "turn_left", "turn_right", "choose"};
-  s.vocabulary = cfg.explore ? vocabulary_home() : vocabulary_3d();
+  s.vocabulary = !cfg.explore ? vocabulary_3d() : cfg.doorway_nodes ? vocabulary_home_doorways() : vocabulary_home();
   s.max_episode_steps = cfg.max_episode_steps;
   s.episodes_per_scene = cfg.episodes_per_scene;
   s.goal_has_room = cfg.explore;
@@ -122,6 +123,13 @@ EnvSpec env_3d_spec(const Env3DConfig& cfg) {
     const int objects = 2 + cfg.home.num_distractors;
     s.max_nodes = rooms + furniture + objects;
     s.max_edges = (furniture + objects) + 2 * objects;
+    if (cfg.doorway_nodes) {
+      // Rooms on a grid: fewer shared walls than twice the rooms, a doorway
+      // each at most, each joining two rooms.
+      const int doorways = 2 * rooms;
+      s.max_nodes += doorways;
+      s.max_edges += 2 * doorways;
+    }
     return s;
   }
   // The room, two furniture copies, target, twin and distractors; each body
@@ -326,6 +334,15 @@ void Env3D::generate(uint64_t scene_seed) {
                                            [this](const HomeScene3D& s) { return prepare(s.scene, s.layout.walls); });
     cur_.scene = std::move(h.scene);
     cur_.layout = std::move(h.layout);
+    cur_.doorways.clear();
+    const int doorway = vocabulary_home_doorways().id("doorway");
+    for (const Doorway& d : cur_.layout.doors) {
+      Body3 b;
+      b.kind = BodyKind3::kDoorway;
+      b.category = doorway;
+      b.box = Box3{{d.opening.x0, d.opening.y0, 0.f}, {d.opening.x1, d.opening.y1, cur_.layout.wall_height}};
+      cur_.doorways.push_back(b);
+    }
     cur_.start_room = h.start_room;
     cur_.target_room = h.target_room;
   } else {
@@ -388,7 +405,7 @@ void Env3D::render_and_observe() {
       grew = true;
     }
   grew = see_rooms() || grew;
-  if (grew) collect_seen_bodies();
+  if (grew || cfg_.doorway_nodes) collect_seen_bodies();  // doorways: a move may enter a room
   // Positions are in the agent frame, so the graph is rebuilt at every pose.
   build_graph_3d(seen_bodies_, cur_.contacts, cur_.scene.agent, &obs_.graph);
 }
@@ -398,6 +415,12 @@ void Env3D::collect_seen_bodies() {
   for (size_t i = 0; i < cur_.bodies.size(); ++i) {
     const Body3& b = cur_.bodies[i];
     if (b.kind == BodyKind3::kRoom ? rooms_seen_[i] != 0 : seen(b.body_id)) seen_bodies_.push_back(b);
+  }
+  if (!cfg_.doorway_nodes) return;
+  for (size_t i = 0; i < cur_.doorways.size(); ++i) {
+    const Doorway& d = cur_.layout.doors[i];
+    if (cfg_.premap || rooms_entered_[static_cast<size_t>(d.room_a)] || rooms_entered_[static_cast<size_t>(d.room_b)])
+      seen_bodies_.push_back(cur_.doorways[i]);
   }
 }
 

@@ -29,6 +29,11 @@ struct Env3DConfig {
   // partial graph from the first step, as if mapped before; the target and
   // the twin join it when seen. Separates memory from perception.
   bool premap = false;
+  // Doorway nodes (explore only): each doorway of a room the agent has stood
+  // in joins the partial graph (all of them with premap), a room-type node of
+  // category "doorway" with `contains` edges from the rooms it joins that
+  // the graph holds: the graph as a map of the way between rooms.
+  bool doorway_nodes = false;
   int max_episode_steps = 100;
   float move_step = 0.25f;        // metres per move_forward
   float turn_deg = 15.f;          // degrees per turn
@@ -177,6 +182,7 @@ class Env3D final : public Env {
     std::vector<Contact3> contacts;
     std::vector<Rect2> obstacles;   // furniture footprints, and a home's walls
     HomeLayout layout;              // a home's plan (explore); empty otherwise
+    std::vector<Body3> doorways;    // its doorways as graph bodies, in layout.doors' order
     int start_room = -1, target_room = -1;
     Rect2 bounds;                   // the room's interior
     std::unique_ptr<NavGrid> grid;
@@ -205,7 +211,8 @@ class Env3D final : public Env {
   // Marks the rooms the agent stands in or has seen a body in; true when one
   // is new.
   bool see_rooms();
-  // The bodies the partial graph holds: the rooms seen and the bodies seen.
+  // The bodies the partial graph holds: the rooms seen and the bodies seen;
+  // with doorway nodes, the doorways of the rooms entered.
   void collect_seen_bodies();
   // The choose rule over `pixels` (index = body id) at (x, y).
   int choose_rule(const Scene3D& sc, const std::vector<int>& pixels, float x, float y) const;

@@ -267,6 +267,37 @@ TEST(BuildGraph3D, BodiesOutsideTheRoomAreNotContained) {
   for (const Edge& e : g.edges) EXPECT_FALSE(e.type == EdgeType::kContains && e.dst == 6);
 }
 
+// Doorways come last, typed room, with `contains` from the rooms they join:
+// two rooms side by side (x < 0 and x > 0.1, a wall between) and a third
+// behind the second; the doorway in the first wall joins the first two only.
+TEST(BuildGraph3D, DoorwaysLastWithContainsFromTheRoomsTheyJoin) {
+  const Body3 west{BodyKind3::kRoom, 10, -1, box(-4, 0, 0, 0, 4, 2.5f), {}};
+  const Body3 east{BodyKind3::kRoom, 11, -1, box(0.1f, 0, 0, 4.1f, 4, 2.5f), {}};
+  const Body3 north{BodyKind3::kRoom, 12, -1, box(0.1f, 4.1f, 0, 4.1f, 8.1f, 2.5f), {}};
+  const Body3 door{BodyKind3::kDoorway, 13, -1, box(0, 1.5f, 0, 0.1f, 2.5f, 2.5f), {}};
+  const Body3 cup{BodyKind3::kObject, 5, 7, cube_at(-1, 1, 0), {}};
+  SceneGraph g;
+  build_graph_3d({door, west, cup, east, north}, {}, {}, &g);
+  ASSERT_EQ(g.num_nodes(), 5);
+  EXPECT_EQ(g.nodes[4].category, 13);
+  EXPECT_EQ(g.nodes[4].type, NodeType::kRoom);
+  EXPECT_FLOAT_EQ(g.nodes[4].size[2], 2.5f);
+  std::vector<std::pair<int, int>> contains;
+  for (const Edge& e : g.edges)
+    if (e.type == EdgeType::kContains) contains.emplace_back(e.src, e.dst);
+  // The cup in the west room; the doorway in the west and east rooms, not the north one.
+  const std::vector<std::pair<int, int>> want = {{0, 3}, {0, 4}, {1, 4}};
+  EXPECT_EQ(contains, want);
+  // Without the doorway the rest of the graph is what it was.
+  SceneGraph without;
+  build_graph_3d({west, cup, east, north}, {}, {}, &without);
+  EXPECT_EQ(without.num_nodes(), 4);
+  EXPECT_EQ(without.num_edges(), 1);
+  for (int i = 0; i < 4; ++i) EXPECT_EQ(without.nodes[i].category, g.nodes[i].category);
+  EXPECT_TRUE(doorway_joins_room_3d(door.box, west.box));
+  EXPECT_FALSE(doorway_joins_room_3d(door.box, north.box));
+}
+
 TEST(BuildGraph3D, PositionsAndSizesInTheAgentFrame) {
   const Scene s;
   SceneGraph g;

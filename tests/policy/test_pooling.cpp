@@ -45,6 +45,10 @@ TEST(Pooling, TaskDrivenWeightsAreExactlyTheGoalMask) {
   const torch::Tensor with_room = torch::cat({goal, i64({0, 4, 1}).view({3, 1})}, 1);
   EXPECT_TRUE(torch::equal(task_driven_mask(category, batch, with_room),
                            torch::tensor({1.f, 1.f, 1.f, 0.f, 1.f, 1.f, 1.f, 0.f, 1.f, 1.f})));
+  // also_keep (the doorways' category) is kept in every graph besides the goal's.
+  EXPECT_TRUE(torch::equal(task_driven_mask(category, batch, goal, torch::kFloat32, 4),
+                           torch::tensor({0.f, 1.f, 1.f, 0.f, 1.f, 1.f, 1.f, 0.f, 1.f, 0.f})));
+  EXPECT_TRUE(torch::allclose(task_driven_pool(x, category, batch, 3, goal, 4).pooled[1], (x[5] + x[6]) / 2));
   EXPECT_THROW(task_driven_mask(category, batch, torch::zeros({3, 5}, torch::kInt64)), std::invalid_argument);
   // Gradients only reach masked nodes, and stay finite for the empty graph.
   torch::Tensor xg = x.clone().requires_grad_(true);

@@ -120,6 +120,27 @@ TEST_F(TrainerTest, ADivergedUpdateIsRefusedNamingTheLastGoodCheckpoint) {
   EXPECT_NE(e.find(ck.string() + " holds the last good state"), std::string::npos) << e;
 }
 
+// doorway_nodes: the env's graph and vocabulary have doorways, and the
+// model's task-driven attention keeps them; a 3d task refuses the key.
+TEST(TrainConfig, DoorwayNodesReachTheEnvAndTheModel) {
+  TrainConfig c;
+  for (const char* kv : {"task=explore", "model=rgbd_sg_td", "doorway_nodes=true"}) apply_override(&c, kv);
+  c.validate();
+  EXPECT_TRUE(c.task.env_3d().doorway_nodes);
+  const int doorway = c.task.spec().vocabulary.id("doorway");
+  ASSERT_GE(doorway, 0);
+  EXPECT_EQ(c.filled_net().doorway_category, doorway);
+  TrainConfig d;
+  apply_json(&d, nlohmann::json::parse(config_to_json(c).dump()));
+  EXPECT_TRUE(d.task.env_3d().doorway_nodes);
+  TrainConfig plain;
+  apply_override(&plain, "task=explore");
+  EXPECT_EQ(plain.filled_net().doorway_category, -1);
+  TrainConfig directed;
+  for (const char* kv : {"task=3d", "doorway_nodes=true"}) apply_override(&directed, kv);
+  EXPECT_THROW(directed.validate(), std::invalid_argument);
+}
+
 TEST(TrainConfig, ThreeDKeysReachTheEnvAndRoundTrip) {
   TrainConfig c;
   for (const char* kv : {"task=3d", "model=rgbd_sg_ln", "distractors=3", "furniture=table", "width=64", "height=48",

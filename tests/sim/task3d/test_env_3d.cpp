@@ -102,6 +102,7 @@ TEST(Env3D, BadConfigNamesTheField) {
              "curriculum_far_prob");
   expect_bad([](Env3DConfig& c) { c.room_reward = -1; }, "room_reward");
   expect_bad([](Env3DConfig& c) { c.room_reward = INFINITY; }, "room_reward");
+  expect_bad([](Env3DConfig& c) { c.doorway_nodes = true; }, "doorway_nodes applies to the exploratory task");
   expect_bad([](Env3DConfig& c) { c.curriculum_start_distance = -1; }, "curriculum_start_distance");
 }
 

@@ -317,5 +317,62 @@ TEST(EnvExplore, ThePremappedGraphHoldsAllButTheTargetAndTwinFromTheStart) {
   }
 }
 
+// Doorway nodes: a doorway joins the graph once the agent has stood in a room
+// it joins (every doorway with premap), after the other nodes, with
+// `contains` from the rooms of the graph it joins; the episode and the rest
+// of the graph are what they are without them.
+TEST(EnvExplore, DoorwayNodesJoinTheGraphWithTheRoomsEntered) {
+  Env3DConfig cfg = explore_config();
+  cfg.doorway_nodes = true;
+  Env3D with(cfg), without(explore_config());
+  const int doorway = with.spec().vocabulary.id("doorway");
+  ASSERT_GE(doorway, 0);
+  EXPECT_EQ(without.spec().vocabulary.id("doorway"), -1);
+  EXPECT_GT(with.spec().max_nodes, without.spec().max_nodes);
+  Oracle3D oracle;
+  for (uint64_t seed : {0, 4, 9}) {
+    with.reset(seed);
+    without.reset(seed);
+    const HomeLayout& home = with.home();
+    std::vector<int> stood(home.rooms.size(), 0);
+    size_t most = 0;
+    StepOutput a, b;
+    do {
+      const Vec3f& p = with.agent().position;
+      for (size_t r = 0; r < home.rooms.size(); ++r)
+        if (rect_distance(p[0], p[1], home.rooms[r].interior) < cfg.agent_radius) stood[r] = 1;
+      const SceneGraph& g = with.observation().graph;
+      const SceneGraph& plain = without.observation().graph;
+      size_t known = 0;
+      for (const Doorway& d : home.doors) known += stood[static_cast<size_t>(d.room_a)] || stood[static_cast<size_t>(d.room_b)];
+      ASSERT_EQ(g.num_nodes(), plain.num_nodes() + static_cast<int>(known)) << "seed " << seed;
+      ASSERT_LE(g.num_nodes(), with.spec().max_nodes);
+      ASSERT_LE(g.num_edges(), with.spec().max_edges);
+      for (int i = 0; i < plain.num_nodes(); ++i) ASSERT_EQ(g.nodes[static_cast<size_t>(i)].category, plain.nodes[static_cast<size_t>(i)].category);
+      for (int i = plain.num_nodes(); i < g.num_nodes(); ++i) {
+        ASSERT_EQ(g.nodes[static_cast<size_t>(i)].category, doorway);
+        int from_rooms = 0;
+        for (const Edge& e : g.edges) from_rooms += e.dst == i && e.type == EdgeType::kContains;
+        ASSERT_GE(from_rooms, 1) << "seed " << seed << ": a doorway of a room entered, that room in the graph";
+        ASSERT_LE(from_rooms, 2);
+      }
+      most = std::max(most, known);
+      const int act = oracle.act(with);
+      a = with.step(act);
+      b = without.step(act);
+      ASSERT_EQ(a.reward, b.reward);
+      ASSERT_EQ(with.agent().position, without.agent().position);
+    } while (!a.done);
+    EXPECT_TRUE(a.info.success) << "seed " << seed;
+    EXPECT_GT(most, 1u) << "seed " << seed << ": the walk crossed a doorway";
+  }
+  cfg.premap = true;
+  Env3D mapped(cfg);
+  mapped.reset(4);
+  int doorways = 0;
+  for (const Node& n : mapped.observation().graph.nodes) doorways += n.category == doorway;
+  EXPECT_EQ(doorways, static_cast<int>(mapped.home().doors.size()));
+}
+
 }  // namespace
 }  // namespace relnav
