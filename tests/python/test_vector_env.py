@@ -76,6 +76,8 @@ def test_only_finished_envs_restart():
     # the far curriculum start and the room reward too
     ("explore", dict(distractors=8, rooms="3:5", curriculum_start_prob=0.25, curriculum_far_prob=0.5,
                      room_reward=0.5), lambda t: (np.arange(6) + t) % 3),
+    # doorway nodes in the graph
+    ("explore", dict(distractors=8, rooms="3:5", doorway_nodes=True), lambda t: (np.arange(6) + t) % 3),
 ])
 def test_identical_across_thread_counts_and_runs(task, config, actions):
     def run(threads):
