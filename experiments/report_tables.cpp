@@ -178,8 +178,8 @@ std::string measured_text(const std::vector<RunRecord>& runs, const std::string&
   return text;
 }
 
-// config.json's text without the task keys its task does not read (a 2D
-// run's file holds the 3D keys too); the text as it is when it cannot tell.
+// A run's config text without the task keys its task does not read (a 2D
+// run's holds the 3D keys too); the text as it is when it cannot tell.
 std::string keys_of_its_task(const std::string& text) {
   try {
     nlohmann::json j = parse_json_strict(text);
@@ -191,18 +191,16 @@ std::string keys_of_its_task(const std::string& text) {
   }
 }
 
-// The setting's first trained run's settings as it was given them: its
-// run.json (a sweep's keys), else its config.json (its task's keys).
+// The setting's first trained run's settings: its run.json (a sweep's),
+// else its config.json, less the task keys its task does not read.
 std::string first_run_config(const std::vector<RunRecord>& runs, const std::string& setting) {
   for (const RunRecord& r : runs) {
     if (r.setting != setting || r.scripted) continue;
-    try {
-      return read_file_capped(r.dir / "run.json", kMaxJsonFileBytes);
-    } catch (const std::runtime_error&) {
-    }
-    try {
-      return keys_of_its_task(read_file_capped(r.dir / "config.json", kMaxJsonFileBytes));
-    } catch (const std::runtime_error&) {
+    for (const char* file : {"run.json", "config.json"}) {
+      try {
+        return keys_of_its_task(read_file_capped(r.dir / file, kMaxJsonFileBytes));
+      } catch (const std::runtime_error&) {
+      }
     }
   }
   return "";

@@ -312,6 +312,9 @@ TEST_F(SweepCli, AVariantTrainsItsModelWithItsOwnKeysInItsOwnFolder) {
   EXPECT_NE(md.find("| sg | "), std::string::npos) << md;
   EXPECT_NE(md.find("| sg_gru | "), std::string::npos) << md;
   EXPECT_NE(md.find("Eval SR: sampled-action success rate on 5 held-out episodes"), std::string::npos) << md;
+  // The settings block (the sweep's run.json) holds a 2D run's keys, not the 3D ones.
+  EXPECT_NE(md.find("\"num_envs\": 4"), std::string::npos) << md;
+  EXPECT_EQ(md.find("curriculum_far_prob"), std::string::npos) << md;
 }
 
 // Three hand-written runs of one model: SR 0.9, 0.8, 1.0 -> 0.900 +- 0.100.
