@@ -335,13 +335,15 @@ void Env3D::generate(uint64_t scene_seed) {
     cur_.scene = std::move(h.scene);
     cur_.layout = std::move(h.layout);
     cur_.doorways.clear();
-    const int doorway = vocabulary_home_doorways().id("doorway");
-    for (const Doorway& d : cur_.layout.doors) {
-      Body3 b;
-      b.kind = BodyKind3::kDoorway;
-      b.category = doorway;
-      b.box = Box3{{d.opening.x0, d.opening.y0, 0.f}, {d.opening.x1, d.opening.y1, cur_.layout.wall_height}};
-      cur_.doorways.push_back(b);
+    if (cfg_.doorway_nodes) {
+      const int doorway = vocabulary_home_doorways().id("doorway");
+      for (const Doorway& d : cur_.layout.doors) {
+        Body3 b;
+        b.kind = BodyKind3::kDoorway;
+        b.category = doorway;
+        b.box = Box3{{d.opening.x0, d.opening.y0, 0.f}, {d.opening.x1, d.opening.y1, cur_.layout.wall_height}};
+        cur_.doorways.push_back(b);
+      }
     }
     cur_.start_room = h.start_room;
     cur_.target_room = h.target_room;
@@ -405,7 +407,7 @@ void Env3D::render_and_observe() {
       grew = true;
     }
   grew = see_rooms() || grew;
-  if (grew || cfg_.doorway_nodes) collect_seen_bodies();  // doorways: a move may enter a room
+  if (grew) collect_seen_bodies();
   // Positions are in the agent frame, so the graph is rebuilt at every pose.
   build_graph_3d(seen_bodies_, cur_.contacts, cur_.scene.agent, &obs_.graph);
 }
@@ -434,6 +436,7 @@ int Env3D::enter_rooms() {
   int entered = 0;
   for (size_t r = 0; r < rooms_entered_.size(); ++r)
     if (!rooms_entered_[r] && stands_in_room(r)) rooms_entered_[r] = 1, ++entered;
+  if (entered > 0 && cfg_.doorway_nodes) collect_seen_bodies();  // the new rooms' doorways
   return entered;
 }
 

@@ -182,7 +182,7 @@ class Env3D final : public Env {
     std::vector<Contact3> contacts;
     std::vector<Rect2> obstacles;   // furniture footprints, and a home's walls
     HomeLayout layout;              // a home's plan (explore); empty otherwise
-    std::vector<Body3> doorways;    // its doorways as graph bodies, in layout.doors' order
+    std::vector<Body3> doorways;    // with doorway nodes: its doorways as graph bodies, in layout.doors' order
     int start_room = -1, target_room = -1;
     Rect2 bounds;                   // the room's interior
     std::unique_ptr<NavGrid> grid;
@@ -201,7 +201,8 @@ class Env3D final : public Env {
   void start_near_target(Rng* rng, const Vec3f& target_centre, float reach, bool face_target);
   // Whether the agent's disc reaches into room `r` (in a doorway, both rooms).
   bool stands_in_room(size_t r) const;
-  // Marks the rooms the agent stands in; how many of them are new.
+  // Marks the rooms the agent stands in; how many of them are new. With
+  // doorway nodes, a new room's doorways join the graph's bodies.
   int enter_rooms();
   void render_and_observe();
   int choose_target() const;
