@@ -75,14 +75,15 @@ std::vector<std::pair<double, std::string>> step_axis_ticks(double max_value) {
 
 namespace {
 
-// The script drawing `dat` into `png`: each model's mean line over its band.
+// The script drawing `dat` into `png`: each model's mean line over its band,
+// the key below the axes, where no curve can run under it.
 std::string plot_script(const SettingPlot& plot, const fs::path& dat, const fs::path& png) {
-  std::string script = "set terminal pngcairo size 900,540 font 'DejaVu Sans,11' noenhanced\n";
+  std::string script = "set terminal pngcairo size 900,600 font 'DejaVu Sans,11' noenhanced\n";
   script += "set output '" + png.string() + "'\n";
   script += "set title \"" + plot.title + "\"\n";
   script += "set xlabel '" + std::string(plot.xlabel) + "'\nset ylabel '" + std::string(plot.metric->axis) +
             "'\n"
-            "set yrange [0:1.02]\nset grid\nset key bottom right\n" + x_tics(plot);
+            "set yrange [0:1.02]\nset grid\nset key outside below center horizontal Left reverse\n" + x_tics(plot);
   std::string line = "plot ";
   for (size_t i = 0; i < plot.curves.size(); ++i) {
     const std::string lc = " lc " + std::to_string(i + 1);
