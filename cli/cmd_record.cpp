@@ -184,7 +184,8 @@ void add_record_command(CLI::App& app) {
   add_number_option(c, "--width", &a->width, "3D: image width in pixels (a checkpoint keeps its own)");
   add_number_option(c, "--height", &a->height, "3D: image height in pixels (a checkpoint keeps its own)");
   add_number_option(c, "--max-steps", &a->max_steps, "3D: step limit of an episode");
-  c->add_flag("--sample", a->sample, "Sample a checkpoint's actions instead of taking the most likely (as eval --sample)");
+  c->add_flag("--sample", a->sample,
+              "Sample a checkpoint's actions instead of taking the most likely (as eval --sample)");
   c->add_option("--frames-dir", a->frames_dir, "Also write every frame as a PNG here");
   c->add_option("--out", a->out, "Video file (.mp4)")->required();
   c->callback([a, c] {

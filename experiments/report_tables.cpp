@@ -170,7 +170,9 @@ std::string measured_text(const std::vector<RunRecord>& runs, const std::string&
   if (episodes.empty()) return "No run of this setting has been evaluated yet: SR is the training window's.";
   std::string n = count_text(*episodes.begin());
   if (episodes.size() > 1) n += "-" + count_text(*episodes.rbegin());
-  const char* actions = sampled.size() > 1 ? "greedy or sampled-action" : sampled.count(true) ? "sampled-action" : "greedy";
+  const char* actions = sampled.size() > 1   ? "greedy or sampled-action"
+                        : sampled.count(true) ? "sampled-action"
+                                              : "greedy";
   std::string text = std::string("Eval SR: ") + actions + " success rate on " + n + " held-out episodes";
   if (eval_seeds.size() == 1) text += " (eval seed " + std::to_string(*eval_seeds.begin()) + ")";
   text += ", never seen in training, each from the task's standard start; mean ± sample std over " +

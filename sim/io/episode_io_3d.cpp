@@ -286,7 +286,8 @@ class TopDown {
       const int x = int(c.x), y = int(c.y);
       label(name,
             place(t, {cv::Point(x - t.width / 2, y + radius + 12), cv::Point(x - t.width / 2, y - radius - 4),
-                      cv::Point(x + radius + 3, y + t.height / 2), cv::Point(x - radius - 3 - t.width, y + t.height / 2)}),
+                      cv::Point(x + radius + 3, y + t.height / 2),
+                      cv::Point(x - radius - 3 - t.width, y + t.height / 2)}),
             ring);
     }
   }

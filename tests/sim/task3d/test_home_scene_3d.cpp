@@ -344,11 +344,13 @@ TEST(EnvExplore, DoorwayNodesJoinTheGraphWithTheRoomsEntered) {
       const SceneGraph& g = with.observation().graph;
       const SceneGraph& plain = without.observation().graph;
       size_t known = 0;
-      for (const Doorway& d : home.doors) known += stood[static_cast<size_t>(d.room_a)] || stood[static_cast<size_t>(d.room_b)];
+      for (const Doorway& d : home.doors)
+        known += stood[static_cast<size_t>(d.room_a)] || stood[static_cast<size_t>(d.room_b)];
       ASSERT_EQ(g.num_nodes(), plain.num_nodes() + static_cast<int>(known)) << "seed " << seed;
       ASSERT_LE(g.num_nodes(), with.spec().max_nodes);
       ASSERT_LE(g.num_edges(), with.spec().max_edges);
-      for (int i = 0; i < plain.num_nodes(); ++i) ASSERT_EQ(g.nodes[static_cast<size_t>(i)].category, plain.nodes[static_cast<size_t>(i)].category);
+      for (int i = 0; i < plain.num_nodes(); ++i)
+        ASSERT_EQ(g.nodes[static_cast<size_t>(i)].category, plain.nodes[static_cast<size_t>(i)].category);
       for (int i = plain.num_nodes(); i < g.num_nodes(); ++i) {
         ASSERT_EQ(g.nodes[static_cast<size_t>(i)].category, doorway);
         int from_rooms = 0;
