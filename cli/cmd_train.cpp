@@ -331,6 +331,13 @@ nlohmann::json outcomes_json(const EvalResult& r) {
   return out;
 }
 
+// The exploratory task's rooms (EvalResult): episodes that reached the goal's
+// room, and the mean count of rooms entered.
+void add_rooms_json(const EvalResult& r, nlohmann::json* out) {
+  (*out)["goal_room_entered"] = r.goal_room_entered;
+  (*out)["rooms_entered"] = r.rooms_entered;
+}
+
 // --policy random|oracle: the scripted navigation policies on --task (3d or
 // explore) with the key=value overrides (furniture=shelf distractors=4 ...).
 void run_scripted_eval(const EvalArgs& a) {
@@ -377,7 +384,10 @@ void run_scripted_eval(const EvalArgs& a) {
                               {"unsolvable_redraws", r.unsolvable_redraws},
                               {"outcomes", outcomes_json(r.eval)},
                               {"failures", failures}};
-  if (env.explore) out["rooms"] = cfg.task.rooms_text();
+  if (env.explore) {
+    out["rooms"] = cfg.task.rooms_text();
+    add_rooms_json(r.eval, &out);
+  }
   std::printf("%s\n", out.dump().c_str());
 }
 
@@ -421,6 +431,7 @@ void run_eval(const EvalArgs& a) {
     out["episode_length"] = r.episode_length;
     out["outcomes"] = outcomes_json(r);
   }
+  if (cfg.task.kind == TaskKind::kExplore) add_rooms_json(r, &out);
   std::printf("%s\n", out.dump().c_str());
 }
 

@@ -21,7 +21,8 @@ std::string csv_row(const RunRecord& r, double sr_mark) {
                       : ",,") +
          "," + (r.has_spl ? number_text("%.4f", r.eval_spl) + "," + number_text("%.2f", r.eval_length) : ",") + "," +
          (r.steps_per_s > 0 ? number_text("%.1f", r.steps_per_s) : "") + "," +
-         (reach >= 0 ? std::to_string(reach) : "") + "," + outcome_cells(r) + r.dir.string() + "\n";
+         (reach >= 0 ? std::to_string(reach) : "") + "," + outcome_cells(r) +
+         (r.has_goal_room ? number_text("%.4f", r.goal_room_rate) : "") + "," + r.dir.string() + "\n";
 }
 
 }  // namespace
@@ -30,7 +31,7 @@ std::string csv_text(const std::vector<RunRecord>& runs, double sr_mark) {
   std::string csv =
       "setting,model,seed,env_steps,wall_s,final_window_sr,eval_sr,eval_std_error,eval_episodes,eval_spl,"
       "eval_episode_length,steps_per_s,steps_to_sr_mark,outcome_target,outcome_twin,outcome_nothing_in_reach,"
-      "outcome_step_limit,dir\n";
+      "outcome_step_limit,eval_goal_room_rate,dir\n";
   for (const RunRecord& r : runs) csv += csv_row(r, sr_mark);
   return csv;
 }

@@ -149,6 +149,13 @@ void read_eval(const fs::path& p, RunRecord* r) {
   } catch (const json::exception&) {
     throw std::runtime_error(p.string() + ": no success_rate/std_error/episodes");
   }
+  if (ev.contains("goal_room_entered")) {
+    const json& n = ev.at("goal_room_entered");
+    if (!n.is_number_unsigned() || n.get<int64_t>() > r->eval_episodes || r->eval_episodes < 1)
+      throw std::runtime_error(p.string() + ": goal_room_entered must be a count of at most its episodes");
+    r->goal_room_rate = static_cast<double>(n.get<int64_t>()) / static_cast<double>(r->eval_episodes);
+    r->has_goal_room = true;
+  }
   if (!ev.contains("outcomes")) return;
   try {
     for (int o = 0; o < kNumOutcomes; ++o)

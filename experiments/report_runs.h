@@ -45,6 +45,10 @@ struct RunRecord {
   // nothing in reach, step limit), where eval.json counts them.
   bool has_outcomes = false;
   std::array<int64_t, kNumOutcomes> outcomes{};
+  // The share of evaluation episodes whose agent reached the goal's room
+  // (the exploratory task), where eval.json counts them.
+  bool has_goal_room = false;
+  double goal_room_rate = 0;
   int64_t env_steps = 0;  // trained, from the last metrics row
   double wall_s = 0;
   double steps_per_s = 0;  // the last metrics row's; 0 where metrics.csv has no such column
@@ -75,7 +79,7 @@ void read_metrics(const std::filesystem::path& csv, RunRecord* run);
 void read_snapshot_evals(const std::filesystem::path& run_dir, RunRecord* run);
 
 // An eval.json's success_rate, std_error and episodes (and spl,
-// episode_length and outcomes, where given) into `run`. Throws
+// episode_length, outcomes and goal_room_entered, where given) into `run`. Throws
 // std::runtime_error naming the file.
 void read_eval(const std::filesystem::path& eval_json, RunRecord* run);
 

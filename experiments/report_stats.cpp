@@ -64,6 +64,7 @@ SettingColumns setting_columns(const std::vector<RunRecord>& runs, const std::st
     c.speed |= r.steps_per_s > 0;
     c.spl_curve |= !r.spl_curve.empty();
     c.outcomes |= r.has_outcomes;
+    c.goal_room |= r.has_goal_room;
   }
   c.spl_curve &= c.spl;
   // A one-step choice (2D) cannot end out of reach or at a step limit.
@@ -74,7 +75,7 @@ SettingColumns setting_columns(const std::vector<RunRecord>& runs, const std::st
 ModelStats model_stats(const std::vector<RunRecord>& runs, const std::string& setting, const std::string& model,
                        double sr_mark) {
   ModelStats m;
-  std::vector<double> srs, spls, lengths, steps, walls, speeds, reach;
+  std::vector<double> srs, spls, lengths, steps, walls, speeds, reach, goal_room;
   std::array<std::vector<double>, kNumOutcomes> outcomes;
   for (const RunRecord& r : runs) {
     if (r.setting != setting || r.model != model || r.scripted) continue;
@@ -86,6 +87,7 @@ ModelStats model_stats(const std::vector<RunRecord>& runs, const std::string& se
     }
     if (r.evaluated && r.has_outcomes)
       for (size_t o = 0; o < outcomes.size(); ++o) outcomes[o].push_back(static_cast<double>(r.outcomes[o]));
+    if (r.evaluated && r.has_goal_room) goal_room.push_back(r.goal_room_rate);
     steps.push_back(static_cast<double>(r.env_steps));
     walls.push_back(r.wall_s);
     if (r.steps_per_s > 0) speeds.push_back(r.steps_per_s);
@@ -98,6 +100,7 @@ ModelStats model_stats(const std::vector<RunRecord>& runs, const std::string& se
   m.wall = stats_of(walls);
   m.speed = stats_of(speeds);
   m.reach = stats_of(reach);
+  m.goal_room = stats_of(goal_room);
   for (size_t o = 0; o < outcomes.size(); ++o) m.outcomes[o] = stats_of(outcomes[o]);
   return m;
 }

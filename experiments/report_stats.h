@@ -36,6 +36,7 @@ struct SettingColumns {
   bool reference = false;  // published numbers (set from the reference, not the runs)
   bool spl = false;        // SPL and episode length: an evaluation gave them (3D)
   bool outcomes = false;   // how episodes ended: an evaluation of a navigation setting counted them
+  bool goal_room = false;  // episodes reaching the goal's room: an evaluation counted them (explore)
   bool speed = false;      // env steps/s: a metrics.csv logged steps_per_s
   bool sr_curve = true;    // the SR plot: always
   bool spl_curve = false;  // the SPL plot: logged SPL where evaluations give SPL (2D logs an SPL that is its SR)
@@ -48,6 +49,7 @@ struct ModelStats {
   Stats sr;                 // evaluated runs' SR
   Stats spl, length;        // evaluated runs' SPL and episode length, where given
   std::array<Stats, kNumOutcomes> outcomes;  // evaluated runs' outcome counts (index: Outcome), where given
+  Stats goal_room;          // evaluated runs' share of episodes reaching the goal's room, where given
   Stats steps, wall;        // env steps trained, wall time
   Stats speed;              // env steps/s, where logged
   Stats reach;              // env steps to training SR `sr_mark`, of the runs that reached it

@@ -34,6 +34,7 @@ const EvalColumn kSplColumns[] = {
 
 // How the evaluation episodes ended, as counts per run in Outcome's order.
 const char* const kOutcomesHead = "episodes ending at target / twin / nothing in reach / step limit";
+const char* const kGoalRoomHead = "share of episodes reaching the goal's room";
 
 std::string outcomes_text(const std::array<double, kNumOutcomes>& counts) {
   std::string text;
@@ -63,6 +64,7 @@ std::vector<std::string> head_cells(const SettingColumns& c, double sr_mark) {
   if (c.spl)
     for (const EvalColumn& e : kSplColumns) head.push_back(e.head);
   if (c.outcomes) head.push_back(kOutcomesHead);
+  if (c.goal_room) head.push_back(kGoalRoomHead);
   head.insert(head.end(), {"env steps to training SR " + number_text("%g", sr_mark), "env steps per run",
                            "train time per run"});
   if (c.speed) head.push_back("env steps/s");
@@ -91,6 +93,7 @@ std::vector<std::string> model_cells(const ModelStats& m, const std::string& tit
     for (size_t o = 0; o < means.size(); ++o) means[o] = m.outcomes[o].mean;
     cells.push_back(m.outcomes[0].n == 0 ? "—" : outcomes_text(means));
   }
+  if (c.goal_room) cells.push_back(m.goal_room.n == 0 ? "—" : mean_std(m.goal_room, "%.3f"));
   cells.push_back(reach_cell(m));
   cells.push_back(steps_text(m.steps.mean));
   cells.push_back(number_text("%.0f s", m.wall.mean));
@@ -110,6 +113,7 @@ std::vector<std::string> scripted_cells(const RunRecord& r, const std::string& t
     for (size_t o = 0; o < counts.size(); ++o) counts[o] = static_cast<double>(r.outcomes[o]);
     cells.push_back(r.has_outcomes ? outcomes_text(counts) : "—");
   }
+  if (c.goal_room) cells.push_back(r.has_goal_room ? number_text("%.3f", r.goal_room_rate) : "—");
   cells.insert(cells.end(), {"no training", "—", "—"});
   if (c.speed) cells.push_back("—");
   return cells;

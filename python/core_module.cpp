@@ -230,6 +230,10 @@ py::dict end_info(const EnvSpec& spec, const EpisodeInfo& info) {
     d["spl"] = info.spl;
     d["shortest_path"] = info.shortest_path;
     d["path_length"] = info.path_length;
+    if (spec.goal_has_room) {
+      d["rooms_entered"] = info.rooms_entered;
+      d["goal_room_entered"] = info.goal_room_entered;
+    }
   } else {
     d["correct_action"] = info.correct_action;
   }
@@ -500,8 +504,8 @@ class PyVecEnv {
   void add_end_info(py::dict* info, const std::vector<uint8_t>& ended) const {
     const int n = num_envs();
     const bool nav = batch_->spec().has_navigation;
-    py::array_t<bool> mask(n), success(n);
-    py::array_t<int64_t> steps(n), distractors(n), correct(n);
+    py::array_t<bool> mask(n), success(n), goal_room(n);
+    py::array_t<int64_t> steps(n), distractors(n), correct(n), rooms(n);
     py::array_t<double> spl(n), shortest(n), path(n);
     for (int i = 0; i < n; ++i) {
       const EpisodeInfo& e = batch_->output(i).info;
@@ -514,6 +518,8 @@ class PyVecEnv {
       spl.mutable_data()[i] = end ? e.spl : 0;
       shortest.mutable_data()[i] = end ? e.shortest_path : 0;
       path.mutable_data()[i] = end ? e.path_length : 0;
+      rooms.mutable_data()[i] = end ? e.rooms_entered : 0;
+      goal_room.mutable_data()[i] = end && e.goal_room_entered;
     }
     auto put = [&](const char* key, const py::object& value) {
       (*info)[key] = value;
@@ -526,6 +532,10 @@ class PyVecEnv {
       put("spl", spl);
       put("shortest_path", shortest);
       put("path_length", path);
+      if (batch_->spec().goal_has_room) {
+        put("rooms_entered", rooms);
+        put("goal_room_entered", goal_room);
+      }
     } else {
       put("correct_action", correct);
     }

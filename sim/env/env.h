@@ -64,6 +64,11 @@ struct EpisodeInfo {
   double spl = 0;
   double shortest_path = 0;
   double path_length = 0;
+  // The exploratory task: the rooms the agent has stood in this episode (its
+  // start's included), and whether the goal's room is one of them; 0 and
+  // false elsewhere.
+  int rooms_entered = 0;
+  bool goal_room_entered = false;
 };
 
 struct StepOutput {

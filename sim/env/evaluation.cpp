@@ -27,6 +27,8 @@ void EvalTally::add(const StepOutput& last) {
   wins_ += last.info.success;
   spl_ += last.info.spl;
   steps_ += last.info.episode_steps;
+  goal_room_ += last.info.goal_room_entered;
+  rooms_ += last.info.rooms_entered;
   if (last.info.outcome != Outcome::kNone) ++outcomes_[static_cast<size_t>(last.info.outcome)];
 }
 
@@ -34,12 +36,14 @@ EvalResult EvalTally::result() const {
   EvalResult r;
   r.episodes = episodes_;
   r.outcomes = outcomes_;
+  r.goal_room_entered = goal_room_;
   if (episodes_ == 0) return r;
   const double n = static_cast<double>(episodes_);
   r.success_rate = static_cast<double>(wins_) / n;
   r.std_error = std::sqrt(r.success_rate * (1 - r.success_rate) / n);
   r.spl = spl_ / n;
   r.episode_length = static_cast<double>(steps_) / n;
+  r.rooms_entered = static_cast<double>(rooms_) / n;
   return r;
 }
 

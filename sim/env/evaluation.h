@@ -28,6 +28,10 @@ struct EvalResult {
   double spl = 0;             // mean SPL (navigation tasks; 0 for a one-step choice)
   double episode_length = 0;  // mean steps per episode
   std::array<int64_t, kNumOutcomes> outcomes{};  // index: Outcome
+  // The exploratory task: episodes whose agent stood in the goal's room, and
+  // the mean count of rooms stood in (EpisodeInfo); 0 elsewhere.
+  int64_t goal_room_entered = 0;
+  double rooms_entered = 0;
 };
 
 // Sums over finished episodes, and the EvalResult they make.
@@ -37,7 +41,7 @@ class EvalTally {
   EvalResult result() const;
 
  private:
-  int64_t episodes_ = 0, wins_ = 0, steps_ = 0;
+  int64_t episodes_ = 0, wins_ = 0, steps_ = 0, goal_room_ = 0, rooms_ = 0;
   double spl_ = 0;
   std::array<int64_t, kNumOutcomes> outcomes_{};
 };

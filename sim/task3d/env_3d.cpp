@@ -539,6 +539,10 @@ StepOutput Env3D::step(int action) {
   out.info.shortest_path = shortest_path_;
   out.info.path_length = path_length_;
   out.info.spl = out.done ? spl(success, shortest_path_, path_length_) : 0.0;
+  if (cfg_.explore) {
+    out.info.rooms_entered = static_cast<int>(std::count(rooms_entered_.begin(), rooms_entered_.end(), 1));
+    out.info.goal_room_entered = rooms_entered_.at(static_cast<size_t>(cur_.target_room)) != 0;
+  }
   if (out.done) out.info.outcome = out.truncated ? Outcome::kStepLimit
                                    : chosen_id_ == 0 ? Outcome::kNothing
                                    : success ? Outcome::kTarget

@@ -180,6 +180,7 @@ TEST_F(Cli3D, EvalScriptedPoliciesGiveTheCeilingAndTheFloor) {
   EXPECT_EQ(oj["outcomes"]["target"], 24);
   EXPECT_TRUE(oj["failures"].empty());
   EXPECT_GT(oj["spl"].get<double>(), 0.5);
+  EXPECT_FALSE(oj.contains("goal_room_entered")) << "one room: no room counts";
   EXPECT_GE(oj["unsolvable_redraws"].get<int>(), 0);
   EXPECT_LE(oj["unsolvable_redraws"].get<int>(), oj["scene_redraws"].get<int>());
   // The same episodes, on one thread: the same numbers.

@@ -105,11 +105,16 @@ TEST_F(CliExplore, EvalScriptedPoliciesPlayHomes) {
   EXPECT_EQ(oj["distractors"], 0);  // the task's default outside training
   EXPECT_EQ(oj["success_rate"], 1.0) << o.out;
   EXPECT_GT(oj["spl"].get<double>(), 0.5);
+  EXPECT_EQ(oj["goal_room_entered"], 8) << o.out;  // each starts outside the goal's room
+  EXPECT_GE(oj["rooms_entered"].get<double>(), 2.0);
   const CliResult r = run("eval --policy random" + task + " distractors=8");
   ASSERT_EQ(r.code, 0) << r.err;
   const json rj = json::parse(r.out);
   EXPECT_EQ(rj["distractors"], 8);
   EXPECT_LT(rj["success_rate"].get<double>(), 0.5);
+  EXPECT_LT(rj["goal_room_entered"].get<int>(), 8) << r.out;
+  EXPECT_GE(rj["rooms_entered"].get<double>(), 1.0);
+  EXPECT_LT(rj["rooms_entered"].get<double>(), oj["rooms_entered"].get<double>());
 }
 
 TEST_F(CliExplore, RecordPlaysTheOracleThroughAHome) {

@@ -467,6 +467,52 @@ TEST_F(SweepCli, ReportShowsSplSpeedAndScriptedPolicies) {
                         "outcomes needs the counts target, twin, nothing_in_reach and step_limit");
 }
 
+// The exploratory task's evaluations count the episodes reaching the goal's
+// room: a column of its share, mean ± std over seeds, in the table and the CSV.
+TEST_F(SweepCli, ReportShowsTheShareOfEpisodesReachingTheGoalsRoom) {
+  const json outcomes = {{"target", 10}, {"twin", 5}, {"nothing_in_reach", 5}, {"step_limit", 80}};
+  for (int s = 1; s <= 2; ++s) {
+    const fs::path d = dir_ / "sw" / "home" / "rgbd" / ("seed" + std::to_string(s));
+    fs::create_directories(d);
+    write_file_atomic(d / "config.json", json{{"model", "rgbd"}, {"seed", s}}.dump());
+    write_file_atomic(d / "metrics.csv", "update,env_steps,episodes,success_rate,wall_s\n1,100,10,0.1,1.0\n");
+    write_file_atomic(d / "eval.json", json{{"success_rate", 0.1}, {"std_error", 0.03}, {"episodes", 100},
+                                            {"spl", 0.05}, {"episode_length", 450.0}, {"outcomes", outcomes},
+                                            {"goal_room_entered", 10 + 20 * s}, {"rooms_entered", 2.5}}
+                                           .dump());
+  }
+  const fs::path oracle = dir_ / "sw" / "home" / "oracle";
+  fs::create_directories(oracle);
+  auto write_oracle = [&](int reached) {
+    write_file_atomic(oracle / "eval.json",
+                      json{{"policy", "oracle"}, {"success_rate", 1.0}, {"std_error", 0.0}, {"episodes", 100},
+                           {"spl", 0.9}, {"episode_length", 120.0}, {"goal_room_entered", reached}}
+                          .dump());
+  };
+  write_oracle(100);
+  const Result r = run("report " + (dir_ / "sw").string() + " --out " + (dir_ / "rep").string() + " --no-plots");
+  ASSERT_EQ(r.code, 0) << r.err;
+  const std::string md = read_file(dir_ / "rep" / "summary.md");
+  EXPECT_NE(md.find(" | episodes ending at target / twin / nothing in reach / step limit |"
+                    " share of episodes reaching the goal's room | env steps to training SR"),
+            std::string::npos)
+      << md;
+  EXPECT_NE(md.find("| rgbd | 0.100 ± 0.000 | 2/2 | 0.050 ± 0.000 | 450.0 ± 0.0 | 10 / 5 / 5 / 80 | 0.400 ± 0.141 |"),
+            std::string::npos)
+      << md;
+  EXPECT_NE(md.find("| oracle policy | 1.000 (s.e. 0.000) | — | 0.900 | 120.0 | — | 1.000 | no training |"),
+            std::string::npos)
+      << md;
+  const std::string csv = read_file(dir_ / "rep" / "summary.csv");
+  EXPECT_NE(csv.find(",outcome_step_limit,eval_goal_room_rate,dir\n"), std::string::npos) << csv;
+  EXPECT_NE(csv.find(",10,5,5,80,0.3000,"), std::string::npos) << csv;
+  EXPECT_NE(csv.find(",10,5,5,80,0.5000,"), std::string::npos) << csv;
+  // More episodes reaching the room than were played is named in one line.
+  write_oracle(101);
+  expect_one_line_error(run("report " + (dir_ / "sw").string() + " --out " + (dir_ / "rep").string()),
+                        "goal_room_entered must be a count of at most its episodes");
+}
+
 // Runs that evaluated their snapshots (eval.snapshots): eval SR against
 // training time, each seed's time to SR 0.90 and 0.95.
 TEST_F(SweepCli, ReportShowsTimeToAGoodPolicyFromSnapshotEvaluations) {

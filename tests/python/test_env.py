@@ -58,6 +58,7 @@ def test_3d_api_depth_truncation_and_growing_graph(env3d):
         assert truncated == (t == 11)  # max_episode_steps=12
     assert info["episode_steps"] == 12 and not info["success"] and "spl" in info
     assert info["outcome"] == "step_limit"
+    assert "rooms_entered" not in info and "goal_room_entered" not in info  # one room
     assert nodes == sorted(nodes) and nodes[-1] > nodes[0]  # a graph that only grows
     assert (obs["depth"] > 0).all() and np.isfinite(obs["depth"]).any()
 
@@ -145,6 +146,20 @@ def test_explore_goal_names_the_room_and_observations_equal_relnav_env3d(relnav_
         check_graph_json(folder / "graph.json", obs)
     with pytest.raises(ValueError, match="config key 'rooms'"):
         relnav.make("explore", rooms="1")
+
+
+def test_explore_end_info_counts_the_rooms_entered():
+    env = relnav.make("explore", rooms=4, distractors=3, width=64, height=64)
+    choose = env.spec_info["action_names"].index("choose")
+    for seed in range(3):
+        env.reset(seed=seed)
+        info = env.step(choose)[4]  # from the start, outside the goal's room
+        assert info["rooms_entered"] == 1 and info["goal_room_entered"] is False, seed
+    envs = relnav.make_vec("explore", num_envs=2, num_threads=1, rooms=4, width=64, height=64)
+    envs.reset(seed=5)
+    info = envs.step(np.array([choose, 0]))[4]
+    assert list(info["_rooms_entered"]) == [True, False] and list(info["_goal_room_entered"]) == [True, False]
+    assert info["rooms_entered"][0] == 1 and not info["goal_room_entered"][0]
 
 
 def test_render_is_the_current_frame(env2d):

@@ -49,6 +49,21 @@ TEST(Evaluation, TallyGivesRateErrorSplLengthAndOutcomes) {
   EXPECT_EQ(r.outcomes[static_cast<size_t>(Outcome::kTwin)], 1);
   EXPECT_EQ(r.outcomes[static_cast<size_t>(Outcome::kNothing)], 0);
   EXPECT_EQ(r.outcomes[static_cast<size_t>(Outcome::kStepLimit)], 1);
+  EXPECT_EQ(r.goal_room_entered, 0);  // a task without rooms
+  EXPECT_EQ(r.rooms_entered, 0.0);
+}
+
+TEST(Evaluation, TallyCountsTheGoalsRoomAndMeansTheRoomsEntered) {
+  EvalTally tally;
+  for (const auto& [rooms, goal_room] : {std::pair{1, false}, {3, true}, {2, false}, {4, true}, {5, true}}) {
+    StepOutput o = last_step(goal_room, goal_room ? Outcome::kTarget : Outcome::kStepLimit, 100, 0);
+    o.info.rooms_entered = rooms;
+    o.info.goal_room_entered = goal_room;
+    tally.add(o);
+  }
+  const EvalResult r = tally.result();
+  EXPECT_EQ(r.goal_room_entered, 3);
+  EXPECT_DOUBLE_EQ(r.rooms_entered, 15.0 / 5);
 }
 
 TEST(Evaluation, OutcomesHaveTheirFileNames) {

@@ -155,6 +155,10 @@ TEST(EnvExplore, TheOracleFindsTheTargetFromAnotherRoomAndTheGraphGrowsRoomByRoo
       EXPECT_GE(now, before);
       before = now;
     } while (!out.done);
+    // The episode's rooms: those stood in, the goal's among them.
+    EXPECT_EQ(out.info.rooms_entered, std::count(visited.begin(), visited.end(), 1)) << "seed " << seed;
+    EXPECT_GE(out.info.rooms_entered, 2) << "seed " << seed;
+    EXPECT_TRUE(out.info.goal_room_entered) << "seed " << seed;
     ++episodes;
     successes += out.info.success;
     spl_sum += out.info.spl;
