@@ -83,7 +83,7 @@ std::string plot_script(const SettingPlot& plot, const fs::path& dat, const fs::
   script += "set title \"" + plot.title + "\"\n";
   script += "set xlabel '" + std::string(plot.xlabel) + "'\nset ylabel '" + std::string(plot.metric->axis) +
             "'\n"
-            "set yrange [0:1.02]\nset grid\nset key outside below center horizontal Left reverse\n" + x_tics(plot);
+            "set yrange [0:1.02]\nset grid\nset key outside below center horizontal Left reverse height 1\n" + x_tics(plot);
   std::string line = "plot ";
   for (size_t i = 0; i < plot.curves.size(); ++i) {
     const std::string lc = " lc " + std::to_string(i + 1);
