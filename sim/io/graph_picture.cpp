@@ -4,7 +4,9 @@
 #include <graphviz/gvc.h>
 
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
+#include <numeric>
 #include <mutex>
 #include <stdexcept>
 #include <string>
@@ -43,6 +45,25 @@ void set(void* obj, const char* key, const std::string& value) {
   agsafeset(obj, const_cast<char*>(key), const_cast<char*>(value.c_str()), const_cast<char*>(""));
 }
 
+bool drawn(const Edge& e, const GraphPictureOptions& opt) { return e.type != EdgeType::kContains || opt.show_contains; }
+
+// The pieces the drawing falls into: without its containment edges a big
+// graph is mostly single nodes.
+int drawn_components(const SceneGraph& g, const GraphPictureOptions& opt) {
+  std::vector<int> root(g.nodes.size());
+  std::iota(root.begin(), root.end(), 0);
+  auto find = [&root](int i) {
+    while (root[static_cast<size_t>(i)] != i) i = root[static_cast<size_t>(i)];
+    return i;
+  };
+  int components = static_cast<int>(g.nodes.size());
+  for (const Edge& e : g.edges) {
+    const int a = find(e.src), b = find(e.dst);
+    if (drawn(e, opt) && a != b) root[static_cast<size_t>(a)] = b, --components;
+  }
+  return components;
+}
+
 }  // namespace
 
 std::array<uint8_t, 3> attention_colour(float w) {
@@ -69,6 +90,11 @@ std::vector<uint8_t> render_graph_png(const SceneGraph& g, const Vocabulary& voc
   set(graph, "dpi", std::to_string(opt.dpi));
   set(graph, "bgcolor", "white");
   set(graph, "fontname", "Helvetica");
+  // The pieces in rows about twice as long as the block is high, in node
+  // order, rather than dot's one row of them.
+  const int columns = std::max(1, static_cast<int>(std::ceil(std::sqrt(2.0 * drawn_components(g, opt)))));
+  set(graph, "pack", "true");
+  set(graph, "packmode", "array_" + std::to_string(columns));
 
   std::vector<Agnode_t*> nodes(g.nodes.size());
   for (size_t i = 0; i < g.nodes.size(); ++i) {
@@ -95,7 +121,7 @@ std::vector<uint8_t> render_graph_png(const SceneGraph& g, const Vocabulary& voc
   const int ranks = std::max(1, (num_objects + 11) / 12);
   int object_index = 0;
   for (const Edge& e : g.edges) {
-    if (e.type == EdgeType::kContains && !opt.show_contains) continue;
+    if (!drawn(e, opt)) continue;
     Agedge_t* ae = agedge(graph, nodes[static_cast<size_t>(e.src)],
                           nodes[static_cast<size_t>(e.dst)], nullptr, 1);
     set(ae, "fontname", "Helvetica");

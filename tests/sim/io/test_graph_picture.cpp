@@ -32,6 +32,34 @@ TEST(GraphPicture, RendersADecodablePng) {
   EXPECT_GT(img.rows, 50);
 }
 
+// A big graph drawn without its containment edges is many single nodes: they
+// come as a block of rows, not as one row thousands of pixels wide.
+TEST(GraphPicture, SingleNodesPackIntoABlock) {
+  const Vocabulary vocab{{"room", "cabinet", "bottle"}};
+  SceneGraph g;
+  Node room;
+  room.type = NodeType::kRoom;
+  g.add_node(room);
+  for (int i = 0; i < 24; ++i) {
+    Node n;
+    n.type = i % 2 ? NodeType::kPlane : NodeType::kObject;
+    n.category = 1 + i % 2;
+    g.add_node(n);
+    g.add_edge(0, i + 1, EdgeType::kContains);
+  }
+  g.add_edge(2, 1, EdgeType::kOnTop);
+  GraphPictureOptions opt;
+  opt.show_contains = false;
+  const cv::Mat block = cv::imdecode(render_graph_png(g, vocab, opt), cv::IMREAD_COLOR);
+  ASSERT_FALSE(block.empty());
+  EXPECT_LT(block.cols, 4 * block.rows) << block.cols << " x " << block.rows;
+  EXPECT_GT(block.cols, block.rows);
+  opt.show_contains = true;  // one piece: the room over its contents
+  const cv::Mat tree = cv::imdecode(render_graph_png(g, vocab, opt), cv::IMREAD_COLOR);
+  ASSERT_FALSE(tree.empty());
+  EXPECT_GT(tree.rows, 100);
+}
+
 TEST(GraphPicture, RejectsWrongNumberOfColours) {
   SceneGraph g;
   g.add_node(Node{});
