@@ -38,14 +38,17 @@ copy_records() {
 bank_runs() { copy_records "$runs" "$bank" all; }
 
 # This call's wall time so far, "<start> <now>", into $runs/<section's calls>/<start>.
+# Each writer (the clock, the call itself) has a temporary file of its own.
 stamp_call() {
-  local dir="$runs/$section_calls"
-  echo "$start $(date +%s)" >"$dir/.$start.tmp" && mv "$dir/.$start.tmp" "$dir/$start"
+  local dir="$runs/$section_calls" tmp
+  tmp="$dir/.$start.$BASHPID.tmp"
+  echo "$start $(date +%s)" >"$tmp" && mv -f "$tmp" "$dir/$start"
 }
 
 # The bank's runs into the runs folder, then this call's clock: its wall
 # time in $runs/CALLS/<start>, rewritten every 30 s so that a killed call
-# counts too, and banked with the runs on exit.
+# counts too, and banked with the runs on exit, however the call ends (a
+# clock already gone must not end the trap under `set -e`).
 start_section() {
   section_calls=$1
   start=$(date +%s)
@@ -54,7 +57,7 @@ start_section() {
   [ -n "${REPORT_ONLY:-}" ] && return 0
   (while :; do stamp_call; sleep 30; done) &
   clock=$!
-  trap 'kill $clock 2>/dev/null; stamp_call; bank_runs' EXIT
+  trap 'kill "$clock" 2>/dev/null || true; stamp_call; bank_runs' EXIT
 }
 
 # An episode video of TASK's MODEL, seed 1, right after its sweep, with the

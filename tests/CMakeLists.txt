@@ -109,3 +109,7 @@ target_link_libraries(relnav_experiments_tests PRIVATE relnav_experiments GTest:
   relnav_warnings)
 target_precompile_headers(relnav_experiments_tests PRIVATE ${PROJECT_SOURCE_DIR}/policy/pch.h)
 gtest_discover_tests(relnav_experiments_tests DISCOVERY_TIMEOUT 60)
+
+# The benchmark scripts' shared clock and bank (bench/benchmark_lib.sh).
+add_test(NAME bench_benchmark_lib COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/bench/test_benchmark_lib.sh
+  ${PROJECT_SOURCE_DIR})
