@@ -8,9 +8,10 @@ lib="$1/bench/benchmark_lib.sh"
 failures=0
 work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
+fail() { echo "FAIL $*" >&2; failures=$((failures + 1)); }
 
 # A call in a fresh folder that trains one run (its record written), then
-# does what END says and ends with STATUS; echoes what the bank holds.
+# does what END says and ends with STATUS; checks what the bank holds.
 call() {
   local name=$1 end=$2 status=$3 dir="$work/$1"
   mkdir -p "$dir" && cd "$dir"
@@ -27,18 +28,16 @@ call() {
     exit "$3"' call "$lib" "$end" "$status"
   local got=$?
   set -e
-  [ "$got" = "$status" ] || { echo "FAIL $name: exit $got, not $status" >&2; failures=$((failures + 1)); }
+  [ "$got" = "$status" ] || fail "$name: exit $got, not $status"
   local bank=bench/results/benchmark_2d_vs_3d/runs
-  [ -s "$bank/explore/model/seed1/eval.json" ] || { echo "FAIL $name: the run was not banked" >&2; failures=$((failures + 1)); }
+  [ -s "$bank/explore/model/seed1/eval.json" ] || fail "$name: the run was not banked"
   local stamps=("$bank/calls_explore"/[0-9]*)
   if [ ! -s "${stamps[0]}" ]; then
-    echo "FAIL $name: the call's wall time was not banked" >&2; failures=$((failures + 1))
+    fail "$name: the call's wall time was not banked"
   elif ! awk 'NF == 2 && $2 >= $1 { ok = 1 } END { exit !ok }' "${stamps[0]}"; then
-    echo "FAIL $name: the wall time reads '$(cat "${stamps[0]}")'" >&2; failures=$((failures + 1))
+    fail "$name: the wall time reads '$(cat "${stamps[0]}")'"
   fi
-  if find "$dir" -name '*.tmp' | grep -q .; then
-    echo "FAIL $name: a temporary file was left" >&2; failures=$((failures + 1))
-  fi
+  if find "$dir" -name '*.tmp' | grep -q .; then fail "$name: a temporary file was left"; fi
   cd "$work"
 }
 
