@@ -57,7 +57,15 @@ start_section() {
   [ -n "${REPORT_ONLY:-}" ] && return 0
   (while :; do stamp_call; sleep 30; done) &
   clock=$!
-  trap 'kill "$clock" 2>/dev/null || true; stamp_call; bank_runs' EXIT
+  trap 'stop_clock; stamp_call; bank_runs' EXIT
+}
+
+# The clock gone before the last stamp (so no stamp of its lands after it),
+# with what a stamp it was killed in left behind.
+stop_clock() {
+  kill "$clock" 2>/dev/null || true
+  wait "$clock" 2>/dev/null || true
+  rm -f "$runs/$section_calls/.$start".*.tmp
 }
 
 # An episode video of TASK's MODEL, seed 1, right after its sweep, with the
